@@ -1,0 +1,58 @@
+//! What every physical model implements: forces, their Jacobians and their potential energy.
+
+use ressort_sparse::{BlockMatrix, BlockPattern};
+
+use crate::math::{DVec3, Real};
+use crate::state::State;
+
+/// How a model fills its Jacobian blocks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JacobianMode {
+    /// The exact derivatives `−∂f/∂x`, `−∂f/∂v` (what finite differences measure).
+    Exact,
+    /// The symmetric positive semi-definite part implicit Euler can hand to CG: models drop the terms
+    /// that break symmetry or definiteness (documented per model) so `M + h D + h² K` stays SPD.
+    Definite,
+}
+
+/// `K = −∂f/∂x` and `D = −∂f/∂v` over the system's block pattern [N/m and N·s/m].
+#[derive(Clone, Debug)]
+pub struct ForceJacobian {
+    pub stiffness: BlockMatrix,
+    pub damping: BlockMatrix,
+    pub mode: JacobianMode,
+}
+
+/// Read-only facts of the system a model may need (masses, for gravity and drag).
+#[derive(Clone, Copy, Debug)]
+pub struct ForceContext<'a> {
+    /// Mass of each point [kg].
+    pub particle_mass: &'a [Real],
+}
+
+/// A force model acting on point masses of a [`crate::MechanicalSystem`], with global point indices.
+///
+/// Every model implements its exact Jacobian, and the test suite checks `f = −∇E` and both Jacobians
+/// against central finite differences for each one.
+pub trait ForceModel: Send + Sync {
+    /// Short name for reports ("gravity", "springs", …).
+    fn name(&self) -> &'static str;
+
+    /// Pairs of points whose coupling blocks the Jacobian needs (off-diagonal pattern).
+    fn couplings(&self) -> Vec<(usize, usize)> {
+        Vec::new()
+    }
+
+    /// Called once after the system's pattern is built: look up and keep the slots to assemble into.
+    fn bind(&mut self, _pattern: &BlockPattern) {}
+
+    /// `f += f_model(x, v)` [N].
+    fn add_forces(&self, ctx: &ForceContext, state: &State, f: &mut [DVec3]);
+
+    /// Adds this model's `K = −∂f/∂x` and `D = −∂f/∂v` into `jac` (by the slots kept in [`ForceModel::bind`]).
+    fn add_jacobian(&self, ctx: &ForceContext, state: &State, jac: &mut ForceJacobian);
+
+    /// Potential energy [J] whose negative gradient is this model's conservative force; 0 for a purely
+    /// dissipative model. Velocity-dependent forces (damping, drag) are not part of the gradient.
+    fn potential_energy(&self, ctx: &ForceContext, state: &State) -> Real;
+}

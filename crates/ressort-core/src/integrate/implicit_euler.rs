@@ -1,0 +1,215 @@
+//! Implicit (backward) Euler, lecture §2 and §3.
+//!
+//! * **Linear form** `U' = A U + b`: solved exactly, `U^{k+1} = (I − Δt A)⁻¹ (U^k + Δt b)`. On free fall
+//!   it gives `x_k = x₀ + kΔt v₀ + k(k+1)/2 Δt² g`: first order, below the parabola.
+//! * **Mechanical form** `M ẍ = f(x, v)`: the linearised step of Baraff & Witkin (1998, eq. 16). With
+//!   `K = −∂f/∂x` and `D = −∂f/∂v`, linearising `f(x + Δx, v + Δv)` with `Δx = Δt (v + Δv)` gives
+//!
+//!   ```text
+//!   (M + Δt D + Δt² K) Δv = Δt (f − Δt K v),      v ← v + Δv,   x ← x + Δt v
+//!   ```
+//!
+//!   which is the lecture's `(I − Δt M⁻¹ ∂f/∂v − Δt² M⁻¹ ∂f/∂x) Δv = Δt M⁻¹ (f + Δt ∂f/∂x v)` multiplied
+//!   by `M`, so the matrix is symmetric. It is solved by PCG with a block-Jacobi preconditioner; pinned
+//!   points are removed by constraint filtering (their `Δv` is exactly zero), not by stiff penalties.
+//!   `K` and `D` are assembled in [`JacobianMode::Definite`] so the matrix stays SPD. The previous `Δv`
+//!   warm-starts CG.
+
+use ressort_sparse::{solve_cg, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter};
+
+use super::{Integrator, StepReport};
+use crate::dense::{DenseLu, DenseMatrix};
+use crate::error::StepError;
+use crate::force_model::{ForceJacobian, JacobianMode};
+use crate::linear_system::LinearSystem;
+use crate::math::{DMat3, DVec3, Real};
+use crate::mechanical_system::MechanicalSystem;
+use crate::state::State;
+use crate::system::System;
+
+/// Backward Euler.
+pub struct ImplicitEuler {
+    cg: CgParams,
+    mechanical: Option<MechanicalScratch>,
+    linear: Option<(Real, DenseLu)>,
+}
+
+struct MechanicalScratch {
+    jacobian: ForceJacobian,
+    matrix: BlockMatrix,
+    preconditioner: BlockJacobi,
+    filter: Filter,
+    workspace: CgWorkspace,
+    force: Vec<DVec3>,
+    rhs: Vec<DVec3>,
+    kv: Vec<DVec3>,
+    dv: Vec<DVec3>,
+}
+
+impl ImplicitEuler {
+    pub fn new(cg: CgParams) -> Self {
+        Self {
+            cg,
+            mechanical: None,
+            linear: None,
+        }
+    }
+
+    fn step_linear(
+        &mut self,
+        system: &LinearSystem,
+        state: &mut State,
+        dt: Real,
+    ) -> Result<StepReport, StepError> {
+        let a = system.matrix();
+        if self.linear.as_ref().is_none_or(|(h, _)| *h != dt) {
+            let mut m = DenseMatrix::zeros(a.size);
+            for r in 0..a.size {
+                for c in 0..a.size {
+                    m.data[r * a.size + c] = Real::from(u8::from(r == c)) - dt * a.get(r, c);
+                }
+            }
+            let lu = DenseLu::factor(&m).map_err(|_| StepError::SingularSystem {
+                time: state.time,
+                dt,
+            })?;
+            self.linear = Some((dt, lu));
+        }
+        let (_, lu) = self.linear.as_ref().expect("factored above");
+        let rhs: Vec<Real> = state
+            .to_flat()
+            .iter()
+            .zip(system.offset())
+            .map(|(u, b)| u + dt * b)
+            .collect();
+        state.set_from_flat(&lu.solve(&rhs));
+        state.time += dt;
+        Ok(StepReport {
+            steps_accepted: 1,
+            function_evaluations: 1,
+            last_dt: dt,
+            ..Default::default()
+        })
+    }
+
+    fn step_mechanical(
+        &mut self,
+        system: &MechanicalSystem,
+        state: &mut State,
+        dt: Real,
+    ) -> Result<StepReport, StepError> {
+        let n = state.particle_count();
+        let masses = system
+            .particle_mass()
+            .expect("mechanical systems have masses");
+        let scratch = self.mechanical.get_or_insert_with(|| {
+            let mut filter = Filter::free(n);
+            for i in (0..n).filter(|&i| system.is_pinned(i)) {
+                filter.fix(i);
+            }
+            MechanicalScratch {
+                jacobian: system.new_jacobian(JacobianMode::Definite),
+                matrix: BlockMatrix::zeros(system.pattern().clone()),
+                preconditioner: BlockJacobi::default(),
+                filter,
+                workspace: CgWorkspace::default(),
+                force: vec![DVec3::ZERO; n],
+                rhs: vec![DVec3::ZERO; n],
+                kv: vec![DVec3::ZERO; n],
+                dv: vec![DVec3::ZERO; n],
+            }
+        });
+        system.total_forces(state, &mut scratch.force);
+        system.assemble_jacobian(state, &mut scratch.jacobian);
+
+        // A = M + Δt D + Δt² K
+        scratch.matrix.set_linear_combination(
+            dt,
+            &scratch.jacobian.damping,
+            dt * dt,
+            &scratch.jacobian.stiffness,
+        );
+        let pattern = system.pattern().clone();
+        for (i, m) in masses.iter().enumerate() {
+            scratch.matrix.add_at(
+                pattern.diagonal_slot(i),
+                DMat3::from_diagonal(DVec3::splat(*m)),
+            );
+        }
+        // b = Δt (f − Δt K v)
+        ressort_sparse::LinearOperator::apply(
+            &scratch.jacobian.stiffness,
+            &state.particle_v,
+            &mut scratch.kv,
+        );
+        for ((b, f), kv) in scratch.rhs.iter_mut().zip(&scratch.force).zip(&scratch.kv) {
+            *b = dt * (*f - dt * *kv);
+        }
+        scratch.preconditioner.update(&scratch.matrix);
+        let cg = solve_cg(
+            &scratch.matrix,
+            &scratch.rhs,
+            &mut scratch.dv,
+            &scratch.preconditioner,
+            &scratch.filter,
+            self.cg,
+            &mut scratch.workspace,
+        )
+        .map_err(|source| StepError::LinearSolve {
+            time: state.time,
+            source,
+        })?;
+
+        for i in 0..n {
+            if system.is_pinned(i) {
+                continue;
+            }
+            state.particle_v[i] += scratch.dv[i];
+            state.particle_x[i] += dt * state.particle_v[i];
+        }
+        state.time += dt;
+        Ok(StepReport {
+            steps_accepted: 1,
+            function_evaluations: 1,
+            cg_iterations: cg.iterations as u64,
+            cg_relative_residual: cg.relative_residual,
+            last_dt: dt,
+            ..Default::default()
+        })
+    }
+}
+
+impl Integrator for ImplicitEuler {
+    fn name(&self) -> &'static str {
+        "implicit_euler"
+    }
+
+    fn order(&self) -> u32 {
+        1
+    }
+
+    fn step(
+        &mut self,
+        system: &dyn System,
+        state: &mut State,
+        dt: Real,
+    ) -> Result<StepReport, StepError> {
+        if let Some(linear) = system.as_linear() {
+            return self.step_linear(linear, state, dt);
+        }
+        if let Some(mechanical) = system.as_mechanical() {
+            return self.step_mechanical(mechanical, state, dt);
+        }
+        Err(StepError::Unsupported {
+            integrator: "implicit_euler",
+            reason: "the system offers neither a mechanical form (masses, forces, Jacobians) nor a linear form \
+                     U' = AU + b"
+                .into(),
+        })
+    }
+
+    fn reset(&mut self) {
+        self.mechanical = None;
+        self.linear = None;
+    }
+}

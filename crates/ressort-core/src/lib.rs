@@ -1,0 +1,35 @@
+//! ressort-core: the engine. State, systems, force models and the lecture's full menu of integrators.
+//!
+//! * [`State`] / [`StateDot`] — flat structure-of-arrays unknowns and their rates.
+//! * [`System`] — what integrators consume: `u' = F(t, u)`, plus the mechanical form
+//!   ([`MechanicalSystem`]: masses, pins, forces and Jacobians) or the linear form ([`LinearSystem`]).
+//! * [`ForceModel`] — what physical models implement ([`model`]: gravity, drag, springs).
+//! * [`integrate`] — explicit, symplectic and implicit Euler, midpoint, RK4, Dormand–Prince, step doubling.
+//! * [`Simulation`] — one system driven by one integrator, with statistics and blow-up checks.
+#![forbid(unsafe_code)]
+
+pub mod dense;
+mod error;
+mod force_model;
+pub mod integrate;
+mod linear_system;
+pub mod math;
+mod mechanical_system;
+pub mod model;
+mod simulation;
+mod stability;
+mod state;
+mod system;
+
+pub use error::StepError;
+pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
+pub use integrate::{
+    build_integrator, Integrator, IntegratorKind, IntegratorOptions, StepLogEntry, StepReport,
+};
+pub use linear_system::{LinearSystem, LinearSystemError};
+pub use math::Real;
+pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};
+pub use simulation::{Simulation, SimulationError};
+pub use stability::StabilityAdvice;
+pub use state::{NonFiniteAt, State, StateDot};
+pub use system::{Energy, System};

@@ -1,0 +1,12 @@
+//! Scalar and small-vector types used everywhere (glam, double precision).
+
+pub use glam::{DMat3, DQuat, DVec3};
+
+/// The engine's scalar type.
+pub type Real = f64;
+
+/// `a bᵀ` as a 3×3 matrix.
+#[inline]
+pub fn outer(a: DVec3, b: DVec3) -> DMat3 {
+    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
+}

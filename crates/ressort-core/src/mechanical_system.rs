@@ -1,0 +1,208 @@
+//! `M ẍ = f(x, v)`: point masses, pins and a sum of force models.
+
+use std::sync::Arc;
+
+use ressort_sparse::{BlockMatrix, BlockPattern};
+
+use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
+use crate::math::{DVec3, Real};
+use crate::state::{State, StateDot};
+use crate::system::{Energy, System};
+
+/// Why a mechanical system could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MechanicalSystemError {
+    /// A mass that is not finite and strictly positive.
+    BadMass { particle: usize, mass: Real },
+    /// A pin index outside `0..particle_count`.
+    PinOutOfRange { pin: usize, particle_count: usize },
+}
+
+impl std::fmt::Display for MechanicalSystemError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::BadMass { particle, mass } => {
+                write!(
+                    f,
+                    "mass[{particle}] = {mass}: a mass must be finite and > 0 kg"
+                )
+            }
+            Self::PinOutOfRange {
+                pin,
+                particle_count,
+            } => {
+                write!(
+                    f,
+                    "pin {pin} is out of range: valid point indices are 0..{}",
+                    particle_count.saturating_sub(1)
+                )
+            }
+        }
+    }
+}
+
+impl std::error::Error for MechanicalSystemError {}
+
+/// Lumped point masses with pins, moved by the sum of their force models.
+///
+/// Pinned points have zero position rate and zero acceleration: they stay exactly where they are
+/// under every integrator, and implicit Euler removes them from the linear solve by filtering.
+pub struct MechanicalSystem {
+    particle_mass: Vec<Real>,
+    particle_pinned: Vec<bool>,
+    models: Vec<Box<dyn ForceModel>>,
+    pattern: Arc<BlockPattern>,
+}
+
+impl MechanicalSystem {
+    /// Builds the system and the Jacobian pattern of all its models (once).
+    pub fn new(
+        particle_mass: Vec<Real>,
+        pins: &[usize],
+        mut models: Vec<Box<dyn ForceModel>>,
+    ) -> Result<Self, MechanicalSystemError> {
+        let n = particle_mass.len();
+        if let Some((particle, &mass)) = particle_mass
+            .iter()
+            .enumerate()
+            .find(|(_, m)| !(m.is_finite() && **m > 0.0))
+        {
+            return Err(MechanicalSystemError::BadMass { particle, mass });
+        }
+        let mut particle_pinned = vec![false; n];
+        for &pin in pins {
+            *particle_pinned
+                .get_mut(pin)
+                .ok_or(MechanicalSystemError::PinOutOfRange {
+                    pin,
+                    particle_count: n,
+                })? = true;
+        }
+        let pattern = Arc::new(BlockPattern::from_pairs(
+            n,
+            models.iter().flat_map(|m| m.couplings()),
+        ));
+        for model in &mut models {
+            model.bind(&pattern);
+        }
+        Ok(Self {
+            particle_mass,
+            particle_pinned,
+            models,
+            pattern,
+        })
+    }
+
+    /// Whether point `i` is pinned.
+    pub fn is_pinned(&self, i: usize) -> bool {
+        self.particle_pinned[i]
+    }
+
+    /// Pinned flags, one per point.
+    pub fn pinned(&self) -> &[bool] {
+        &self.particle_pinned
+    }
+
+    /// The force models, in the order their forces are summed.
+    pub fn models(&self) -> &[Box<dyn ForceModel>] {
+        &self.models
+    }
+
+    /// The shared Jacobian pattern.
+    pub fn pattern(&self) -> &Arc<BlockPattern> {
+        &self.pattern
+    }
+
+    fn context(&self) -> ForceContext<'_> {
+        ForceContext {
+            particle_mass: &self.particle_mass,
+        }
+    }
+
+    /// `f ← Σ_models f_model(x, v)` [N], pinned points included (their reaction is the force shown).
+    pub fn total_forces(&self, state: &State, f: &mut [DVec3]) {
+        f.fill(DVec3::ZERO);
+        let ctx = self.context();
+        for model in &self.models {
+            model.add_forces(&ctx, state, f);
+        }
+    }
+
+    /// An all-zero Jacobian on this system's pattern.
+    pub fn new_jacobian(&self, mode: JacobianMode) -> ForceJacobian {
+        ForceJacobian {
+            stiffness: BlockMatrix::zeros(self.pattern.clone()),
+            damping: BlockMatrix::zeros(self.pattern.clone()),
+            mode,
+        }
+    }
+
+    /// Re-assembles `K` and `D` at `state` (values only; no allocation).
+    pub fn assemble_jacobian(&self, state: &State, jac: &mut ForceJacobian) {
+        jac.stiffness.set_zero();
+        jac.damping.set_zero();
+        let ctx = self.context();
+        for model in &self.models {
+            model.add_jacobian(&ctx, state, jac);
+        }
+    }
+
+    /// Sum of the models' potential energies [J].
+    pub fn potential_energy(&self, state: &State) -> Real {
+        let ctx = self.context();
+        self.models
+            .iter()
+            .map(|m| m.potential_energy(&ctx, state))
+            .sum()
+    }
+}
+
+impl System for MechanicalSystem {
+    fn particle_count(&self) -> usize {
+        self.particle_mass.len()
+    }
+
+    fn eval(&self, state: &State, rate: &mut StateDot) {
+        self.total_forces(state, &mut rate.particle_dv);
+        for i in 0..self.particle_mass.len() {
+            if self.particle_pinned[i] {
+                rate.particle_dx[i] = DVec3::ZERO;
+                rate.particle_dv[i] = DVec3::ZERO;
+            } else {
+                rate.particle_dx[i] = state.particle_v[i];
+                rate.particle_dv[i] /= self.particle_mass[i];
+            }
+        }
+    }
+
+    fn position_rate(&self, state: &State, dx: &mut [DVec3]) {
+        for (i, dxi) in dx.iter_mut().enumerate() {
+            *dxi = if self.particle_pinned[i] {
+                DVec3::ZERO
+            } else {
+                state.particle_v[i]
+            };
+        }
+    }
+
+    fn as_mechanical(&self) -> Option<&MechanicalSystem> {
+        Some(self)
+    }
+
+    fn energy(&self, state: &State) -> Option<Energy> {
+        let kinetic = self
+            .particle_mass
+            .iter()
+            .zip(&state.particle_v)
+            .map(|(m, v)| 0.5 * m * v.length_squared())
+            .sum();
+        Some(Energy {
+            kinetic,
+            potential: self.potential_energy(state),
+        })
+    }
+
+    fn particle_mass(&self) -> Option<&[Real]> {
+        Some(&self.particle_mass)
+    }
+}

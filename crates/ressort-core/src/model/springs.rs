@@ -1,0 +1,324 @@
+//! Springs between point masses with rest length, stiffness and damping along the spring.
+//!
+//! For a spring from point i to point j (lecture §3, cloth formula), with `d = xⱼ − xᵢ`, `l = |d|`,
+//! `u = d / l`, relative velocity `w = vⱼ − vᵢ`, rest length `L`, stiffness `k` and damping `c`:
+//!
+//! ```text
+//! s   = k (l − L) + c (w·u)          tension [N]
+//! fᵢ  = s u,   fⱼ = −s u             E = ½ k (l − L)²
+//! ```
+//!
+//! Exact Jacobian, with `P = I − u uᵀ` and `∂u/∂d = P / l`:
+//!
+//! ```text
+//! J = ∂fᵢ/∂xⱼ = k u uᵀ + (c / l) u (P w)ᵀ + (s / l) P
+//! K = −∂f/∂x = [[ J, −J], [−J,  J]]           (rows i, j; columns i, j)
+//! D = −∂f/∂v = c [[ uuᵀ, −uuᵀ], [−uuᵀ, uuᵀ]]
+//! ```
+//!
+//! In [`JacobianMode::Definite`] the damping terms of `J` (which break symmetry) are dropped and the
+//! transverse term is clamped to `k max(0, 1 − L/l) P`, so a compressed spring never makes `K`
+//! indefinite (the standard treatment of Choi & Ko 2002, §4.2); `K` is then symmetric positive
+//! semi-definite and implicit Euler's matrix `M + h D + h² K` is SPD.
+
+use rayon::prelude::*;
+use ressort_sparse::BlockPattern;
+
+use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
+use crate::math::{outer, DMat3, DVec3, Real};
+use crate::state::State;
+
+/// Springs above this count are evaluated in parallel (per spring, then gathered in spring order, so
+/// the sums are identical at any thread count).
+const PARALLEL_MIN_SPRINGS: usize = 4096;
+
+/// Why a spring set could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SpringError {
+    /// An end index outside the points.
+    EndOutOfRange {
+        spring: usize,
+        end: usize,
+        particle_count: usize,
+    },
+    /// Both ends are the same point.
+    SelfLoop { spring: usize, point: usize },
+    /// A rest length, stiffness or damping that is negative or not finite, or a zero rest length.
+    BadParameter {
+        spring: usize,
+        field: &'static str,
+        value: Real,
+        valid: &'static str,
+    },
+}
+
+impl std::fmt::Display for SpringError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::EndOutOfRange { spring, end, particle_count } => write!(
+                f,
+                "springs[{spring}] refers to point {end}, but there are {particle_count} points (valid: 0..{})",
+                particle_count.saturating_sub(1)
+            ),
+            Self::SelfLoop { spring, point } => write!(f, "springs[{spring}] joins point {point} to itself"),
+            Self::BadParameter { spring, field, value, valid } => {
+                write!(f, "{field}[{spring}] = {value}: must be {valid}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SpringError {}
+
+/// A set of springs with global point indices.
+#[derive(Clone, Debug)]
+pub struct Springs {
+    spring_ends: Vec<[usize; 2]>,
+    spring_rest_length: Vec<Real>,
+    spring_stiffness: Vec<Real>,
+    spring_damping: Vec<Real>,
+    /// Slots of blocks (i,i), (j,j), (i,j), (j,i), filled by `bind`.
+    spring_slots: Vec<[usize; 4]>,
+}
+
+/// One spring's contribution, computed independently of every other spring.
+struct SpringForce {
+    force_on_i: DVec3,
+}
+
+struct SpringJacobian {
+    j: DMat3,
+    d: DMat3,
+}
+
+impl Springs {
+    /// Validates and builds the springs; `particle_count` bounds the end indices.
+    pub fn new(
+        particle_count: usize,
+        spring_ends: Vec<[usize; 2]>,
+        spring_rest_length: Vec<Real>,
+        spring_stiffness: Vec<Real>,
+        spring_damping: Vec<Real>,
+    ) -> Result<Self, SpringError> {
+        let count = spring_ends.len();
+        debug_assert!(
+            spring_rest_length.len() == count
+                && spring_stiffness.len() == count
+                && spring_damping.len() == count
+        );
+        for (spring, &[i, j]) in spring_ends.iter().enumerate() {
+            for end in [i, j] {
+                if end >= particle_count {
+                    return Err(SpringError::EndOutOfRange {
+                        spring,
+                        end,
+                        particle_count,
+                    });
+                }
+            }
+            if i == j {
+                return Err(SpringError::SelfLoop { spring, point: i });
+            }
+            let checks = [
+                (
+                    "rest_lengths",
+                    spring_rest_length[spring],
+                    spring_rest_length[spring] > 0.0,
+                    "finite and > 0 m",
+                ),
+                (
+                    "stiffness",
+                    spring_stiffness[spring],
+                    spring_stiffness[spring] >= 0.0,
+                    "finite and >= 0 N/m",
+                ),
+                (
+                    "damping",
+                    spring_damping[spring],
+                    spring_damping[spring] >= 0.0,
+                    "finite and >= 0 N·s/m",
+                ),
+            ];
+            for (field, value, ok, valid) in checks {
+                if !(ok && value.is_finite()) {
+                    return Err(SpringError::BadParameter {
+                        spring,
+                        field,
+                        value,
+                        valid,
+                    });
+                }
+            }
+        }
+        Ok(Self {
+            spring_ends,
+            spring_rest_length,
+            spring_stiffness,
+            spring_damping,
+            spring_slots: Vec::new(),
+        })
+    }
+
+    /// Number of springs.
+    pub fn spring_count(&self) -> usize {
+        self.spring_ends.len()
+    }
+
+    /// End points of each spring.
+    pub fn ends(&self) -> &[[usize; 2]] {
+        &self.spring_ends
+    }
+
+    /// Rest length of each spring [m].
+    pub fn rest_lengths(&self) -> &[Real] {
+        &self.spring_rest_length
+    }
+
+    /// `l / L` of each spring at `state`.
+    pub fn stretch_ratios(&self, state: &State) -> Vec<Real> {
+        self.spring_ends
+            .iter()
+            .zip(&self.spring_rest_length)
+            .map(|(&[i, j], rest)| (state.particle_x[j] - state.particle_x[i]).length() / rest)
+            .collect()
+    }
+
+    fn force(&self, s: usize, state: &State) -> SpringForce {
+        let [i, j] = self.spring_ends[s];
+        let d = state.particle_x[j] - state.particle_x[i];
+        let l = d.length();
+        if l <= Real::EPSILON * self.spring_rest_length[s] {
+            // Coincident ends: the direction is undefined and the force is taken as zero.
+            return SpringForce {
+                force_on_i: DVec3::ZERO,
+            };
+        }
+        let u = d / l;
+        let w = state.particle_v[j] - state.particle_v[i];
+        let tension = self.spring_stiffness[s] * (l - self.spring_rest_length[s])
+            + self.spring_damping[s] * w.dot(u);
+        SpringForce {
+            force_on_i: tension * u,
+        }
+    }
+
+    fn jacobian(&self, s: usize, state: &State, mode: JacobianMode) -> SpringJacobian {
+        let [i, j] = self.spring_ends[s];
+        let (k, c, rest) = (
+            self.spring_stiffness[s],
+            self.spring_damping[s],
+            self.spring_rest_length[s],
+        );
+        let d = state.particle_x[j] - state.particle_x[i];
+        let l = d.length();
+        if l <= Real::EPSILON * rest {
+            return SpringJacobian {
+                j: DMat3::ZERO,
+                d: DMat3::ZERO,
+            };
+        }
+        let u = d / l;
+        let uu = outer(u, u);
+        let p = DMat3::IDENTITY - uu;
+        let j = match mode {
+            JacobianMode::Exact => {
+                let w = state.particle_v[j] - state.particle_v[i];
+                let tension = k * (l - rest) + c * w.dot(u);
+                uu * k + outer(u, p * w) * (c / l) + p * (tension / l)
+            }
+            JacobianMode::Definite => uu * k + p * (k * (1.0 - rest / l).max(0.0)),
+        };
+        SpringJacobian { j, d: uu * c }
+    }
+}
+
+impl ForceModel for Springs {
+    fn name(&self) -> &'static str {
+        "springs"
+    }
+
+    fn couplings(&self) -> Vec<(usize, usize)> {
+        self.spring_ends.iter().map(|&[i, j]| (i, j)).collect()
+    }
+
+    fn bind(&mut self, pattern: &BlockPattern) {
+        self.spring_slots = self
+            .spring_ends
+            .iter()
+            .map(|&[i, j]| {
+                let slot = |a, b| {
+                    pattern
+                        .slot(a, b)
+                        .expect("spring couplings are in the pattern")
+                };
+                [
+                    pattern.diagonal_slot(i),
+                    pattern.diagonal_slot(j),
+                    slot(i, j),
+                    slot(j, i),
+                ]
+            })
+            .collect();
+    }
+
+    fn add_forces(&self, _ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
+        let scatter = |f: &mut [DVec3], s: usize, sf: SpringForce| {
+            let [i, j] = self.spring_ends[s];
+            f[i] += sf.force_on_i;
+            f[j] -= sf.force_on_i;
+        };
+        if self.spring_count() < PARALLEL_MIN_SPRINGS {
+            for s in 0..self.spring_count() {
+                scatter(f, s, self.force(s, state));
+            }
+        } else {
+            let forces: Vec<SpringForce> = (0..self.spring_count())
+                .into_par_iter()
+                .map(|s| self.force(s, state))
+                .collect();
+            for (s, sf) in forces.into_iter().enumerate() {
+                scatter(f, s, sf);
+            }
+        }
+    }
+
+    fn add_jacobian(&self, _ctx: &ForceContext, state: &State, jac: &mut ForceJacobian) {
+        debug_assert_eq!(
+            self.spring_slots.len(),
+            self.spring_count(),
+            "bind() runs before assembly"
+        );
+        let mode = jac.mode;
+        let mut scatter = |s: usize, sj: SpringJacobian| {
+            let [ii, jj, ij, ji] = self.spring_slots[s];
+            for (slot, sign) in [(ii, 1.0), (jj, 1.0), (ij, -1.0), (ji, -1.0)] {
+                jac.stiffness.add_at(slot, sj.j * sign);
+                jac.damping.add_at(slot, sj.d * sign);
+            }
+        };
+        if self.spring_count() < PARALLEL_MIN_SPRINGS {
+            for s in 0..self.spring_count() {
+                scatter(s, self.jacobian(s, state, mode));
+            }
+        } else {
+            let blocks: Vec<SpringJacobian> = (0..self.spring_count())
+                .into_par_iter()
+                .map(|s| self.jacobian(s, state, mode))
+                .collect();
+            for (s, sj) in blocks.into_iter().enumerate() {
+                scatter(s, sj);
+            }
+        }
+    }
+
+    fn potential_energy(&self, _ctx: &ForceContext, state: &State) -> Real {
+        (0..self.spring_count())
+            .map(|s| {
+                let [i, j] = self.spring_ends[s];
+                let stretch = (state.particle_x[j] - state.particle_x[i]).length()
+                    - self.spring_rest_length[s];
+                0.5 * self.spring_stiffness[s] * stretch * stretch
+            })
+            .sum()
+    }
+}

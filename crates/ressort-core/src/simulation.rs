@@ -1,0 +1,247 @@
+//! The driver: one system, one integrator, its state, accumulated statistics and blow-up checks.
+//!
+//! `World` (scene files, many objects, colliders, frames) builds on this; scripts use it directly.
+
+use crate::error::StepError;
+use crate::integrate::{
+    build_integrator, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry,
+    StepReport,
+};
+use crate::math::Real;
+use crate::stability::StabilityAdvice;
+use crate::state::State;
+use crate::system::{Energy, System};
+
+/// Why a simulation could not be built.
+#[derive(Debug)]
+pub enum SimulationError {
+    /// An integrator option or the step is invalid.
+    Option(OptionError),
+    /// The state does not match the system.
+    StateMismatch { system: usize, state: usize },
+    /// The thread pool could not be started.
+    Threads(String),
+}
+
+impl std::fmt::Display for SimulationError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Option(e) => e.fmt(f),
+            Self::StateMismatch { system, state } => {
+                write!(
+                    f,
+                    "the state has {state} points but the system has {system}"
+                )
+            }
+            Self::Threads(e) => write!(f, "threads: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for SimulationError {}
+
+impl From<OptionError> for SimulationError {
+    fn from(e: OptionError) -> Self {
+        Self::Option(e)
+    }
+}
+
+/// Energy may not grow by more than this factor of the initial energy scale (or this many J per kg of
+/// mass, whichever is larger) before a run is declared unstable: a passive system never gains energy.
+const RUNAWAY_ENERGY_FACTOR: Real = 10.0;
+const RUNAWAY_ENERGY_PER_KG: Real = 100.0;
+
+/// A system advanced in time by one integrator.
+pub struct Simulation {
+    system: Box<dyn System>,
+    kind: IntegratorKind,
+    integrator: Box<dyn Integrator>,
+    state: State,
+    initial_state: State,
+    dt: Real,
+    stats: StepReport,
+    check_energy: bool,
+    energy_limit: Option<(Real, Real)>,
+    pool: rayon::ThreadPool,
+}
+
+impl Simulation {
+    /// `dt` is the step of fixed-step schemes, and the output interval of `step()` for adaptive ones.
+    /// `threads = 0` uses every core; the result does not depend on it.
+    pub fn new(
+        system: Box<dyn System>,
+        state: State,
+        kind: IntegratorKind,
+        options: &IntegratorOptions,
+        dt: Real,
+        threads: usize,
+    ) -> Result<Self, SimulationError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(OptionError {
+                option: "dt",
+                message: format!("{dt} is not valid; must be finite and > 0 s"),
+            }
+            .into());
+        }
+        if system.particle_count() != state.particle_count() {
+            return Err(SimulationError::StateMismatch {
+                system: system.particle_count(),
+                state: state.particle_count(),
+            });
+        }
+        let integrator = build_integrator(kind, options)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| SimulationError::Threads(e.to_string()))?;
+        let energy_limit = system.energy(&state).map(|e| {
+            let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
+            let scale = (RUNAWAY_ENERGY_FACTOR * (e.kinetic.abs() + e.potential.abs()))
+                .max(RUNAWAY_ENERGY_PER_KG * mass);
+            (e.total(), e.total() + scale)
+        });
+        Ok(Self {
+            system,
+            kind,
+            integrator,
+            initial_state: state.clone(),
+            state,
+            dt,
+            stats: StepReport::default(),
+            check_energy: true,
+            energy_limit,
+            pool,
+        })
+    }
+
+    /// Turns the runaway-energy check off (non-finite values are always caught). For studies that want
+    /// to watch an unstable scheme diverge.
+    pub fn set_check_energy(&mut self, on: bool) {
+        self.check_energy = on;
+    }
+
+    /// The integrator's kind.
+    pub fn integrator_kind(&self) -> IntegratorKind {
+        self.kind
+    }
+
+    /// The step (or output interval) [s].
+    pub fn dt(&self) -> Real {
+        self.dt
+    }
+
+    /// Current state.
+    pub fn state(&self) -> &State {
+        &self.state
+    }
+
+    /// The system.
+    pub fn system(&self) -> &dyn System {
+        self.system.as_ref()
+    }
+
+    /// Statistics accumulated since the start.
+    pub fn stats(&self) -> &StepReport {
+        &self.stats
+    }
+
+    /// Internal steps logged by an adaptive integrator.
+    pub fn step_log(&self) -> &[StepLogEntry] {
+        self.integrator.step_log()
+    }
+
+    /// Energy of the current state, when the system defines it.
+    pub fn energy(&self) -> Option<Energy> {
+        self.system.energy(&self.state)
+    }
+
+    /// Advances by `dt` (one step, or the adaptive scheme's own steps over `dt`).
+    pub fn step(&mut self) -> Result<StepReport, StepError> {
+        let dt = self.dt;
+        self.advance_by(dt)
+    }
+
+    /// Advances to time `t` exactly. Fixed-step schemes take steps of `dt`, the last one shortened.
+    pub fn advance_to(&mut self, t: Real) -> Result<StepReport, StepError> {
+        let mut total = StepReport::default();
+        if self.kind.is_adaptive() {
+            let span = t - self.state.time;
+            if span > 0.0 {
+                total.merge(&self.advance_by(span)?);
+            }
+            return Ok(total);
+        }
+        loop {
+            let remaining = t - self.state.time;
+            if remaining <= 1e-9 * self.dt {
+                break;
+            }
+            let h = if remaining < self.dt * (1.0 + 1e-6) {
+                remaining
+            } else {
+                self.dt
+            };
+            total.merge(&self.advance_by(h)?);
+        }
+        Ok(total)
+    }
+
+    fn advance_by(&mut self, h: Real) -> Result<StepReport, StepError> {
+        let Self {
+            system,
+            integrator,
+            state,
+            pool,
+            ..
+        } = self;
+        let result = pool.install(|| integrator.step(system.as_ref(), state, h));
+        let report = result.map_err(|e| self.with_advice(e))?;
+        self.stats.merge(&report);
+        self.check()?;
+        Ok(report)
+    }
+
+    /// The phase that catches blow-ups: non-finite values, or energy far above anything the system
+    /// could have gained.
+    fn check(&self) -> Result<(), StepError> {
+        if let Some(at) = self.state.find_non_finite() {
+            return Err(self.with_advice(StepError::NonFinite {
+                time: self.state.time,
+                at,
+                advice: None,
+            }));
+        }
+        if let (true, Some((initial_energy, limit))) = (self.check_energy, self.energy_limit) {
+            if let Some(e) = self.system.energy(&self.state) {
+                let energy = e.total();
+                if !energy.is_finite() || energy > limit {
+                    let err = StepError::Unstable {
+                        time: self.state.time,
+                        energy,
+                        initial_energy,
+                        advice: None,
+                    };
+                    return Err(self.with_advice(err));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The stability bounds at the initial state, when the system is mechanical.
+    pub fn stability_advice(&self) -> Option<StabilityAdvice> {
+        self.system
+            .as_mechanical()
+            .map(|m| StabilityAdvice::of(m, &self.initial_state))
+    }
+
+    fn with_advice(&self, error: StepError) -> StepError {
+        match self.stability_advice() {
+            Some(advice) => error.with_advice(advice.advise(self.kind, self.dt)),
+            None => error.with_advice(format!(
+                "try a smaller step than dt = {} s or implicit_euler",
+                self.dt
+            )),
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! Integration tests of the engine core, one module per topic.

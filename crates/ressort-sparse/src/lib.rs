@@ -1,0 +1,26 @@
+//! Block-3×3 sparse linear algebra for ressort: no physics here.
+//!
+//! * [`BlockPattern`] — the sparsity pattern, built once from connectivity (block rows in CSR form,
+//!   sorted columns, diagonal always present).
+//! * [`BlockMatrix`] — values over a shared pattern; re-assembled each step by slot index, without
+//!   search or allocation ([`BlockPattern::slot`] is looked up once, when a model binds to the pattern).
+//! * [`LinearOperator`] — anything that applies `y = A x` on block vectors; [`BlockMatrix`] is one.
+//! * [`solve_cg`] — preconditioned conjugate gradient with constraint filtering (Baraff & Witkin 1998,
+//!   §5.3), block-Jacobi preconditioner, and errors that say why it stopped.
+#![forbid(unsafe_code)]
+
+mod cg;
+mod matrix;
+mod pattern;
+mod preconditioner;
+
+pub use cg::{solve_cg, CgError, CgParams, CgReport, CgWorkspace};
+pub use matrix::{BlockMatrix, LinearOperator};
+pub use pattern::BlockPattern;
+pub use preconditioner::{BlockJacobi, Filter};
+
+/// Block vectors: one 3-vector per block row.
+pub type BlockVec = Vec<glam::DVec3>;
+
+/// Rows below this count are processed serially: thread start-up costs more than it saves.
+pub const PARALLEL_MIN_ROWS: usize = 2048;
