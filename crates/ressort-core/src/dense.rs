@@ -13,10 +13,7 @@ pub struct DenseMatrix {
 impl DenseMatrix {
     /// `size × size` zeros.
     pub fn zeros(size: usize) -> Self {
-        Self {
-            size,
-            data: vec![0.0; size * size],
-        }
+        Self { size, data: vec![0.0; size * size] }
     }
 
     /// Entry `(r, c)`.
@@ -28,11 +25,7 @@ impl DenseMatrix {
     /// `y ← A x`.
     pub fn multiply(&self, x: &[Real], y: &mut [Real]) {
         for (r, yr) in y.iter_mut().enumerate() {
-            *yr = self.data[r * self.size..(r + 1) * self.size]
-                .iter()
-                .zip(x)
-                .map(|(a, b)| a * b)
-                .sum();
+            *yr = self.data[r * self.size..(r + 1) * self.size].iter().zip(x).map(|(a, b)| a * b).sum();
         }
     }
 }
@@ -57,9 +50,7 @@ impl DenseLu {
         let mut lu = a.clone();
         let mut permutation: Vec<usize> = (0..n).collect();
         for col in 0..n {
-            let pivot = (col..n)
-                .max_by(|&p, &q| lu.get(p, col).abs().total_cmp(&lu.get(q, col).abs()))
-                .unwrap_or(col);
+            let pivot = (col..n).max_by(|&p, &q| lu.get(p, col).abs().total_cmp(&lu.get(q, col).abs())).unwrap_or(col);
             if lu.get(pivot, col) == 0.0 || !lu.get(pivot, col).is_finite() {
                 return Err(SingularMatrix { column: col });
             }

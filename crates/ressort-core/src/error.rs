@@ -10,31 +10,13 @@ use crate::state::NonFiniteAt;
 #[derive(Clone, Debug, PartialEq)]
 pub enum StepError {
     /// A position, velocity or right-hand side became NaN or infinite.
-    NonFinite {
-        time: Real,
-        at: NonFiniteAt,
-        advice: Option<String>,
-    },
+    NonFinite { time: Real, at: NonFiniteAt, advice: Option<String> },
     /// Energy grew far beyond what the system can gain: the integrator is unstable at this step.
-    Unstable {
-        time: Real,
-        energy: Real,
-        initial_energy: Real,
-        advice: Option<String>,
-    },
+    Unstable { time: Real, energy: Real, initial_energy: Real, advice: Option<String> },
     /// The adaptive step fell below `dt_min` while the error stayed above tolerance.
-    StepTooSmall {
-        time: Real,
-        dt: Real,
-        dt_min: Real,
-        error_norm: Real,
-    },
+    StepTooSmall { time: Real, dt: Real, dt_min: Real, error_norm: Real },
     /// Too many consecutive rejected steps.
-    TooManyRejections {
-        time: Real,
-        dt: Real,
-        rejections: usize,
-    },
+    TooManyRejections { time: Real, dt: Real, rejections: usize },
     /// More internal steps than `max_steps` in one call.
     TooManySteps { time: Real, max_steps: usize },
     /// Implicit Euler's linear solve failed.
@@ -42,10 +24,7 @@ pub enum StepError {
     /// `I − Δt A` is singular for the linear form.
     SingularSystem { time: Real, dt: Real },
     /// The integrator cannot run on this system.
-    Unsupported {
-        integrator: &'static str,
-        reason: String,
-    },
+    Unsupported { integrator: &'static str, reason: String },
 }
 
 impl StepError {
@@ -84,10 +63,7 @@ impl std::fmt::Display for StepError {
                 advice(f, a)
             }
             Self::Unstable { time, energy, initial_energy, advice: a } => {
-                write!(
-                    f,
-                    "unstable: total energy grew from {initial_energy:.6e} J to {energy:.6e} J by t = {time} s"
-                )?;
+                write!(f, "unstable: total energy grew from {initial_energy:.6e} J to {energy:.6e} J by t = {time} s")?;
                 advice(f, a)
             }
             Self::StepTooSmall { time, dt, dt_min, error_norm } => write!(

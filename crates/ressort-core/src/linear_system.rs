@@ -12,11 +12,7 @@ use crate::system::System;
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum LinearSystemError {
     /// `A` is not `6n × 6n` or `b` is not of length `6n`.
-    Shape {
-        expected: usize,
-        matrix: (usize, usize),
-        offset: usize,
-    },
+    Shape { expected: usize, matrix: (usize, usize), offset: usize },
     /// An entry of `A` or `b` is NaN or infinite.
     NonFinite { what: &'static str, index: usize },
 }
@@ -47,20 +43,11 @@ pub struct LinearSystem {
 
 impl LinearSystem {
     /// `a` is row-major `6n × 6n`, `b` of length `6n`, for `n = particle_count`.
-    pub fn new(
-        particle_count: usize,
-        a: Vec<Real>,
-        a_rows: usize,
-        b: Vec<Real>,
-    ) -> Result<Self, LinearSystemError> {
+    pub fn new(particle_count: usize, a: Vec<Real>, a_rows: usize, b: Vec<Real>) -> Result<Self, LinearSystemError> {
         let m = 6 * particle_count;
         let a_cols = a.len().checked_div(a_rows).unwrap_or(0);
         if a_rows != m || a.len() != m * m || b.len() != m {
-            return Err(LinearSystemError::Shape {
-                expected: m,
-                matrix: (a_rows, a_cols),
-                offset: b.len(),
-            });
+            return Err(LinearSystemError::Shape { expected: m, matrix: (a_rows, a_cols), offset: b.len() });
         }
         if let Some(index) = a.iter().position(|v| !v.is_finite()) {
             return Err(LinearSystemError::NonFinite { what: "A", index });
@@ -68,11 +55,7 @@ impl LinearSystem {
         if let Some(index) = b.iter().position(|v| !v.is_finite()) {
             return Err(LinearSystemError::NonFinite { what: "b", index });
         }
-        Ok(Self {
-            particle_count,
-            matrix: DenseMatrix { size: m, data: a },
-            offset: b,
-        })
+        Ok(Self { particle_count, matrix: DenseMatrix { size: m, data: a }, offset: b })
     }
 
     /// `A`.

@@ -22,20 +22,10 @@ impl std::fmt::Display for MechanicalSystemError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Self::BadMass { particle, mass } => {
-                write!(
-                    f,
-                    "mass[{particle}] = {mass}: a mass must be finite and > 0 kg"
-                )
+                write!(f, "mass[{particle}] = {mass}: a mass must be finite and > 0 kg")
             }
-            Self::PinOutOfRange {
-                pin,
-                particle_count,
-            } => {
-                write!(
-                    f,
-                    "pin {pin} is out of range: valid point indices are 0..{}",
-                    particle_count.saturating_sub(1)
-                )
+            Self::PinOutOfRange { pin, particle_count } => {
+                write!(f, "pin {pin} is out of range: valid point indices are 0..{}", particle_count.saturating_sub(1))
             }
         }
     }
@@ -62,35 +52,19 @@ impl MechanicalSystem {
         mut models: Vec<Box<dyn ForceModel>>,
     ) -> Result<Self, MechanicalSystemError> {
         let n = particle_mass.len();
-        if let Some((particle, &mass)) = particle_mass
-            .iter()
-            .enumerate()
-            .find(|(_, m)| !(m.is_finite() && **m > 0.0))
-        {
+        if let Some((particle, &mass)) = particle_mass.iter().enumerate().find(|(_, m)| !(m.is_finite() && **m > 0.0)) {
             return Err(MechanicalSystemError::BadMass { particle, mass });
         }
         let mut particle_pinned = vec![false; n];
         for &pin in pins {
-            *particle_pinned
-                .get_mut(pin)
-                .ok_or(MechanicalSystemError::PinOutOfRange {
-                    pin,
-                    particle_count: n,
-                })? = true;
+            *particle_pinned.get_mut(pin).ok_or(MechanicalSystemError::PinOutOfRange { pin, particle_count: n })? =
+                true;
         }
-        let pattern = Arc::new(BlockPattern::from_pairs(
-            n,
-            models.iter().flat_map(|m| m.couplings()),
-        ));
+        let pattern = Arc::new(BlockPattern::from_pairs(n, models.iter().flat_map(|m| m.couplings())));
         for model in &mut models {
             model.bind(&pattern);
         }
-        Ok(Self {
-            particle_mass,
-            particle_pinned,
-            models,
-            pattern,
-        })
+        Ok(Self { particle_mass, particle_pinned, models, pattern })
     }
 
     /// Whether point `i` is pinned.
@@ -114,9 +88,7 @@ impl MechanicalSystem {
     }
 
     fn context(&self) -> ForceContext<'_> {
-        ForceContext {
-            particle_mass: &self.particle_mass,
-        }
+        ForceContext { particle_mass: &self.particle_mass }
     }
 
     /// `f ← Σ_models f_model(x, v)` [N], pinned points included (their reaction is the force shown).
@@ -150,10 +122,7 @@ impl MechanicalSystem {
     /// Sum of the models' potential energies [J].
     pub fn potential_energy(&self, state: &State) -> Real {
         let ctx = self.context();
-        self.models
-            .iter()
-            .map(|m| m.potential_energy(&ctx, state))
-            .sum()
+        self.models.iter().map(|m| m.potential_energy(&ctx, state)).sum()
     }
 }
 
@@ -177,11 +146,7 @@ impl System for MechanicalSystem {
 
     fn position_rate(&self, state: &State, dx: &mut [DVec3]) {
         for (i, dxi) in dx.iter_mut().enumerate() {
-            *dxi = if self.particle_pinned[i] {
-                DVec3::ZERO
-            } else {
-                state.particle_v[i]
-            };
+            *dxi = if self.particle_pinned[i] { DVec3::ZERO } else { state.particle_v[i] };
         }
     }
 
@@ -190,16 +155,8 @@ impl System for MechanicalSystem {
     }
 
     fn energy(&self, state: &State) -> Option<Energy> {
-        let kinetic = self
-            .particle_mass
-            .iter()
-            .zip(&state.particle_v)
-            .map(|(m, v)| 0.5 * m * v.length_squared())
-            .sum();
-        Some(Energy {
-            kinetic,
-            potential: self.potential_energy(state),
-        })
+        let kinetic = self.particle_mass.iter().zip(&state.particle_v).map(|(m, v)| 0.5 * m * v.length_squared()).sum();
+        Some(Energy { kinetic, potential: self.potential_energy(state) })
     }
 
     fn particle_mass(&self) -> Option<&[Real]> {

@@ -4,8 +4,7 @@
 
 use crate::error::StepError;
 use crate::integrate::{
-    build_integrator, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry,
-    StepReport,
+    build_integrator, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
 };
 use crate::math::Real;
 use crate::stability::StabilityAdvice;
@@ -28,10 +27,7 @@ impl std::fmt::Display for SimulationError {
         match self {
             Self::Option(e) => e.fmt(f),
             Self::StateMismatch { system, state } => {
-                write!(
-                    f,
-                    "the state has {state} points but the system has {system}"
-                )
+                write!(f, "the state has {state} points but the system has {system}")
             }
             Self::Threads(e) => write!(f, "threads: {e}"),
         }
@@ -77,11 +73,9 @@ impl Simulation {
         threads: usize,
     ) -> Result<Self, SimulationError> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(OptionError {
-                option: "dt",
-                message: format!("{dt} is not valid; must be finite and > 0 s"),
-            }
-            .into());
+            return Err(
+                OptionError { option: "dt", message: format!("{dt} is not valid; must be finite and > 0 s") }.into()
+            );
         }
         if system.particle_count() != state.particle_count() {
             return Err(SimulationError::StateMismatch {
@@ -96,8 +90,8 @@ impl Simulation {
             .map_err(|e| SimulationError::Threads(e.to_string()))?;
         let energy_limit = system.energy(&state).map(|e| {
             let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
-            let scale = (RUNAWAY_ENERGY_FACTOR * (e.kinetic.abs() + e.potential.abs()))
-                .max(RUNAWAY_ENERGY_PER_KG * mass);
+            let scale =
+                (RUNAWAY_ENERGY_FACTOR * (e.kinetic.abs() + e.potential.abs())).max(RUNAWAY_ENERGY_PER_KG * mass);
             (e.total(), e.total() + scale)
         });
         Ok(Self {
@@ -176,24 +170,14 @@ impl Simulation {
             if remaining <= 1e-9 * self.dt {
                 break;
             }
-            let h = if remaining < self.dt * (1.0 + 1e-6) {
-                remaining
-            } else {
-                self.dt
-            };
+            let h = if remaining < self.dt * (1.0 + 1e-6) { remaining } else { self.dt };
             total.merge(&self.advance_by(h)?);
         }
         Ok(total)
     }
 
     fn advance_by(&mut self, h: Real) -> Result<StepReport, StepError> {
-        let Self {
-            system,
-            integrator,
-            state,
-            pool,
-            ..
-        } = self;
+        let Self { system, integrator, state, pool, .. } = self;
         let result = pool.install(|| integrator.step(system.as_ref(), state, h));
         let report = result.map_err(|e| self.with_advice(e))?;
         self.stats.merge(&report);
@@ -205,22 +189,13 @@ impl Simulation {
     /// could have gained.
     fn check(&self) -> Result<(), StepError> {
         if let Some(at) = self.state.find_non_finite() {
-            return Err(self.with_advice(StepError::NonFinite {
-                time: self.state.time,
-                at,
-                advice: None,
-            }));
+            return Err(self.with_advice(StepError::NonFinite { time: self.state.time, at, advice: None }));
         }
         if let (true, Some((initial_energy, limit))) = (self.check_energy, self.energy_limit) {
             if let Some(e) = self.system.energy(&self.state) {
                 let energy = e.total();
                 if !energy.is_finite() || energy > limit {
-                    let err = StepError::Unstable {
-                        time: self.state.time,
-                        energy,
-                        initial_energy,
-                        advice: None,
-                    };
+                    let err = StepError::Unstable { time: self.state.time, energy, initial_energy, advice: None };
                     return Err(self.with_advice(err));
                 }
             }
@@ -230,18 +205,13 @@ impl Simulation {
 
     /// The stability bounds at the initial state, when the system is mechanical.
     pub fn stability_advice(&self) -> Option<StabilityAdvice> {
-        self.system
-            .as_mechanical()
-            .map(|m| StabilityAdvice::of(m, &self.initial_state))
+        self.system.as_mechanical().map(|m| StabilityAdvice::of(m, &self.initial_state))
     }
 
     fn with_advice(&self, error: StepError) -> StepError {
         match self.stability_advice() {
             Some(advice) => error.with_advice(advice.advise(self.kind, self.dt)),
-            None => error.with_advice(format!(
-                "try a smaller step than dt = {} s or implicit_euler",
-                self.dt
-            )),
+            None => error.with_advice(format!("try a smaller step than dt = {} s or implicit_euler", self.dt)),
         }
     }
 }

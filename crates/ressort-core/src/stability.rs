@@ -33,26 +33,20 @@ impl StabilityAdvice {
     pub fn of(system: &MechanicalSystem, state: &State) -> Self {
         let mut jac = system.new_jacobian(JacobianMode::Definite);
         system.assemble_jacobian(state, &mut jac);
-        let masses =
-            crate::system::System::particle_mass(system).expect("mechanical systems have masses");
+        let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
         let pattern = system.pattern().clone();
         let row_bound = |m: &ressort_sparse::BlockMatrix| {
             let mut bound: Real = 0.0;
             for i in (0..pattern.row_count()).filter(|&i| !system.is_pinned(i)) {
                 for r in 0..3 {
-                    let sum: Real = pattern
-                        .row_slots(i)
-                        .map(|s| (0..3).map(|c| m.at(s).col(c)[r].abs()).sum::<Real>())
-                        .sum();
+                    let sum: Real =
+                        pattern.row_slots(i).map(|s| (0..3).map(|c| m.at(s).col(c)[r].abs()).sum::<Real>()).sum();
                     bound = bound.max(sum / masses[i]);
                 }
             }
             bound
         };
-        Self {
-            omega_max: row_bound(&jac.stiffness).sqrt(),
-            damping_rate_max: row_bound(&jac.damping),
-        }
+        Self { omega_max: row_bound(&jac.stiffness).sqrt(), damping_rate_max: row_bound(&jac.damping) }
     }
 
     /// Largest stable step for a fixed-step explicit scheme, when one exists for undamped motion.

@@ -41,10 +41,7 @@ fn first_non_finite(values: &[DVec3]) -> Option<usize> {
 impl StateDot {
     /// A zero derivative for `n` points.
     pub fn zeros(n: usize) -> Self {
-        Self {
-            particle_dx: vec![DVec3::ZERO; n],
-            particle_dv: vec![DVec3::ZERO; n],
-        }
+        Self { particle_dx: vec![DVec3::ZERO; n], particle_dv: vec![DVec3::ZERO; n] }
     }
 
     /// Resizes to `n` points and zeroes every entry.
@@ -57,17 +54,9 @@ impl StateDot {
 
     /// First non-finite entry, if any.
     pub fn find_non_finite(&self) -> Option<NonFiniteAt> {
-        first_non_finite(&self.particle_dx)
-            .map(|particle| NonFiniteAt {
-                particle,
-                quantity: "position rate",
-            })
-            .or_else(|| {
-                first_non_finite(&self.particle_dv).map(|particle| NonFiniteAt {
-                    particle,
-                    quantity: "acceleration",
-                })
-            })
+        first_non_finite(&self.particle_dx).map(|particle| NonFiniteAt { particle, quantity: "position rate" }).or_else(
+            || first_non_finite(&self.particle_dv).map(|particle| NonFiniteAt { particle, quantity: "acceleration" }),
+        )
     }
 }
 
@@ -75,11 +64,7 @@ impl State {
     /// A state at time 0.
     pub fn new(particle_x: Vec<DVec3>, particle_v: Vec<DVec3>) -> Self {
         debug_assert_eq!(particle_x.len(), particle_v.len());
-        Self {
-            time: 0.0,
-            particle_x,
-            particle_v,
-        }
+        Self { time: 0.0, particle_x, particle_v }
     }
 
     /// Number of point masses.
@@ -136,26 +121,14 @@ impl State {
 
     /// First non-finite position or velocity, if any.
     pub fn find_non_finite(&self) -> Option<NonFiniteAt> {
-        first_non_finite(&self.particle_x)
-            .map(|particle| NonFiniteAt {
-                particle,
-                quantity: "position",
-            })
-            .or_else(|| {
-                first_non_finite(&self.particle_v).map(|particle| NonFiniteAt {
-                    particle,
-                    quantity: "velocity",
-                })
-            })
+        first_non_finite(&self.particle_x).map(|particle| NonFiniteAt { particle, quantity: "position" }).or_else(
+            || first_non_finite(&self.particle_v).map(|particle| NonFiniteAt { particle, quantity: "velocity" }),
+        )
     }
 
     /// The scalar unknowns in the lecture's order `U = (x₀ … x_{n−1}, v₀ … v_{n−1})`.
     pub fn to_flat(&self) -> Vec<Real> {
-        self.particle_x
-            .iter()
-            .chain(&self.particle_v)
-            .flat_map(|v| v.to_array())
-            .collect()
+        self.particle_x.iter().chain(&self.particle_v).flat_map(|v| v.to_array()).collect()
     }
 
     /// Sets the unknowns from `U = (x, v)` as produced by [`State::to_flat`].
@@ -195,14 +168,8 @@ mod tests {
     #[test]
     fn advance_from_sum_is_the_weighted_combination() {
         let base = State::new(vec![DVec3::new(1.0, 2.0, 3.0)], vec![DVec3::ZERO]);
-        let k1 = StateDot {
-            particle_dx: vec![DVec3::X],
-            particle_dv: vec![DVec3::Y],
-        };
-        let k2 = StateDot {
-            particle_dx: vec![DVec3::Z],
-            particle_dv: vec![DVec3::X],
-        };
+        let k1 = StateDot { particle_dx: vec![DVec3::X], particle_dv: vec![DVec3::Y] };
+        let k2 = StateDot { particle_dx: vec![DVec3::Z], particle_dv: vec![DVec3::X] };
         let mut s = State::default();
         s.advance_from_sum(&base, 0.5, &[(0.25, &k1), (0.75, &k2)]);
         assert_eq!(s.time, 0.5);
@@ -212,10 +179,7 @@ mod tests {
 
     #[test]
     fn flat_round_trip_and_hash_sees_every_bit() {
-        let mut s = State::new(
-            vec![DVec3::new(1.0, 2.0, 3.0), DVec3::ONE],
-            vec![DVec3::X, DVec3::Y],
-        );
+        let mut s = State::new(vec![DVec3::new(1.0, 2.0, 3.0), DVec3::ONE], vec![DVec3::X, DVec3::Y]);
         let u = s.to_flat();
         assert_eq!(u.len(), 12);
         assert_eq!(&u[6..9], &[1.0, 0.0, 0.0]);

@@ -24,9 +24,6 @@ mod tests {
             assert_eq!(parse_integrator(kind.name()), Ok(kind));
         }
         let err = parse_integrator("rk5").unwrap_err();
-        assert!(
-            err.contains("\"rk5\"") && err.contains("step_doubling"),
-            "{err}"
-        );
+        assert!(err.contains("\"rk5\"") && err.contains("step_doubling"), "{err}");
     }
 }

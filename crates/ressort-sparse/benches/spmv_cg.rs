@@ -4,9 +4,7 @@ use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{DMat3, DVec3};
-use ressort_sparse::{
-    solve_cg, BlockJacobi, BlockMatrix, BlockPattern, CgParams, CgWorkspace, Filter, LinearOperator,
-};
+use ressort_sparse::{solve_cg, BlockJacobi, BlockMatrix, BlockPattern, CgParams, CgWorkspace, Filter, LinearOperator};
 
 fn grid_laplacian(n: usize) -> BlockMatrix {
     let idx = |i: usize, j: usize| j * n + i;
@@ -39,18 +37,13 @@ fn grid_laplacian(n: usize) -> BlockMatrix {
 fn bench(c: &mut Criterion) {
     let a = grid_laplacian(64);
     let n = a.row_count();
-    let x: Vec<DVec3> = (0..n)
-        .map(|i| DVec3::new(i as f64, 1.0, -(i as f64)))
-        .collect();
+    let x: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 1.0, -(i as f64))).collect();
     let mut y = vec![DVec3::ZERO; n];
     c.bench_function("spmv_grid_64x64", |b| b.iter(|| a.apply(&x, &mut y)));
     let mut pre = BlockJacobi::default();
     pre.update(&a);
     let mut ws = CgWorkspace::default();
-    let params = CgParams {
-        tolerance: 1e-6,
-        max_iterations: 2000,
-    };
+    let params = CgParams { tolerance: 1e-6, max_iterations: 2000 };
     c.bench_function("pcg_grid_64x64_rtol_1e-6", |b| {
         b.iter(|| {
             let mut sol = vec![DVec3::ZERO; n];

@@ -21,10 +21,7 @@ pub struct CgParams {
 
 impl Default for CgParams {
     fn default() -> Self {
-        Self {
-            tolerance: 1e-6,
-            max_iterations: 500,
-        }
+        Self { tolerance: 1e-6, max_iterations: 500 }
     }
 }
 
@@ -43,10 +40,7 @@ pub enum CgError {
     /// A search direction `c` had `cᵀ A c ≤ 0`: the matrix is not positive definite on the free rows.
     NotPositiveDefinite { iteration: usize, curvature: f64 },
     /// The tolerance was not met within `max_iterations`.
-    NoConvergence {
-        iterations: usize,
-        relative_residual: f64,
-    },
+    NoConvergence { iterations: usize, relative_residual: f64 },
     /// The right-hand side, the matrix or an iterate holds NaN or infinity.
     NonFinite { iteration: usize },
 }
@@ -94,19 +88,12 @@ const REDUCTION_CHUNK: usize = 1024;
 
 /// `Σ aᵢ·bᵢ`, summed per fixed chunk then across chunks in order (deterministic at any thread count).
 fn dot(a: &[DVec3], b: &[DVec3]) -> f64 {
-    let chunk_dot =
-        |(x, y): (&[DVec3], &[DVec3])| x.iter().zip(y).map(|(p, q)| p.dot(*q)).sum::<f64>();
+    let chunk_dot = |(x, y): (&[DVec3], &[DVec3])| x.iter().zip(y).map(|(p, q)| p.dot(*q)).sum::<f64>();
     if a.len() < PARALLEL_MIN_ROWS {
-        a.chunks(REDUCTION_CHUNK)
-            .zip(b.chunks(REDUCTION_CHUNK))
-            .map(chunk_dot)
-            .sum()
+        a.chunks(REDUCTION_CHUNK).zip(b.chunks(REDUCTION_CHUNK)).map(chunk_dot).sum()
     } else {
-        let partial: Vec<f64> = a
-            .par_chunks(REDUCTION_CHUNK)
-            .zip(b.par_chunks(REDUCTION_CHUNK))
-            .map(chunk_dot)
-            .collect();
+        let partial: Vec<f64> =
+            a.par_chunks(REDUCTION_CHUNK).zip(b.par_chunks(REDUCTION_CHUNK)).map(chunk_dot).collect();
         partial.iter().sum()
     }
 }
@@ -149,10 +136,7 @@ pub fn solve_cg(
     }
     let relative = |r_norm: f64| if b_norm > 0.0 { r_norm / b_norm } else { 0.0 };
     if r_norm <= target || b_norm == 0.0 && r_norm == 0.0 {
-        return Ok(CgReport {
-            iterations: 0,
-            relative_residual: relative(r_norm),
-        });
+        return Ok(CgReport { iterations: 0, relative_residual: relative(r_norm) });
     }
 
     // c = S P⁻¹ r
@@ -168,10 +152,7 @@ pub fn solve_cg(
             return Err(CgError::NonFinite { iteration });
         }
         if curvature <= 0.0 {
-            return Err(CgError::NotPositiveDefinite {
-                iteration,
-                curvature,
-            });
+            return Err(CgError::NotPositiveDefinite { iteration, curvature });
         }
         let alpha = delta / curvature;
         for (xi, ci) in x.iter_mut().zip(c.iter()) {
@@ -185,10 +166,7 @@ pub fn solve_cg(
             return Err(CgError::NonFinite { iteration });
         }
         if r_norm <= target {
-            return Ok(CgReport {
-                iterations: iteration,
-                relative_residual: relative(r_norm),
-            });
+            return Ok(CgReport { iterations: iteration, relative_residual: relative(r_norm) });
         }
         preconditioner.apply(r, s);
         let delta_new = dot(r, s);
@@ -199,8 +177,5 @@ pub fn solve_cg(
         }
         filter.apply(c);
     }
-    Err(CgError::NoConvergence {
-        iterations: params.max_iterations,
-        relative_residual: relative(r_norm),
-    })
+    Err(CgError::NoConvergence { iterations: params.max_iterations, relative_residual: relative(r_norm) })
 }

@@ -64,16 +64,12 @@ impl BlockMatrix {
 
     /// Block `(i, j)`, zero where the pattern holds none. For tests and diagnostics (it searches).
     pub fn block(&self, i: usize, j: usize) -> DMat3 {
-        self.pattern
-            .slot(i, j)
-            .map_or(DMat3::ZERO, |s| self.values[s])
+        self.pattern.slot(i, j).map_or(DMat3::ZERO, |s| self.values[s])
     }
 
     /// `self = a·A + b·B` on the same pattern (how implicit Euler forms `M + h D + h² K`).
     pub fn set_linear_combination(&mut self, a: f64, lhs: &BlockMatrix, b: f64, rhs: &BlockMatrix) {
-        debug_assert!(
-            Arc::ptr_eq(&self.pattern, &lhs.pattern) && Arc::ptr_eq(&self.pattern, &rhs.pattern)
-        );
+        debug_assert!(Arc::ptr_eq(&self.pattern, &lhs.pattern) && Arc::ptr_eq(&self.pattern, &rhs.pattern));
         for ((out, l), r) in self.values.iter_mut().zip(&lhs.values).zip(&rhs.values) {
             *out = *l * a + *r * b;
         }
@@ -98,9 +94,9 @@ impl BlockMatrix {
     }
 
     fn row_product(&self, i: usize, x: &[DVec3]) -> DVec3 {
-        self.pattern.row_slots(i).fold(DVec3::ZERO, |acc, slot| {
-            acc + self.values[slot] * x[self.pattern.column_of(slot)]
-        })
+        self.pattern
+            .row_slots(i)
+            .fold(DVec3::ZERO, |acc, slot| acc + self.values[slot] * x[self.pattern.column_of(slot)])
     }
 }
 
@@ -119,9 +115,7 @@ impl LinearOperator for BlockMatrix {
                 *yi = self.row_product(i, x);
             }
         } else {
-            y.par_iter_mut()
-                .enumerate()
-                .for_each(|(i, yi)| *yi = self.row_product(i, x));
+            y.par_iter_mut().enumerate().for_each(|(i, yi)| *yi = self.row_product(i, x));
         }
     }
 }
@@ -137,18 +131,11 @@ mod tests {
         let mut k = 1.0;
         for i in 0..3 {
             for slot in pattern.row_slots(i) {
-                a.add_at(
-                    slot,
-                    DMat3::from_cols_array(&[k, 2.0, 0.5, -1.0, k, 3.0, 0.25, 1.5, -k]),
-                );
+                a.add_at(slot, DMat3::from_cols_array(&[k, 2.0, 0.5, -1.0, k, 3.0, 0.25, 1.5, -k]));
                 k += 1.0;
             }
         }
-        let x = vec![
-            DVec3::new(1.0, -2.0, 0.5),
-            DVec3::new(0.0, 3.0, 1.0),
-            DVec3::new(-1.0, 1.0, 2.0),
-        ];
+        let x = vec![DVec3::new(1.0, -2.0, 0.5), DVec3::new(0.0, 3.0, 1.0), DVec3::new(-1.0, 1.0, 2.0)];
         let mut y = vec![DVec3::ZERO; 3];
         a.apply(&x, &mut y);
         let dense = a.to_dense();

@@ -30,18 +30,12 @@ impl BlockPattern {
             row.sort_unstable();
             row.dedup();
             let base = column.len();
-            let diag = row
-                .binary_search(&i)
-                .expect("diagonal present by construction");
+            let diag = row.binary_search(&i).expect("diagonal present by construction");
             diagonal_slot.push(base + diag);
             column.extend_from_slice(row);
             row_start.push(column.len());
         }
-        Self {
-            row_start,
-            column,
-            diagonal_slot,
-        }
+        Self { row_start, column, diagonal_slot }
     }
 
     /// Number of block rows (and columns).
@@ -59,10 +53,7 @@ impl BlockPattern {
     pub fn slot(&self, i: usize, j: usize) -> Option<usize> {
         let start = *self.row_start.get(i)?;
         let end = self.row_start[i + 1];
-        self.column[start..end]
-            .binary_search(&j)
-            .ok()
-            .map(|k| start + k)
+        self.column[start..end].binary_search(&j).ok().map(|k| start + k)
     }
 
     /// Slot of the diagonal block of row `i`.

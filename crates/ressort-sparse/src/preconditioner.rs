@@ -24,12 +24,7 @@ impl BlockJacobi {
             *inv = if det.is_finite() && det.abs() > f64::MIN_POSITIVE {
                 block.inverse()
             } else {
-                let d = block
-                    .x_axis
-                    .x
-                    .abs()
-                    .max(block.y_axis.y.abs())
-                    .max(block.z_axis.z.abs());
+                let d = block.x_axis.x.abs().max(block.y_axis.y.abs()).max(block.z_axis.z.abs());
                 if d > 0.0 && d.is_finite() {
                     DMat3::from_diagonal(DVec3::splat(1.0 / d))
                 } else {
@@ -58,9 +53,7 @@ pub struct Filter {
 impl Filter {
     /// A filter on `n` rows that constrains nothing.
     pub fn free(n: usize) -> Self {
-        Self {
-            projection: vec![None; n],
-        }
+        Self { projection: vec![None; n] }
     }
 
     /// Number of rows.
@@ -81,8 +74,7 @@ impl Filter {
     /// Constrains row `i` to move only within the plane orthogonal to unit `normal`.
     pub fn constrain_to_plane(&mut self, i: usize, normal: DVec3) {
         let previous = self.projection[i].unwrap_or(DMat3::IDENTITY);
-        let plane = DMat3::IDENTITY
-            - DMat3::from_cols(normal * normal.x, normal * normal.y, normal * normal.z);
+        let plane = DMat3::IDENTITY - DMat3::from_cols(normal * normal.x, normal * normal.y, normal * normal.z);
         self.projection[i] = Some(plane * previous);
     }
 

@@ -4,9 +4,7 @@
 use std::sync::Arc;
 
 use glam::{DMat3, DVec3};
-use ressort_sparse::{
-    solve_cg, BlockJacobi, BlockMatrix, BlockPattern, CgError, CgParams, CgWorkspace, Filter,
-};
+use ressort_sparse::{solve_cg, BlockJacobi, BlockMatrix, BlockPattern, CgError, CgParams, CgWorkspace, Filter};
 
 struct Rng(u64);
 impl Rng {
@@ -43,10 +41,7 @@ fn random_spd(n: usize, pairs: usize, rng: &mut Rng) -> BlockMatrix {
         a.add_at(pattern.slot(j, i).unwrap(), -e);
     }
     for i in 0..n {
-        a.add_at(
-            pattern.diagonal_slot(i),
-            DMat3::from_diagonal(DVec3::splat(0.1 + rng.next().abs())),
-        );
+        a.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(0.1 + rng.next().abs())));
     }
     a
 }
@@ -54,9 +49,7 @@ fn random_spd(n: usize, pairs: usize, rng: &mut Rng) -> BlockMatrix {
 fn dense_solve(mut m: Vec<Vec<f64>>, mut rhs: Vec<f64>) -> Vec<f64> {
     let n = rhs.len();
     for col in 0..n {
-        let pivot = (col..n)
-            .max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))
-            .unwrap();
+        let pivot = (col..n).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs())).unwrap();
         m.swap(col, pivot);
         rhs.swap(col, pivot);
         for row in col + 1..n {
@@ -85,29 +78,14 @@ fn cg_matches_dense_solve_on_random_spd_matrices() {
         let mut x = vec![DVec3::ZERO; n];
         let mut pre = BlockJacobi::default();
         pre.update(&a);
-        let params = CgParams {
-            tolerance: 1e-12,
-            max_iterations: 10 * 3 * n,
-        };
-        let report = solve_cg(
-            &a,
-            &b,
-            &mut x,
-            &pre,
-            &Filter::free(n),
-            params,
-            &mut CgWorkspace::default(),
-        )
-        .unwrap();
+        let params = CgParams { tolerance: 1e-12, max_iterations: 10 * 3 * n };
+        let report = solve_cg(&a, &b, &mut x, &pre, &Filter::free(n), params, &mut CgWorkspace::default()).unwrap();
         assert!(report.relative_residual <= 1e-12);
         let flat_b: Vec<f64> = b.iter().flat_map(|v| v.to_array()).collect();
         let exact = dense_solve(a.to_dense(), flat_b);
         let scale = exact.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         for (k, e) in exact.iter().enumerate() {
-            assert!(
-                (x[k / 3][k % 3] - e).abs() <= 1e-9 * scale,
-                "trial {trial}, entry {k}"
-            );
+            assert!((x[k / 3][k % 3] - e).abs() <= 1e-9 * scale, "trial {trial}, entry {k}");
         }
     }
 }
@@ -124,20 +102,8 @@ fn filtered_rows_keep_their_prescribed_value_and_the_rest_solves_the_reduced_sys
     let mut pre = BlockJacobi::default();
     pre.update(&a);
     let mut x = vec![DVec3::ONE; n];
-    let params = CgParams {
-        tolerance: 1e-12,
-        max_iterations: 1000,
-    };
-    solve_cg(
-        &a,
-        &b,
-        &mut x,
-        &pre,
-        &filter,
-        params,
-        &mut CgWorkspace::default(),
-    )
-    .unwrap();
+    let params = CgParams { tolerance: 1e-12, max_iterations: 1000 };
+    solve_cg(&a, &b, &mut x, &pre, &filter, params, &mut CgWorkspace::default()).unwrap();
     assert_eq!(x[0], DVec3::ZERO);
     assert_eq!(x[7], DVec3::ZERO);
     // Free rows satisfy (A x)_i = b_i.
@@ -152,33 +118,16 @@ fn filtered_rows_keep_their_prescribed_value_and_the_rest_solves_the_reduced_sys
 fn indefinite_matrix_is_reported_not_solved() {
     let pattern = Arc::new(BlockPattern::from_pairs(2, [(0, 1)]));
     let mut a = BlockMatrix::zeros(pattern.clone());
-    a.add_at(
-        pattern.diagonal_slot(0),
-        DMat3::from_diagonal(DVec3::new(1.0, 1.0, 1.0)),
-    );
-    a.add_at(
-        pattern.diagonal_slot(1),
-        DMat3::from_diagonal(DVec3::new(-2.0, -2.0, -2.0)),
-    );
+    a.add_at(pattern.diagonal_slot(0), DMat3::from_diagonal(DVec3::new(1.0, 1.0, 1.0)));
+    a.add_at(pattern.diagonal_slot(1), DMat3::from_diagonal(DVec3::new(-2.0, -2.0, -2.0)));
     let b = vec![DVec3::ZERO, DVec3::ONE];
     let mut x = vec![DVec3::ZERO; 2];
     let mut pre = BlockJacobi::default();
     // The identity preconditioner keeps the indefinite curvature visible.
     pre.update(&BlockMatrix::zeros(pattern));
-    let err = solve_cg(
-        &a,
-        &b,
-        &mut x,
-        &pre,
-        &Filter::free(2),
-        CgParams::default(),
-        &mut CgWorkspace::default(),
-    )
-    .unwrap_err();
-    assert!(
-        matches!(err, CgError::NotPositiveDefinite { iteration: 1, .. }),
-        "{err:?}"
-    );
+    let err =
+        solve_cg(&a, &b, &mut x, &pre, &Filter::free(2), CgParams::default(), &mut CgWorkspace::default()).unwrap_err();
+    assert!(matches!(err, CgError::NotPositiveDefinite { iteration: 1, .. }), "{err:?}");
     assert!(err.to_string().contains("not positive definite"));
 }
 
@@ -191,25 +140,10 @@ fn iteration_limit_reports_iterations_and_residual() {
     let mut pre = BlockJacobi::default();
     pre.update(&a);
     let mut x = vec![DVec3::ZERO; n];
-    let params = CgParams {
-        tolerance: 1e-14,
-        max_iterations: 3,
-    };
-    let err = solve_cg(
-        &a,
-        &b,
-        &mut x,
-        &pre,
-        &Filter::free(n),
-        params,
-        &mut CgWorkspace::default(),
-    )
-    .unwrap_err();
+    let params = CgParams { tolerance: 1e-14, max_iterations: 3 };
+    let err = solve_cg(&a, &b, &mut x, &pre, &Filter::free(n), params, &mut CgWorkspace::default()).unwrap_err();
     match err {
-        CgError::NoConvergence {
-            iterations,
-            relative_residual,
-        } => {
+        CgError::NoConvergence { iterations, relative_residual } => {
             assert_eq!(iterations, 3);
             assert!(relative_residual > 1e-14 && relative_residual.is_finite());
         }
@@ -226,15 +160,7 @@ fn non_finite_right_hand_side_is_reported() {
     let mut pre = BlockJacobi::default();
     pre.update(&a);
     let mut x = vec![DVec3::ZERO; 4];
-    let err = solve_cg(
-        &a,
-        &b,
-        &mut x,
-        &pre,
-        &Filter::free(4),
-        CgParams::default(),
-        &mut CgWorkspace::default(),
-    )
-    .unwrap_err();
+    let err =
+        solve_cg(&a, &b, &mut x, &pre, &Filter::free(4), CgParams::default(), &mut CgWorkspace::default()).unwrap_err();
     assert_eq!(err, CgError::NonFinite { iteration: 0 });
 }

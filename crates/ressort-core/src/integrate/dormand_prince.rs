@@ -29,39 +29,14 @@ const A: [&[Real]; 6] = [
     &[1.0 / 5.0],
     &[3.0 / 40.0, 9.0 / 40.0],
     &[44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0],
-    &[
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-    ],
-    &[
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-    ],
+    &[19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0],
+    &[9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0],
 ];
 /// Fifth-order weights (the stage-7 row of A, which makes FSAL possible).
-const B: [Real; 6] = [
-    35.0 / 384.0,
-    0.0,
-    500.0 / 1113.0,
-    125.0 / 192.0,
-    -2187.0 / 6784.0,
-    11.0 / 84.0,
-];
+const B: [Real; 6] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0];
 /// `b − b̂`: fifth minus fourth-order weights, over the seven stages.
-const E: [Real; 7] = [
-    -71.0 / 57600.0,
-    0.0,
-    71.0 / 16695.0,
-    -71.0 / 1920.0,
-    17253.0 / 339200.0,
-    -22.0 / 525.0,
-    1.0 / 40.0,
-];
+const E: [Real; 7] =
+    [-71.0 / 57600.0, 0.0, 71.0 / 16695.0, -71.0 / 1920.0, 17253.0 / 339200.0, -22.0 / 525.0, 1.0 / 40.0];
 
 /// The order of the embedded error estimate plus one, for the step-size exponent.
 const ERROR_EXPONENT: Real = -1.0 / 5.0;
@@ -108,32 +83,15 @@ impl DormandPrince {
 
     /// Hairer's starting step (II.4): `h₀ = 0.01 d₀/d₁`, one explicit Euler probe, then
     /// `h₁ = (0.01 / max(d₁, d₂))^{1/5}` and `h = min(100 h₀, h₁)`. Costs one evaluation.
-    fn initial_step(
-        &mut self,
-        system: &dyn System,
-        state: &State,
-        report: &mut StepReport,
-    ) -> Real {
+    fn initial_step(&mut self, system: &dyn System, state: &State, report: &mut StepReport) -> Real {
         let u = state.to_flat();
         let f0 = flat_rate(&self.k[0]);
-        let scale: Vec<Real> = u
-            .iter()
-            .map(|x| self.options.atol + self.options.rtol * x.abs())
-            .collect();
+        let scale: Vec<Real> = u.iter().map(|x| self.options.atol + self.options.rtol * x.abs()).collect();
         let rms = |v: &[Real]| {
-            (v.iter()
-                .zip(&scale)
-                .map(|(x, s)| (x / s).powi(2))
-                .sum::<Real>()
-                / v.len().max(1) as Real)
-                .sqrt()
+            (v.iter().zip(&scale).map(|(x, s)| (x / s).powi(2)).sum::<Real>() / v.len().max(1) as Real).sqrt()
         };
         let (d0, d1) = (rms(&u), rms(&f0));
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 {
-            1e-6
-        } else {
-            0.01 * d0 / d1
-        };
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
         self.trial.advance_from(state, h0, &self.k[0]);
         let mut probe = StateDot::zeros(state.particle_count());
         system.eval(&self.trial, &mut probe);
@@ -141,11 +99,7 @@ impl DormandPrince {
         let f1 = flat_rate(&probe);
         let diff: Vec<Real> = f1.iter().zip(&f0).map(|(a, b)| (a - b) / h0).collect();
         let d2 = rms(&diff);
-        let h1 = if d1.max(d2) <= 1e-15 {
-            (h0 * 1e-3).max(1e-6)
-        } else {
-            (0.01 / d1.max(d2)).powf(1.0 / 5.0)
-        };
+        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / 5.0) };
         let h = (100.0 * h0).min(h1);
         if h.is_finite() && h > 0.0 {
             h
@@ -165,11 +119,7 @@ impl DormandPrince {
             } else {
                 B.iter().copied().zip(done.iter()).collect()
             };
-            let target = if s < 6 {
-                &mut self.stage
-            } else {
-                &mut self.trial
-            };
+            let target = if s < 6 { &mut self.stage } else { &mut self.trial };
             target.advance_from_sum(state, h, &terms);
             if s == 6 {
                 target.time = state.time + h;
@@ -192,12 +142,7 @@ impl DormandPrince {
             if *e == 0.0 {
                 continue;
             }
-            for (slot, v) in err.iter_mut().zip(
-                k.particle_dx
-                    .iter()
-                    .chain(&k.particle_dv)
-                    .flat_map(|v| v.to_array()),
-            ) {
+            for (slot, v) in err.iter_mut().zip(k.particle_dx.iter().chain(&k.particle_dv).flat_map(|v| v.to_array())) {
                 *slot += h * e * v;
             }
         }
@@ -205,12 +150,7 @@ impl DormandPrince {
         self.weighted_rms(&err, &state.to_flat(), &self.trial.to_flat())
     }
 
-    fn fixed_step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn fixed_step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let mut report = StepReport::default();
         self.k[0].reset(state.particle_count());
         system.eval(state, &mut self.k[0]);
@@ -225,11 +165,7 @@ impl DormandPrince {
 }
 
 fn flat_rate(rate: &StateDot) -> Vec<Real> {
-    rate.particle_dx
-        .iter()
-        .chain(&rate.particle_dv)
-        .flat_map(|v| v.to_array())
-        .collect()
+    rate.particle_dx.iter().chain(&rate.particle_dv).flat_map(|v| v.to_array()).collect()
 }
 
 impl Integrator for DormandPrince {
@@ -241,12 +177,7 @@ impl Integrator for DormandPrince {
         5
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         if !self.options.adaptive {
             return self.fixed_step(system, state, dt);
         }
@@ -261,11 +192,7 @@ impl Integrator for DormandPrince {
         }
         if let Some(at) = self.k[0].find_non_finite() {
             self.first_stage_valid = false;
-            return Err(StepError::NonFinite {
-                time: state.time,
-                at,
-                advice: None,
-            });
+            return Err(StepError::NonFinite { time: state.time, at, advice: None });
         }
         let mut h = match (self.next_dt, o.first_step) {
             (Some(h), _) => h,
@@ -278,10 +205,7 @@ impl Integrator for DormandPrince {
             steps += 1;
             if steps > o.max_steps {
                 self.next_dt = Some(h);
-                return Err(StepError::TooManySteps {
-                    time: state.time,
-                    max_steps: o.max_steps,
-                });
+                return Err(StepError::TooManySteps { time: state.time, max_steps: o.max_steps });
             }
             let mut rejections = 0usize;
             let mut rejected_since_accept = false;
@@ -292,19 +216,10 @@ impl Integrator for DormandPrince {
                 let h_try = if clipped { remaining } else { h };
                 let finite = self.try_step(system, state, h_try);
                 report.function_evaluations += 6;
-                let error = if finite {
-                    self.error_norm(h_try, state)
-                } else {
-                    Real::INFINITY
-                };
+                let error = if finite { self.error_norm(h_try, state) } else { Real::INFINITY };
                 let accepted = error <= 1.0;
                 if self.log.len() < STEP_LOG_CAPACITY {
-                    self.log.push(StepLogEntry {
-                        time: state.time,
-                        dt: h_try,
-                        error,
-                        accepted,
-                    });
+                    self.log.push(StepLogEntry { time: state.time, dt: h_try, error, accepted });
                 }
                 if accepted {
                     let mut factor = if error == 0.0 {
@@ -315,11 +230,7 @@ impl Integrator for DormandPrince {
                     if rejected_since_accept {
                         factor = factor.min(1.0);
                     }
-                    h = if clipped {
-                        (h_try * factor).max(h.min(o.dt_max))
-                    } else {
-                        h_try * factor
-                    };
+                    h = if clipped { (h_try * factor).max(h.min(o.dt_max)) } else { h_try * factor };
                     h = h.min(o.dt_max);
                     if clipped {
                         self.trial.time = t_end;
@@ -333,11 +244,8 @@ impl Integrator for DormandPrince {
                 report.steps_rejected += 1;
                 rejections += 1;
                 rejected_since_accept = true;
-                let shrink = if error.is_finite() {
-                    o.min_factor.max(o.safety * error.powf(ERROR_EXPONENT))
-                } else {
-                    0.25
-                };
+                let shrink =
+                    if error.is_finite() { o.min_factor.max(o.safety * error.powf(ERROR_EXPONENT)) } else { 0.25 };
                 h = h_try * shrink;
                 if h < o.dt_min {
                     self.next_dt = None;
@@ -347,15 +255,8 @@ impl Integrator for DormandPrince {
                         system.eval(&self.stage, &mut probe);
                         let at = probe
                             .find_non_finite()
-                            .unwrap_or(crate::state::NonFiniteAt {
-                                particle: 0,
-                                quantity: "acceleration",
-                            });
-                        return Err(StepError::NonFinite {
-                            time: state.time,
-                            at,
-                            advice: None,
-                        });
+                            .unwrap_or(crate::state::NonFiniteAt { particle: 0, quantity: "acceleration" });
+                        return Err(StepError::NonFinite { time: state.time, at, advice: None });
                     }
                     return Err(StepError::StepTooSmall {
                         time: state.time,
@@ -366,11 +267,7 @@ impl Integrator for DormandPrince {
                 }
                 if rejections >= o.max_rejections {
                     self.next_dt = Some(h);
-                    return Err(StepError::TooManyRejections {
-                        time: state.time,
-                        dt: h,
-                        rejections,
-                    });
+                    return Err(StepError::TooManyRejections { time: state.time, dt: h, rejections });
                 }
             }
         }

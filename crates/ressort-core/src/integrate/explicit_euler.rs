@@ -24,21 +24,11 @@ impl Integrator for ExplicitEuler {
         1
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         self.rate.reset(state.particle_count());
         system.eval(state, &mut self.rate);
         state.advance(dt, &self.rate);
-        Ok(StepReport {
-            steps_accepted: 1,
-            function_evaluations: 1,
-            last_dt: dt,
-            ..Default::default()
-        })
+        Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 
     fn reset(&mut self) {}

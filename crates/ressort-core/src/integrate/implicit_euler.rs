@@ -48,19 +48,10 @@ struct MechanicalScratch {
 
 impl ImplicitEuler {
     pub fn new(cg: CgParams) -> Self {
-        Self {
-            cg,
-            mechanical: None,
-            linear: None,
-        }
+        Self { cg, mechanical: None, linear: None }
     }
 
-    fn step_linear(
-        &mut self,
-        system: &LinearSystem,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step_linear(&mut self, system: &LinearSystem, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let a = system.matrix();
         if self.linear.as_ref().is_none_or(|(h, _)| *h != dt) {
             let mut m = DenseMatrix::zeros(a.size);
@@ -69,27 +60,14 @@ impl ImplicitEuler {
                     m.data[r * a.size + c] = Real::from(u8::from(r == c)) - dt * a.get(r, c);
                 }
             }
-            let lu = DenseLu::factor(&m).map_err(|_| StepError::SingularSystem {
-                time: state.time,
-                dt,
-            })?;
+            let lu = DenseLu::factor(&m).map_err(|_| StepError::SingularSystem { time: state.time, dt })?;
             self.linear = Some((dt, lu));
         }
         let (_, lu) = self.linear.as_ref().expect("factored above");
-        let rhs: Vec<Real> = state
-            .to_flat()
-            .iter()
-            .zip(system.offset())
-            .map(|(u, b)| u + dt * b)
-            .collect();
+        let rhs: Vec<Real> = state.to_flat().iter().zip(system.offset()).map(|(u, b)| u + dt * b).collect();
         state.set_from_flat(&lu.solve(&rhs));
         state.time += dt;
-        Ok(StepReport {
-            steps_accepted: 1,
-            function_evaluations: 1,
-            last_dt: dt,
-            ..Default::default()
-        })
+        Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 
     fn step_mechanical(
@@ -99,9 +77,7 @@ impl ImplicitEuler {
         dt: Real,
     ) -> Result<StepReport, StepError> {
         let n = state.particle_count();
-        let masses = system
-            .particle_mass()
-            .expect("mechanical systems have masses");
+        let masses = system.particle_mass().expect("mechanical systems have masses");
         let scratch = self.mechanical.get_or_insert_with(|| {
             let mut filter = Filter::free(n);
             for i in (0..n).filter(|&i| system.is_pinned(i)) {
@@ -123,25 +99,13 @@ impl ImplicitEuler {
         system.assemble_jacobian(state, &mut scratch.jacobian);
 
         // A = M + Δt D + Δt² K
-        scratch.matrix.set_linear_combination(
-            dt,
-            &scratch.jacobian.damping,
-            dt * dt,
-            &scratch.jacobian.stiffness,
-        );
+        scratch.matrix.set_linear_combination(dt, &scratch.jacobian.damping, dt * dt, &scratch.jacobian.stiffness);
         let pattern = system.pattern().clone();
         for (i, m) in masses.iter().enumerate() {
-            scratch.matrix.add_at(
-                pattern.diagonal_slot(i),
-                DMat3::from_diagonal(DVec3::splat(*m)),
-            );
+            scratch.matrix.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(*m)));
         }
         // b = Δt (f − Δt K v)
-        ressort_sparse::LinearOperator::apply(
-            &scratch.jacobian.stiffness,
-            &state.particle_v,
-            &mut scratch.kv,
-        );
+        ressort_sparse::LinearOperator::apply(&scratch.jacobian.stiffness, &state.particle_v, &mut scratch.kv);
         for ((b, f), kv) in scratch.rhs.iter_mut().zip(&scratch.force).zip(&scratch.kv) {
             *b = dt * (*f - dt * *kv);
         }
@@ -155,10 +119,7 @@ impl ImplicitEuler {
             self.cg,
             &mut scratch.workspace,
         )
-        .map_err(|source| StepError::LinearSolve {
-            time: state.time,
-            source,
-        })?;
+        .map_err(|source| StepError::LinearSolve { time: state.time, source })?;
 
         for i in 0..n {
             if system.is_pinned(i) {
@@ -188,12 +149,7 @@ impl Integrator for ImplicitEuler {
         1
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         if let Some(linear) = system.as_linear() {
             return self.step_linear(linear, state, dt);
         }

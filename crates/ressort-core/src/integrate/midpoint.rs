@@ -26,12 +26,7 @@ impl Integrator for Midpoint {
         2
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let n = state.particle_count();
         self.k1.reset(n);
         self.k2.reset(n);
@@ -39,12 +34,7 @@ impl Integrator for Midpoint {
         self.half.advance_from(state, 0.5 * dt, &self.k1);
         system.eval(&self.half, &mut self.k2);
         state.advance(dt, &self.k2);
-        Ok(StepReport {
-            steps_accepted: 1,
-            function_evaluations: 2,
-            last_dt: dt,
-            ..Default::default()
-        })
+        Ok(StepReport { steps_accepted: 1, function_evaluations: 2, last_dt: dt, ..Default::default() })
     }
 
     fn reset(&mut self) {}

@@ -90,12 +90,7 @@ pub trait Integrator: Send {
 
     /// Advances `state` by exactly `dt`: one step for a fixed-step scheme, as many internal steps as the
     /// error control needs for an adaptive one (the last one clipped to land on `state.time + dt`).
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError>;
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError>;
 
     /// Drops caches (step size, factorisation, warm start) after the state's layout changed.
     fn reset(&mut self);
@@ -107,10 +102,7 @@ pub trait Integrator: Send {
 }
 
 /// Builds the integrator `kind` with `options` (already validated by [`IntegratorOptions::validate`]).
-pub fn build_integrator(
-    kind: IntegratorKind,
-    options: &IntegratorOptions,
-) -> Result<Box<dyn Integrator>, OptionError> {
+pub fn build_integrator(kind: IntegratorKind, options: &IntegratorOptions) -> Result<Box<dyn Integrator>, OptionError> {
     options.validate(kind)?;
     Ok(match kind {
         IntegratorKind::ExplicitEuler => Box::new(ExplicitEuler::default()),

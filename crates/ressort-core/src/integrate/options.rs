@@ -43,16 +43,10 @@ impl IntegratorKind {
 
     /// Parses a name; the error lists the valid ones.
     pub fn from_name(name: &str) -> Result<Self, OptionError> {
-        Self::ALL
-            .into_iter()
-            .find(|k| k.name() == name)
-            .ok_or_else(|| OptionError {
-                option: "integrator",
-                message: format!(
-                    "unknown integrator {name:?}; valid: {}",
-                    Self::valid_names()
-                ),
-            })
+        Self::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| OptionError {
+            option: "integrator",
+            message: format!("unknown integrator {name:?}; valid: {}", Self::valid_names()),
+        })
     }
 
     /// `"explicit_euler, symplectic_euler, …"`.
@@ -159,17 +153,13 @@ impl Default for IntegratorOptions {
 impl IntegratorOptions {
     /// CG stopping rule for implicit Euler.
     pub fn cg_params(&self) -> CgParams {
-        CgParams {
-            tolerance: self.cg_tolerance,
-            max_iterations: self.cg_max_iterations,
-        }
+        CgParams { tolerance: self.cg_tolerance, max_iterations: self.cg_max_iterations }
     }
 
     /// `e_min` for a base scheme of order `p`: the local error of an order-p scheme scales as `h^{p+1}`,
     /// so doubling `h` multiplies it by `2^{p+1}`; one more factor 2 keeps the controller from oscillating.
     pub fn e_min_for(&self, base_order: u32) -> Real {
-        self.e_min
-            .unwrap_or(self.e_max / Real::from(2u32.pow(base_order + 2)))
+        self.e_min.unwrap_or(self.e_max / Real::from(2u32.pow(base_order + 2)))
     }
 
     /// Checks ranges; the message says what is valid.
@@ -178,18 +168,12 @@ impl IntegratorOptions {
             if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(OptionError {
-                    option,
-                    message: format!("{value} is not valid; must be finite and > 0"),
-                })
+                Err(OptionError { option, message: format!("{value} is not valid; must be finite and > 0") })
             }
         };
         positive("rtol", self.rtol)?;
         if !(self.atol.is_finite() && self.atol >= 0.0) {
-            return Err(OptionError {
-                option: "atol",
-                message: format!("{} is not valid; must be >= 0", self.atol),
-            });
+            return Err(OptionError { option: "atol", message: format!("{} is not valid; must be >= 0", self.atol) });
         }
         if !(self.dt_min.is_finite() && self.dt_min >= 0.0) {
             return Err(OptionError {
@@ -200,20 +184,14 @@ impl IntegratorOptions {
         if self.dt_max.is_nan() || self.dt_max <= self.dt_min {
             return Err(OptionError {
                 option: "dt_max",
-                message: format!(
-                    "{} must be greater than dt_min = {}",
-                    self.dt_max, self.dt_min
-                ),
+                message: format!("{} must be greater than dt_min = {}", self.dt_max, self.dt_min),
             });
         }
         if let Some(h) = self.first_step {
             positive("first_step", h)?;
         }
         if !(self.safety > 0.0 && self.safety <= 1.0) {
-            return Err(OptionError {
-                option: "safety",
-                message: format!("{} must be in (0, 1]", self.safety),
-            });
+            return Err(OptionError { option: "safety", message: format!("{} must be in (0, 1]", self.safety) });
         }
         if !(self.min_factor > 0.0 && self.min_factor < 1.0) {
             return Err(OptionError {
@@ -222,10 +200,7 @@ impl IntegratorOptions {
             });
         }
         if !(self.max_factor > 1.0 && self.max_factor.is_finite()) {
-            return Err(OptionError {
-                option: "max_factor",
-                message: format!("{} must be > 1", self.max_factor),
-            });
+            return Err(OptionError { option: "max_factor", message: format!("{} must be > 1", self.max_factor) });
         }
         positive("e_max", self.e_max)?;
         if let Some(e_min) = self.e_min {

@@ -24,12 +24,7 @@ impl Integrator for Rk4 {
         4
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let n = state.particle_count();
         let [k1, k2, k3, k4] = &mut self.k;
         for k in [&mut *k1, &mut *k2, &mut *k3, &mut *k4] {
@@ -43,24 +38,10 @@ impl Integrator for Rk4 {
         self.stage.advance_from(state, dt, k3);
         system.eval(&self.stage, k4);
         let sixth = 1.0 / 6.0;
-        self.stage.advance_from_sum(
-            state,
-            dt,
-            &[
-                (sixth, k1),
-                (2.0 * sixth, k2),
-                (2.0 * sixth, k3),
-                (sixth, k4),
-            ],
-        );
+        self.stage.advance_from_sum(state, dt, &[(sixth, k1), (2.0 * sixth, k2), (2.0 * sixth, k3), (sixth, k4)]);
         std::mem::swap(state, &mut self.stage);
         state.time = self.stage.time + dt;
-        Ok(StepReport {
-            steps_accepted: 1,
-            function_evaluations: 4,
-            last_dt: dt,
-            ..Default::default()
-        })
+        Ok(StepReport { steps_accepted: 1, function_evaluations: 4, last_dt: dt, ..Default::default() })
     }
 
     fn reset(&mut self) {}

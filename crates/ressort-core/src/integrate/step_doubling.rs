@@ -46,11 +46,7 @@ impl StepDoubling {
 
     /// `‖u₁ − u₂‖∞` over every position and velocity component; infinite when either is non-finite.
     fn difference(a: &State, b: &State) -> Real {
-        let pairs = a
-            .particle_x
-            .iter()
-            .zip(&b.particle_x)
-            .chain(a.particle_v.iter().zip(&b.particle_v));
+        let pairs = a.particle_x.iter().zip(&b.particle_x).chain(a.particle_v.iter().zip(&b.particle_v));
         let mut e: Real = 0.0;
         for (p, q) in pairs {
             let d = (*p - *q).abs().max_element();
@@ -72,28 +68,16 @@ impl Integrator for StepDoubling {
         self.base.order()
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let mut report = StepReport::default();
         let t_end = state.time + dt;
-        let mut h = self
-            .next_dt
-            .or(self.first_step)
-            .unwrap_or(dt)
-            .min(self.dt_max);
+        let mut h = self.next_dt.or(self.first_step).unwrap_or(dt).min(self.dt_max);
         let mut steps = 0usize;
         while state.time < t_end {
             steps += 1;
             if steps > self.max_steps {
                 self.next_dt = Some(h);
-                return Err(StepError::TooManySteps {
-                    time: state.time,
-                    max_steps: self.max_steps,
-                });
+                return Err(StepError::TooManySteps { time: state.time, max_steps: self.max_steps });
             }
             let mut rejections = 0usize;
             loop {
@@ -108,20 +92,13 @@ impl Integrator for StepDoubling {
                 let e = Self::difference(&self.full, &self.half);
                 let accepted = e <= self.e_max;
                 if self.log.len() < STEP_LOG_CAPACITY {
-                    self.log.push(StepLogEntry {
-                        time: state.time,
-                        dt: h_try,
-                        error: e,
-                        accepted,
-                    });
+                    self.log.push(StepLogEntry { time: state.time, dt: h_try, error: e, accepted });
                 }
                 if accepted {
                     self.half.time = if clipped { t_end } else { state.time + h_try };
                     std::mem::swap(state, &mut self.half);
                     if e < self.e_min {
-                        h = (2.0 * h_try)
-                            .max(if clipped { h } else { 0.0 })
-                            .min(self.dt_max);
+                        h = (2.0 * h_try).max(if clipped { h } else { 0.0 }).min(self.dt_max);
                     } else if !clipped {
                         h = h_try;
                     }
@@ -134,11 +111,7 @@ impl Integrator for StepDoubling {
                 if h < self.dt_min {
                     self.next_dt = None;
                     if let Some(at) = self.half.find_non_finite() {
-                        return Err(StepError::NonFinite {
-                            time: state.time,
-                            at,
-                            advice: None,
-                        });
+                        return Err(StepError::NonFinite { time: state.time, at, advice: None });
                     }
                     return Err(StepError::StepTooSmall {
                         time: state.time,
@@ -149,11 +122,7 @@ impl Integrator for StepDoubling {
                 }
                 if rejections >= self.max_rejections {
                     self.next_dt = Some(h);
-                    return Err(StepError::TooManyRejections {
-                        time: state.time,
-                        dt: h,
-                        rejections,
-                    });
+                    return Err(StepError::TooManyRejections { time: state.time, dt: h, rejections });
                 }
             }
         }

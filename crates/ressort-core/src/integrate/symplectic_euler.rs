@@ -25,12 +25,7 @@ impl Integrator for SymplecticEuler {
         1
     }
 
-    fn step(
-        &mut self,
-        system: &dyn System,
-        state: &mut State,
-        dt: Real,
-    ) -> Result<StepReport, StepError> {
+    fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         self.rate.reset(state.particle_count());
         system.eval(state, &mut self.rate);
         for (v, a) in state.particle_v.iter_mut().zip(&self.rate.particle_dv) {
@@ -41,12 +36,7 @@ impl Integrator for SymplecticEuler {
             *x += dt * *dx;
         }
         state.time += dt;
-        Ok(StepReport {
-            steps_accepted: 1,
-            function_evaluations: 1,
-            last_dt: dt,
-            ..Default::default()
-        })
+        Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 
     fn reset(&mut self) {}

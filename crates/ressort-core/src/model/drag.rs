@@ -30,10 +30,7 @@ impl ForceModel for LinearDrag {
     fn add_jacobian(&self, ctx: &ForceContext, _state: &State, jac: &mut ForceJacobian) {
         let pattern = jac.damping.pattern().clone();
         for (i, m) in ctx.particle_mass.iter().enumerate() {
-            jac.damping.add_at(
-                pattern.diagonal_slot(i),
-                DMat3::from_diagonal(DVec3::splat(self.coefficient * m)),
-            );
+            jac.damping.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(self.coefficient * m)));
         }
     }
 

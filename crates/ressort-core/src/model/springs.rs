@@ -36,20 +36,11 @@ const PARALLEL_MIN_SPRINGS: usize = 4096;
 #[derive(Clone, Debug, PartialEq)]
 pub enum SpringError {
     /// An end index outside the points.
-    EndOutOfRange {
-        spring: usize,
-        end: usize,
-        particle_count: usize,
-    },
+    EndOutOfRange { spring: usize, end: usize, particle_count: usize },
     /// Both ends are the same point.
     SelfLoop { spring: usize, point: usize },
     /// A rest length, stiffness or damping that is negative or not finite, or a zero rest length.
-    BadParameter {
-        spring: usize,
-        field: &'static str,
-        value: Real,
-        valid: &'static str,
-    },
+    BadParameter { spring: usize, field: &'static str, value: Real, valid: &'static str },
 }
 
 impl std::fmt::Display for SpringError {
@@ -102,61 +93,29 @@ impl Springs {
     ) -> Result<Self, SpringError> {
         let count = spring_ends.len();
         debug_assert!(
-            spring_rest_length.len() == count
-                && spring_stiffness.len() == count
-                && spring_damping.len() == count
+            spring_rest_length.len() == count && spring_stiffness.len() == count && spring_damping.len() == count
         );
         for (spring, &[i, j]) in spring_ends.iter().enumerate() {
             for end in [i, j] {
                 if end >= particle_count {
-                    return Err(SpringError::EndOutOfRange {
-                        spring,
-                        end,
-                        particle_count,
-                    });
+                    return Err(SpringError::EndOutOfRange { spring, end, particle_count });
                 }
             }
             if i == j {
                 return Err(SpringError::SelfLoop { spring, point: i });
             }
             let checks = [
-                (
-                    "rest_lengths",
-                    spring_rest_length[spring],
-                    spring_rest_length[spring] > 0.0,
-                    "finite and > 0 m",
-                ),
-                (
-                    "stiffness",
-                    spring_stiffness[spring],
-                    spring_stiffness[spring] >= 0.0,
-                    "finite and >= 0 N/m",
-                ),
-                (
-                    "damping",
-                    spring_damping[spring],
-                    spring_damping[spring] >= 0.0,
-                    "finite and >= 0 N·s/m",
-                ),
+                ("rest_lengths", spring_rest_length[spring], spring_rest_length[spring] > 0.0, "finite and > 0 m"),
+                ("stiffness", spring_stiffness[spring], spring_stiffness[spring] >= 0.0, "finite and >= 0 N/m"),
+                ("damping", spring_damping[spring], spring_damping[spring] >= 0.0, "finite and >= 0 N·s/m"),
             ];
             for (field, value, ok, valid) in checks {
                 if !(ok && value.is_finite()) {
-                    return Err(SpringError::BadParameter {
-                        spring,
-                        field,
-                        value,
-                        valid,
-                    });
+                    return Err(SpringError::BadParameter { spring, field, value, valid });
                 }
             }
         }
-        Ok(Self {
-            spring_ends,
-            spring_rest_length,
-            spring_stiffness,
-            spring_damping,
-            spring_slots: Vec::new(),
-        })
+        Ok(Self { spring_ends, spring_rest_length, spring_stiffness, spring_damping, spring_slots: Vec::new() })
     }
 
     /// Number of springs.
@@ -189,33 +148,21 @@ impl Springs {
         let l = d.length();
         if l <= Real::EPSILON * self.spring_rest_length[s] {
             // Coincident ends: the direction is undefined and the force is taken as zero.
-            return SpringForce {
-                force_on_i: DVec3::ZERO,
-            };
+            return SpringForce { force_on_i: DVec3::ZERO };
         }
         let u = d / l;
         let w = state.particle_v[j] - state.particle_v[i];
-        let tension = self.spring_stiffness[s] * (l - self.spring_rest_length[s])
-            + self.spring_damping[s] * w.dot(u);
-        SpringForce {
-            force_on_i: tension * u,
-        }
+        let tension = self.spring_stiffness[s] * (l - self.spring_rest_length[s]) + self.spring_damping[s] * w.dot(u);
+        SpringForce { force_on_i: tension * u }
     }
 
     fn jacobian(&self, s: usize, state: &State, mode: JacobianMode) -> SpringJacobian {
         let [i, j] = self.spring_ends[s];
-        let (k, c, rest) = (
-            self.spring_stiffness[s],
-            self.spring_damping[s],
-            self.spring_rest_length[s],
-        );
+        let (k, c, rest) = (self.spring_stiffness[s], self.spring_damping[s], self.spring_rest_length[s]);
         let d = state.particle_x[j] - state.particle_x[i];
         let l = d.length();
         if l <= Real::EPSILON * rest {
-            return SpringJacobian {
-                j: DMat3::ZERO,
-                d: DMat3::ZERO,
-            };
+            return SpringJacobian { j: DMat3::ZERO, d: DMat3::ZERO };
         }
         let u = d / l;
         let uu = outer(u, u);
@@ -246,17 +193,8 @@ impl ForceModel for Springs {
             .spring_ends
             .iter()
             .map(|&[i, j]| {
-                let slot = |a, b| {
-                    pattern
-                        .slot(a, b)
-                        .expect("spring couplings are in the pattern")
-                };
-                [
-                    pattern.diagonal_slot(i),
-                    pattern.diagonal_slot(j),
-                    slot(i, j),
-                    slot(j, i),
-                ]
+                let slot = |a, b| pattern.slot(a, b).expect("spring couplings are in the pattern");
+                [pattern.diagonal_slot(i), pattern.diagonal_slot(j), slot(i, j), slot(j, i)]
             })
             .collect();
     }
@@ -272,10 +210,8 @@ impl ForceModel for Springs {
                 scatter(f, s, self.force(s, state));
             }
         } else {
-            let forces: Vec<SpringForce> = (0..self.spring_count())
-                .into_par_iter()
-                .map(|s| self.force(s, state))
-                .collect();
+            let forces: Vec<SpringForce> =
+                (0..self.spring_count()).into_par_iter().map(|s| self.force(s, state)).collect();
             for (s, sf) in forces.into_iter().enumerate() {
                 scatter(f, s, sf);
             }
@@ -283,11 +219,7 @@ impl ForceModel for Springs {
     }
 
     fn add_jacobian(&self, _ctx: &ForceContext, state: &State, jac: &mut ForceJacobian) {
-        debug_assert_eq!(
-            self.spring_slots.len(),
-            self.spring_count(),
-            "bind() runs before assembly"
-        );
+        debug_assert_eq!(self.spring_slots.len(), self.spring_count(), "bind() runs before assembly");
         let mode = jac.mode;
         let mut scatter = |s: usize, sj: SpringJacobian| {
             let [ii, jj, ij, ji] = self.spring_slots[s];
@@ -301,10 +233,8 @@ impl ForceModel for Springs {
                 scatter(s, self.jacobian(s, state, mode));
             }
         } else {
-            let blocks: Vec<SpringJacobian> = (0..self.spring_count())
-                .into_par_iter()
-                .map(|s| self.jacobian(s, state, mode))
-                .collect();
+            let blocks: Vec<SpringJacobian> =
+                (0..self.spring_count()).into_par_iter().map(|s| self.jacobian(s, state, mode)).collect();
             for (s, sj) in blocks.into_iter().enumerate() {
                 scatter(s, sj);
             }
@@ -315,8 +245,7 @@ impl ForceModel for Springs {
         (0..self.spring_count())
             .map(|s| {
                 let [i, j] = self.spring_ends[s];
-                let stretch = (state.particle_x[j] - state.particle_x[i]).length()
-                    - self.spring_rest_length[s];
+                let stretch = (state.particle_x[j] - state.particle_x[i]).length() - self.spring_rest_length[s];
                 0.5 * self.spring_stiffness[s] * stretch * stretch
             })
             .sum()
