@@ -27,7 +27,7 @@ impl Energy {
 /// The Runge–Kutta family needs only [`System::eval`]. Symplectic Euler also asks for
 /// [`System::position_rate`] at the updated velocities. Implicit Euler uses the mechanical form
 /// (`M ẍ = f(x, v)` with force Jacobians) or the linear form (`U' = A U + b`), whichever is offered.
-pub trait System: Sync {
+pub trait System: Send + Sync {
     /// Number of point masses in the state.
     fn particle_count(&self) -> usize;
 

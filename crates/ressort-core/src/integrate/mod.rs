@@ -81,7 +81,7 @@ pub struct StepLogEntry {
 }
 
 /// A time integrator.
-pub trait Integrator: Send {
+pub trait Integrator: Send + Sync {
     /// The scheme's name, as in scene files and the Python API.
     fn name(&self) -> &'static str;
 

@@ -1,0 +1,335 @@
+//! `ressort.Simulation`: systems, an integrator and a step, driven from Python.
+
+use glam::DVec3;
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
+use ressort_core::model::{Gravity, LinearDrag, Springs};
+use ressort_core::{ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, State, System};
+
+use crate::convert::{points_to_numpy, vec3};
+use crate::errors::{parameter_error, step_error};
+use crate::linear_system::LinearSystem;
+use crate::spring_network::SpringNetwork;
+
+/// A named block of points in the combined state.
+struct ObjectRange {
+    name: String,
+    start: usize,
+    count: usize,
+}
+
+/// Every keyword option an integrator accepts, for the error message.
+const OPTION_NAMES: &str = "rtol, atol, dt_min, dt_max, first_step, safety, min_factor, max_factor, max_rejections, \
+                            max_steps, adaptive, e_max, e_min, base, cg_tolerance, cg_max_iterations";
+
+fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptions> {
+    let mut o = IntegratorOptions::default();
+    let Some(kwargs) = kwargs else { return Ok(o) };
+    for (key, value) in kwargs.iter() {
+        let key: String = key.extract()?;
+        let real = |v: &Bound<'_, PyAny>| {
+            v.extract::<f64>().map_err(|_| parameter_error(format!("{key}: expected a number, got {v}")))
+        };
+        let count = |v: &Bound<'_, PyAny>| {
+            v.extract::<usize>().map_err(|_| parameter_error(format!("{key}: expected a positive integer, got {v}")))
+        };
+        match key.as_str() {
+            "rtol" => o.rtol = real(&value)?,
+            "atol" => o.atol = real(&value)?,
+            "dt_min" => o.dt_min = real(&value)?,
+            "dt_max" => o.dt_max = real(&value)?,
+            "first_step" => o.first_step = if value.is_none() { None } else { Some(real(&value)?) },
+            "safety" => o.safety = real(&value)?,
+            "min_factor" => o.min_factor = real(&value)?,
+            "max_factor" => o.max_factor = real(&value)?,
+            "max_rejections" => o.max_rejections = count(&value)?,
+            "max_steps" => o.max_steps = count(&value)?,
+            "adaptive" => {
+                o.adaptive = value
+                    .extract()
+                    .map_err(|_| parameter_error(format!("adaptive: expected True or False, got {value}")))?
+            }
+            "e_max" => o.e_max = real(&value)?,
+            "e_min" => o.e_min = if value.is_none() { None } else { Some(real(&value)?) },
+            "base" => {
+                let name: String = value.extract().map_err(|_| parameter_error("base: expected an integrator name"))?;
+                o.base =
+                    IntegratorKind::from_name(&name).map_err(|e| parameter_error(format!("base: {}", e.message)))?;
+            }
+            "cg_tolerance" => o.cg_tolerance = real(&value)?,
+            "cg_max_iterations" => o.cg_max_iterations = count(&value)?,
+            other => {
+                return Err(parameter_error(format!("unknown integrator option {other:?}; valid: {OPTION_NAMES}")));
+            }
+        }
+    }
+    Ok(o)
+}
+
+/// Systems advanced in time by one integrator.
+#[pyclass(module = "ressort._ressort")]
+pub struct Simulation {
+    inner: ressort_core::Simulation,
+    objects: Vec<ObjectRange>,
+}
+
+impl Simulation {
+    fn range(&self, which: Option<&Bound<'_, PyAny>>) -> PyResult<std::ops::Range<usize>> {
+        let Some(which) = which else {
+            return Ok(0..self.inner.state().particle_count());
+        };
+        let valid = || self.objects.iter().map(|o| format!("{:?}", o.name)).collect::<Vec<_>>().join(", ");
+        let object = if let Ok(index) = which.extract::<usize>() {
+            self.objects.get(index).ok_or_else(|| {
+                parameter_error(format!("object index {index} out of range: there are {} objects", self.objects.len()))
+            })?
+        } else if let Ok(name) = which.extract::<String>() {
+            self.objects
+                .iter()
+                .find(|o| o.name == name)
+                .ok_or_else(|| parameter_error(format!("no object named {name:?}; objects: {}", valid())))?
+        } else {
+            return Err(parameter_error(format!("expected an object name or index, got {which}")));
+        };
+        Ok(object.start..object.start + object.count)
+    }
+
+    fn build_mechanical(
+        networks: &[SpringNetwork],
+        gravity: DVec3,
+        drag: f64,
+        wind: DVec3,
+    ) -> PyResult<(MechanicalSystem, State)> {
+        let mut mass = Vec::new();
+        let mut pins = Vec::new();
+        let (mut x, mut v) = (Vec::new(), Vec::new());
+        let (mut ends, mut rest, mut stiffness, mut damping) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for net in networks {
+            let offset = x.len();
+            mass.extend_from_slice(&net.mass);
+            pins.extend(net.pins.iter().map(|p| p + offset));
+            x.extend_from_slice(&net.positions);
+            v.extend(
+                net.velocities.iter().enumerate().map(|(i, vi)| if net.pins.contains(&i) { DVec3::ZERO } else { *vi }),
+            );
+            ends.extend(net.springs.iter().map(|[i, j]| [i + offset, j + offset]));
+            rest.extend_from_slice(&net.rest_lengths);
+            stiffness.extend_from_slice(&net.stiffness);
+            damping.extend_from_slice(&net.damping);
+        }
+        let n = x.len();
+        let mut models: Vec<Box<dyn ForceModel>> = Vec::new();
+        if gravity != DVec3::ZERO {
+            models.push(Box::new(Gravity { acceleration: gravity }));
+        }
+        if drag != 0.0 {
+            models.push(Box::new(LinearDrag { coefficient: drag, wind }));
+        }
+        if !ends.is_empty() {
+            let springs =
+                Springs::new(n, ends, rest, stiffness, damping).map_err(|e| parameter_error(e.to_string()))?;
+            models.push(Box::new(springs));
+        }
+        let system = MechanicalSystem::new(mass, &pins, models).map_err(|e| parameter_error(e.to_string()))?;
+        Ok((system, State::new(x, v)))
+    }
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    #[pyo3(signature = (*systems, integrator="rk4", dt=None, gravity=None, drag=0.0, wind=None, threads=0, check_energy=true, **options))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        systems: &Bound<'_, PyTuple>,
+        integrator: &str,
+        dt: Option<f64>,
+        gravity: Option<&Bound<'_, PyAny>>,
+        drag: f64,
+        wind: Option<&Bound<'_, PyAny>>,
+        threads: usize,
+        check_energy: bool,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let kind = IntegratorKind::from_name(integrator).map_err(|e| parameter_error(e.message))?;
+        let dt = dt.ok_or_else(|| parameter_error("dt: the time step [s] is required, e.g. dt=1/60"))?;
+        let options = parse_options(options)?;
+        let gravity = match gravity {
+            Some(g) => vec3(g, "gravity")?,
+            None => DVec3::new(0.0, -9.81, 0.0),
+        };
+        let wind = match wind {
+            Some(w) => vec3(w, "wind")?,
+            None => DVec3::ZERO,
+        };
+        if !(drag.is_finite() && drag >= 0.0) {
+            return Err(parameter_error(format!("drag = {drag}: must be finite and >= 0 (1/s)")));
+        }
+        if systems.is_empty() {
+            return Err(parameter_error("Simulation needs at least one system (a SpringNetwork or a LinearSystem)"));
+        }
+        let mut objects = Vec::new();
+        let mut networks = Vec::new();
+        let mut linear: Option<LinearSystem> = None;
+        let mut start = 0;
+        for (k, item) in systems.iter().enumerate() {
+            let (name, count) = if let Ok(net) = item.cast::<SpringNetwork>() {
+                let net = net.get().clone();
+                let name = net.name.clone().unwrap_or_else(|| format!("spring_network_{k}"));
+                let count = net.positions.len();
+                networks.push(net);
+                (name, count)
+            } else if let Ok(lin) = item.cast::<LinearSystem>() {
+                let lin = lin.get().clone();
+                let name = lin.name.clone().unwrap_or_else(|| format!("linear_system_{k}"));
+                let count = lin.positions.len();
+                linear = Some(lin);
+                (name, count)
+            } else {
+                return Err(parameter_error(format!(
+                    "systems[{k}]: expected a SpringNetwork or a LinearSystem, got {}",
+                    item.get_type().name()?
+                )));
+            };
+            if objects.iter().any(|o: &ObjectRange| o.name == name) {
+                return Err(parameter_error(format!("systems[{k}]: the name {name:?} is used twice")));
+            }
+            objects.push(ObjectRange { name, start, count });
+            start += count;
+        }
+        let (system, state): (Box<dyn System>, State) = match linear {
+            Some(lin) if systems.len() == 1 => (Box::new(lin.system), State::new(lin.positions, lin.velocities)),
+            Some(_) => return Err(parameter_error("a LinearSystem must be simulated alone")),
+            None => {
+                let (system, state) = Self::build_mechanical(&networks, gravity, drag, wind)?;
+                (Box::new(system), state)
+            }
+        };
+        let mut inner = ressort_core::Simulation::new(system, state, kind, &options, dt, threads)
+            .map_err(|e| parameter_error(e.to_string()))?;
+        inner.set_check_energy(check_energy);
+        Ok(Self { inner, objects })
+    }
+
+    /// Advances by `dt` (adaptive schemes take their own steps over that interval).
+    fn step(&mut self, py: Python<'_>) -> PyResult<()> {
+        let inner = &mut self.inner;
+        py.detach(|| inner.step()).map(|_| ()).map_err(step_error)
+    }
+
+    /// Advances to time `t` [s] exactly.
+    fn advance(&mut self, py: Python<'_>, t: f64) -> PyResult<()> {
+        if !t.is_finite() {
+            return Err(parameter_error(format!("t = {t}: must be finite")));
+        }
+        let inner = &mut self.inner;
+        py.detach(|| inner.advance_to(t)).map(|_| ()).map_err(step_error)
+    }
+
+    /// Simulated time [s].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.state().time
+    }
+
+    /// The step, or output interval for adaptive schemes [s].
+    #[getter]
+    fn dt(&self) -> f64 {
+        self.inner.dt()
+    }
+
+    /// The integrator's name.
+    #[getter]
+    fn integrator(&self) -> &'static str {
+        self.inner.integrator_kind().name()
+    }
+
+    /// Names of the objects, in order.
+    #[getter]
+    fn objects(&self) -> Vec<String> {
+        self.objects.iter().map(|o| o.name.clone()).collect()
+    }
+
+    /// Positions `(n, 3)` [m] of one object (by name or index), or of every point.
+    #[pyo3(signature = (which=None))]
+    fn positions<'py>(
+        &self,
+        py: Python<'py>,
+        which: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let range = self.range(which)?;
+        Ok(points_to_numpy(py, &self.inner.state().particle_x[range]))
+    }
+
+    /// Velocities `(n, 3)` [m/s] of one object (by name or index), or of every point.
+    #[pyo3(signature = (which=None))]
+    fn velocities<'py>(
+        &self,
+        py: Python<'py>,
+        which: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let range = self.range(which)?;
+        Ok(points_to_numpy(py, &self.inner.state().particle_v[range]))
+    }
+
+    /// Counters since the start.
+    fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.stats();
+        let d = PyDict::new(py);
+        d.set_item("steps_accepted", s.steps_accepted)?;
+        d.set_item("steps_rejected", s.steps_rejected)?;
+        d.set_item("function_evaluations", s.function_evaluations)?;
+        d.set_item("cg_iterations", s.cg_iterations)?;
+        d.set_item("cg_relative_residual", s.cg_relative_residual)?;
+        d.set_item("last_dt", s.last_dt)?;
+        Ok(d)
+    }
+
+    /// `{"kinetic", "potential", "total"}` [J], or None when the system defines no energy.
+    fn energy<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(e) = self.inner.energy() else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("kinetic", e.kinetic)?;
+        d.set_item("potential", e.potential)?;
+        d.set_item("total", e.total())?;
+        Ok(Some(d))
+    }
+
+    /// Internal steps of an adaptive scheme: rows of (time, dt, error, accepted).
+    fn step_log<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let log = self.inner.step_log();
+        let flat: Vec<f64> =
+            log.iter().flat_map(|e| [e.time, e.dt, e.error, f64::from(u8::from(e.accepted))]).collect();
+        Array2::from_shape_vec((log.len(), 4), flat).expect("4 columns").into_pyarray(py)
+    }
+
+    /// Stiffness bounds and the largest stable steps of explicit schemes, at the initial state.
+    fn stability<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let Some(a) = self.inner.stability_advice() else { return Ok(None) };
+        let d = PyDict::new(py);
+        d.set_item("omega_max", a.omega_max)?;
+        d.set_item("damping_rate_max", a.damping_rate_max)?;
+        for kind in [IntegratorKind::SymplecticEuler, IntegratorKind::Rk4] {
+            d.set_item(format!("max_dt_{}", kind.name()), a.max_stable_dt(kind))?;
+        }
+        d.set_item("advice", a.advise(self.inner.integrator_kind(), self.inner.dt()))?;
+        Ok(Some(d))
+    }
+
+    /// 64-bit hash of the exact bits of the state (time, positions, velocities).
+    fn state_hash(&self) -> u64 {
+        self.inner.state().state_hash()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Simulation(integrator={:?}, dt={}, time={}, objects={:?})",
+            self.inner.integrator_kind().name(),
+            self.inner.dt(),
+            self.inner.state().time,
+            self.objects.iter().map(|o| o.name.as_str()).collect::<Vec<_>>()
+        )
+    }
+}

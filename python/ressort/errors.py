@@ -1,0 +1,17 @@
+"""The exception tree of ressort. The compiled module raises these classes by name."""
+
+
+class RessortError(Exception):
+    """Base class of every ressort error."""
+
+
+class ParameterError(RessortError, ValueError):
+    """An argument, array, option or name is invalid; the message says which and what is valid."""
+
+
+class StepError(RessortError):
+    """A time step failed: a blow-up, a non-finite value, or an adaptive scheme that could not meet its tolerance."""
+
+
+class ConvergenceError(StepError):
+    """Implicit Euler's linear solve did not converge (iterations and residual in the message)."""
