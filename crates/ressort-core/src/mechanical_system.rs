@@ -39,6 +39,8 @@ impl std::error::Error for MechanicalSystemError {}
 /// under every integrator, and implicit Euler removes them from the linear solve by filtering.
 pub struct MechanicalSystem {
     particle_mass: Vec<Real>,
+    /// `1/m`, and 0 for a pinned point (which then never accelerates).
+    particle_inv_mass: Vec<Real>,
     particle_pinned: Vec<bool>,
     models: Vec<Box<dyn ForceModel>>,
     pattern: Arc<BlockPattern>,
@@ -64,7 +66,9 @@ impl MechanicalSystem {
         for model in &mut models {
             model.bind(&pattern);
         }
-        Ok(Self { particle_mass, particle_pinned, models, pattern })
+        let particle_inv_mass =
+            particle_mass.iter().zip(&particle_pinned).map(|(m, pinned)| if *pinned { 0.0 } else { 1.0 / m }).collect();
+        Ok(Self { particle_mass, particle_inv_mass, particle_pinned, models, pattern })
     }
 
     /// Whether point `i` is pinned.
@@ -133,14 +137,11 @@ impl System for MechanicalSystem {
 
     fn eval(&self, state: &State, rate: &mut StateDot) {
         self.total_forces(state, &mut rate.particle_dv);
-        for i in 0..self.particle_mass.len() {
-            if self.particle_pinned[i] {
-                rate.particle_dx[i] = DVec3::ZERO;
-                rate.particle_dv[i] = DVec3::ZERO;
-            } else {
-                rate.particle_dx[i] = state.particle_v[i];
-                rate.particle_dv[i] /= self.particle_mass[i];
-            }
+        // A pinned point has inverse mass 0: no acceleration and no position rate.
+        for i in 0..self.particle_inv_mass.len() {
+            let inv_mass = self.particle_inv_mass[i];
+            rate.particle_dv[i] *= inv_mass;
+            rate.particle_dx[i] = if inv_mass == 0.0 { DVec3::ZERO } else { state.particle_v[i] };
         }
     }
 

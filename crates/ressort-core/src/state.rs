@@ -34,6 +34,66 @@ pub struct NonFiniteAt {
     pub quantity: &'static str,
 }
 
+/// The coordinates of a slice of points as one flat slice (`x₀ y₀ z₀ x₁ …`).
+pub fn flat(points: &[DVec3]) -> &[Real] {
+    bytemuck::cast_slice(points)
+}
+
+/// Mutable flat view of a slice of points.
+pub fn flat_mut(points: &mut [DVec3]) -> &mut [Real] {
+    bytemuck::cast_slice_mut(points)
+}
+
+/// Most terms a combination takes (Dormand–Prince's seven stages).
+const MAX_TERMS: usize = 8;
+
+/// `out ← base + Σ h wₜ kₜ`, one fused pass over flat coordinates, unrolled over the number of non-zero
+/// terms so it vectorises; no allocation.
+fn combine(
+    out: &mut [DVec3],
+    base: &[DVec3],
+    h: Real,
+    weights: &[Real],
+    rates: &[StateDot],
+    field: impl Fn(&StateDot) -> &Vec<DVec3>,
+) {
+    fn fused<const N: usize>(out: &mut [Real], base: &[Real], c: &[Real; MAX_TERMS], k: &[&[Real]; MAX_TERMS]) {
+        let len = out.len();
+        let base = &base[..len];
+        let c: [Real; N] = std::array::from_fn(|t| c[t]);
+        let k: [&[Real]; N] = std::array::from_fn(|t| &k[t][..len]);
+        for j in 0..len {
+            let mut acc = base[j];
+            for t in 0..N {
+                acc += c[t] * k[t][j];
+            }
+            out[j] = acc;
+        }
+    }
+    let mut c = [0.0; MAX_TERMS];
+    let mut k: [&[Real]; MAX_TERMS] = [&[]; MAX_TERMS];
+    let mut count = 0;
+    // Zero weights (Dormand–Prince has some) contribute nothing: drop them before dispatching.
+    for (w, rate) in weights.iter().zip(rates).filter(|(w, _)| **w != 0.0) {
+        assert!(count < MAX_TERMS, "at most {MAX_TERMS} terms in a combination");
+        c[count] = h * w;
+        k[count] = flat(field(rate));
+        count += 1;
+    }
+    let (out, base) = (flat_mut(out), flat(base));
+    match count {
+        0 => out.copy_from_slice(&base[..out.len()]),
+        1 => fused::<1>(out, base, &c, &k),
+        2 => fused::<2>(out, base, &c, &k),
+        3 => fused::<3>(out, base, &c, &k),
+        4 => fused::<4>(out, base, &c, &k),
+        5 => fused::<5>(out, base, &c, &k),
+        6 => fused::<6>(out, base, &c, &k),
+        7 => fused::<7>(out, base, &c, &k),
+        _ => fused::<8>(out, base, &c, &k),
+    }
+}
+
 fn first_non_finite(values: &[DVec3]) -> Option<usize> {
     values.iter().position(|v| !v.is_finite())
 }
@@ -44,11 +104,11 @@ impl StateDot {
         Self { particle_dx: vec![DVec3::ZERO; n], particle_dv: vec![DVec3::ZERO; n] }
     }
 
-    /// Resizes to `n` points and zeroes every entry.
+    /// Makes room for `n` points. Entries are left as they are: [`crate::System::eval`] overwrites all.
     pub fn reset(&mut self, n: usize) {
-        for v in [&mut self.particle_dx, &mut self.particle_dv] {
-            v.clear();
-            v.resize(n, DVec3::ZERO);
+        if self.particle_dx.len() != n || self.particle_dv.len() != n {
+            self.particle_dx.resize(n, DVec3::ZERO);
+            self.particle_dv.resize(n, DVec3::ZERO);
         }
     }
 
@@ -79,26 +139,19 @@ impl State {
 
     /// `self ← base + h·rate`, time `base.time + h`.
     pub fn advance_from(&mut self, base: &State, h: Real, rate: &StateDot) {
-        self.advance_from_sum(base, h, &[(1.0, rate)]);
+        self.advance_from_sum(base, h, &[1.0], std::slice::from_ref(rate));
     }
 
     /// `self ← base + h Σ wᵢ rateᵢ`, time `base.time + h Σ wᵢ` (for a Runge–Kutta stage the weights of a
-    /// row of the tableau sum to its node cᵢ, so the stage time comes out right).
-    pub fn advance_from_sum(&mut self, base: &State, h: Real, terms: &[(Real, &StateDot)]) {
+    /// row of the tableau sum to its node cᵢ, so the stage time comes out right). `weights` and `rates`
+    /// pair up; extra rates are ignored.
+    pub fn advance_from_sum(&mut self, base: &State, h: Real, weights: &[Real], rates: &[StateDot]) {
         let n = base.particle_count();
         self.particle_x.resize(n, DVec3::ZERO);
         self.particle_v.resize(n, DVec3::ZERO);
-        self.time = base.time + h * terms.iter().map(|(w, _)| w).sum::<Real>();
-        for i in 0..n {
-            let mut dx = DVec3::ZERO;
-            let mut dv = DVec3::ZERO;
-            for (w, rate) in terms {
-                dx += *w * rate.particle_dx[i];
-                dv += *w * rate.particle_dv[i];
-            }
-            self.particle_x[i] = base.particle_x[i] + h * dx;
-            self.particle_v[i] = base.particle_v[i] + h * dv;
-        }
+        self.time = base.time + h * weights.iter().sum::<Real>();
+        combine(&mut self.particle_x, &base.particle_x, h, weights, rates, |r| &r.particle_dx);
+        combine(&mut self.particle_v, &base.particle_v, h, weights, rates, |r| &r.particle_dv);
     }
 
     /// `self ← self + h·rate`, time advanced by `h` (in place).
@@ -171,7 +224,7 @@ mod tests {
         let k1 = StateDot { particle_dx: vec![DVec3::X], particle_dv: vec![DVec3::Y] };
         let k2 = StateDot { particle_dx: vec![DVec3::Z], particle_dv: vec![DVec3::X] };
         let mut s = State::default();
-        s.advance_from_sum(&base, 0.5, &[(0.25, &k1), (0.75, &k2)]);
+        s.advance_from_sum(&base, 0.5, &[0.25, 0.75], &[k1, k2]);
         assert_eq!(s.time, 0.5);
         assert_eq!(s.particle_x[0], DVec3::new(1.125, 2.0, 3.375));
         assert_eq!(s.particle_v[0], DVec3::new(0.375, 0.125, 0.0));

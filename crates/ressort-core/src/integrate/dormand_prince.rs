@@ -20,7 +20,7 @@
 use super::{Integrator, IntegratorOptions, StepLogEntry, StepReport, STEP_LOG_CAPACITY};
 use crate::error::StepError;
 use crate::math::Real;
-use crate::state::{State, StateDot};
+use crate::state::{flat, State, StateDot};
 use crate::system::System;
 
 const C: [Real; 6] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0];
@@ -34,7 +34,7 @@ const A: [&[Real]; 6] = [
 ];
 /// Fifth-order weights (the stage-7 row of A, which makes FSAL possible).
 const B: [Real; 6] = [35.0 / 384.0, 0.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0];
-/// `b − b̂`: fifth minus fourth-order weights, over the seven stages.
+/// `b − b̂`: fifth minus fourth-order weights, over the seven stages (`E[1] = 0`, skipped in the norm).
 const E: [Real; 7] =
     [-71.0 / 57600.0, 0.0, 71.0 / 16695.0, -71.0 / 1920.0, 17253.0 / 339200.0, -22.0 / 525.0, 1.0 / 40.0];
 
@@ -67,20 +67,6 @@ impl DormandPrince {
         }
     }
 
-    /// Weighted RMS norm of `values` with scale `atol + rtol · max(|u|, |u'|)`.
-    fn weighted_rms(&self, values: &[Real], u: &[Real], u_new: &[Real]) -> Real {
-        let (atol, rtol) = (self.options.atol, self.options.rtol);
-        let sum: Real = values
-            .iter()
-            .zip(u.iter().zip(u_new))
-            .map(|(e, (a, b))| {
-                let scale = atol + rtol * a.abs().max(b.abs());
-                (e / scale).powi(2)
-            })
-            .sum();
-        (sum / values.len().max(1) as Real).sqrt()
-    }
-
     /// Hairer's starting step (II.4): `h₀ = 0.01 d₀/d₁`, one explicit Euler probe, then
     /// `h₁ = (0.01 / max(d₁, d₂))^{1/5}` and `h = min(100 h₀, h₁)`. Costs one evaluation.
     fn initial_step(&mut self, system: &dyn System, state: &State, report: &mut StepReport) -> Real {
@@ -109,45 +95,59 @@ impl DormandPrince {
     }
 
     /// One Dormand–Prince step of size `h` from `state` into `self.trial`; `k[0]` must hold `F(state)`.
-    /// Returns false when a stage evaluation was non-finite.
-    fn try_step(&mut self, system: &dyn System, state: &State, h: Real) -> bool {
+    /// A non-finite stage propagates into the trial state and so into the error norm, which the caller
+    /// checks: no per-stage scan is needed.
+    fn try_step(&mut self, system: &dyn System, state: &State, h: Real) {
         let n = state.particle_count();
         for s in 1..7 {
             let (done, rest) = self.k.split_at_mut(s);
-            let terms: Vec<(Real, &StateDot)> = if s < 6 {
-                A[s].iter().copied().zip(done.iter()).collect()
-            } else {
-                B.iter().copied().zip(done.iter()).collect()
-            };
             let target = if s < 6 { &mut self.stage } else { &mut self.trial };
-            target.advance_from_sum(state, h, &terms);
-            if s == 6 {
-                target.time = state.time + h;
-            } else {
-                target.time = state.time + C[s] * h;
-            }
+            target.advance_from_sum(state, h, if s < 6 { A[s] } else { &B }, done);
+            target.time = state.time + C.get(s).map_or(h, |c| c * h);
             rest[0].reset(n);
             system.eval(target, &mut rest[0]);
-            if rest[0].find_non_finite().is_some() {
-                return false;
-            }
         }
-        true
     }
 
+    /// `‖Δt Σ eᵢ kᵢ‖` in the weighted RMS norm with scale `atol + rtol · max(|u|, |u'|)`, in one pass.
     fn error_norm(&self, h: Real, state: &State) -> Real {
-        let n = state.particle_count();
-        let mut err = vec![0.0; 6 * n];
-        for (e, k) in E.iter().zip(&self.k) {
-            if *e == 0.0 {
-                continue;
+        let (atol, rtol) = (self.options.atol, self.options.rtol);
+        let mut sum = 0.0;
+        let mut count = 0usize;
+        let blocks = [(&state.particle_x, &self.trial.particle_x, 0), (&state.particle_v, &self.trial.particle_v, 1)];
+        for (u, u_new, block) in blocks {
+            let (u, u_new) = (flat(u), flat(u_new));
+            let len = u.len();
+            let u_new = &u_new[..len];
+            let k: [&[Real]; 7] = std::array::from_fn(|s| {
+                &flat(if block == 0 { &self.k[s].particle_dx } else { &self.k[s].particle_dv })[..len]
+            });
+            let term = |j: usize| {
+                let e = h
+                    * (E[0] * k[0][j]
+                        + E[2] * k[2][j]
+                        + E[3] * k[3][j]
+                        + E[4] * k[4][j]
+                        + E[5] * k[5][j]
+                        + E[6] * k[6][j]);
+                let scale = atol + rtol * u[j].abs().max(u_new[j].abs());
+                (e / scale) * (e / scale)
+            };
+            // Eight independent partial sums, added in a fixed order: vectorises, and stays deterministic.
+            let mut partial = [0.0; 8];
+            let whole = len / 8 * 8;
+            for start in (0..whole).step_by(8) {
+                for (lane, acc) in partial.iter_mut().enumerate() {
+                    *acc += term(start + lane);
+                }
             }
-            for (slot, v) in err.iter_mut().zip(k.particle_dx.iter().chain(&k.particle_dv).flat_map(|v| v.to_array())) {
-                *slot += h * e * v;
+            for (lane, j) in (whole..len).enumerate() {
+                partial[lane] += term(j);
             }
+            sum += partial.iter().sum::<Real>();
+            count += len;
         }
-        // `err` is in the state's flat layout (all x, then all v), like `State::to_flat`.
-        self.weighted_rms(&err, &state.to_flat(), &self.trial.to_flat())
+        (sum / count.max(1) as Real).sqrt()
     }
 
     fn fixed_step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
@@ -165,7 +165,7 @@ impl DormandPrince {
 }
 
 fn flat_rate(rate: &StateDot) -> Vec<Real> {
-    rate.particle_dx.iter().chain(&rate.particle_dv).flat_map(|v| v.to_array()).collect()
+    flat(&rate.particle_dx).iter().chain(flat(&rate.particle_dv)).copied().collect()
 }
 
 impl Integrator for DormandPrince {
@@ -214,9 +214,13 @@ impl Integrator for DormandPrince {
                 let remaining = t_end - state.time;
                 let clipped = h >= remaining;
                 let h_try = if clipped { remaining } else { h };
-                let finite = self.try_step(system, state, h_try);
+                self.try_step(system, state, h_try);
                 report.function_evaluations += 6;
-                let error = if finite { self.error_norm(h_try, state) } else { Real::INFINITY };
+                let mut error = self.error_norm(h_try, state);
+                let finite = error.is_finite();
+                if !finite {
+                    error = Real::INFINITY;
+                }
                 let accepted = error <= 1.0;
                 if self.log.len() < STEP_LOG_CAPACITY {
                     self.log.push(StepLogEntry { time: state.time, dt: h_try, error, accepted });

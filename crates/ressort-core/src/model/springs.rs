@@ -21,6 +21,8 @@
 //! indefinite (the standard treatment of Choi & Ko 2002, §4.2); `K` is then symmetric positive
 //! semi-definite and implicit Euler's matrix `M + h D + h² K` is SPD.
 
+use std::sync::Mutex;
+
 use rayon::prelude::*;
 use ressort_sparse::BlockPattern;
 
@@ -62,7 +64,7 @@ impl std::fmt::Display for SpringError {
 impl std::error::Error for SpringError {}
 
 /// A set of springs with global point indices.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Springs {
     spring_ends: Vec<[usize; 2]>,
     spring_rest_length: Vec<Real>,
@@ -70,11 +72,30 @@ pub struct Springs {
     spring_damping: Vec<Real>,
     /// Slots of blocks (i,i), (j,j), (i,j), (j,i), filled by `bind`.
     spring_slots: Vec<[usize; 4]>,
+    /// Springs incident to each point, in spring order, with the sign of their force on that point:
+    /// point i's force is gathered from `incident[incident_start[i]..incident_start[i + 1]]`.
+    incident_start: Vec<usize>,
+    incident: Vec<(usize, Real)>,
+    /// Per-spring force on end i, reused between evaluations.
+    force_buffer: Mutex<Vec<DVec3>>,
 }
 
-/// One spring's contribution, computed independently of every other spring.
-struct SpringForce {
-    force_on_i: DVec3,
+/// Springs are evaluated in chunks of this many, through stack scratch arrays.
+const FORCE_CHUNK: usize = 64;
+
+/// The force on end i of a spring is `fᵢ = coefficient · d` with `d = xⱼ − xᵢ`, `l² = |d|²`,
+/// `w·d = (vⱼ − vᵢ)·d`: `coefficient = s / l` with tension `s = k (l − L) + c (w·d)/l`. Coincident ends
+/// have no direction: the force is taken as zero. Branch-free apart from that select, so it vectorises.
+#[inline(always)]
+fn spring_force_coefficient(l2: Real, wd: Real, rest: Real, k: Real, c: Real) -> Real {
+    let l = l2.sqrt();
+    let inv_l = 1.0 / l;
+    let tension = k * (l - rest) + c * wd * inv_l;
+    if l2 > (Real::EPSILON * rest).powi(2) {
+        tension * inv_l
+    } else {
+        0.0
+    }
 }
 
 struct SpringJacobian {
@@ -115,7 +136,26 @@ impl Springs {
                 }
             }
         }
-        Ok(Self { spring_ends, spring_rest_length, spring_stiffness, spring_damping, spring_slots: Vec::new() })
+        let mut incident_lists = vec![Vec::new(); particle_count];
+        for (spring, &[i, j]) in spring_ends.iter().enumerate() {
+            incident_lists[i].push((spring, 1.0));
+            incident_lists[j].push((spring, -1.0));
+        }
+        let mut incident_start = Vec::with_capacity(particle_count + 1);
+        incident_start.push(0);
+        for list in &incident_lists {
+            incident_start.push(incident_start.last().copied().unwrap_or(0) + list.len());
+        }
+        Ok(Self {
+            spring_ends,
+            spring_rest_length,
+            spring_stiffness,
+            spring_damping,
+            spring_slots: Vec::new(),
+            incident_start,
+            incident: incident_lists.concat(),
+            force_buffer: Mutex::new(Vec::new()),
+        })
     }
 
     /// Number of springs.
@@ -142,18 +182,37 @@ impl Springs {
             .collect()
     }
 
-    fn force(&self, s: usize, state: &State) -> SpringForce {
-        let [i, j] = self.spring_ends[s];
-        let d = state.particle_x[j] - state.particle_x[i];
-        let l = d.length();
-        if l <= Real::EPSILON * self.spring_rest_length[s] {
-            // Coincident ends: the direction is undefined and the force is taken as zero.
-            return SpringForce { force_on_i: DVec3::ZERO };
+    /// Forces on the first end of springs `first..first + out.len()`, in three passes over structure-of-
+    /// arrays scratch so the square roots and divisions (the cost of a spring) run several lanes at a time.
+    fn forces_of_chunk(&self, first: usize, state: &State, out: &mut [DVec3]) {
+        let count = out.len();
+        let (x, v) = (&state.particle_x, &state.particle_v);
+        let mut d = [DVec3::ZERO; FORCE_CHUNK];
+        let mut l2 = [0.0; FORCE_CHUNK];
+        let mut wd = [0.0; FORCE_CHUNK];
+        for (k, &[i, j]) in self.spring_ends[first..first + count].iter().enumerate() {
+            d[k] = x[j] - x[i];
+            l2[k] = d[k].length_squared();
+            wd[k] = (v[j] - v[i]).dot(d[k]);
         }
-        let u = d / l;
-        let w = state.particle_v[j] - state.particle_v[i];
-        let tension = self.spring_stiffness[s] * (l - self.spring_rest_length[s]) + self.spring_damping[s] * w.dot(u);
-        SpringForce { force_on_i: tension * u }
+        let rest = &self.spring_rest_length[first..first + count];
+        let stiffness = &self.spring_stiffness[first..first + count];
+        let damping = &self.spring_damping[first..first + count];
+        let mut coefficient = [0.0; FORCE_CHUNK];
+        for k in 0..count {
+            coefficient[k] = spring_force_coefficient(l2[k], wd[k], rest[k], stiffness[k], damping[k]);
+        }
+        for k in 0..count {
+            out[k] = d[k] * coefficient[k];
+        }
+    }
+
+    /// Sum over the springs incident to point `i` of their signed force, in spring order.
+    #[inline(always)]
+    fn gather(&self, i: usize, spring_force: &[DVec3]) -> DVec3 {
+        self.incident[self.incident_start[i]..self.incident_start[i + 1]]
+            .iter()
+            .fold(DVec3::ZERO, |acc, &(s, sign)| acc + sign * spring_force[s])
     }
 
     fn jacobian(&self, s: usize, state: &State, mode: JacobianMode) -> SpringJacobian {
@@ -199,22 +258,29 @@ impl ForceModel for Springs {
             .collect();
     }
 
+    /// Two passes: every spring's force is computed independently, then added to its ends. Large sets
+    /// run both passes in parallel, each point gathering its incident springs in spring order, so no two
+    /// threads ever add into the same point and the sums do not depend on the thread count.
     fn add_forces(&self, _ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
-        let scatter = |f: &mut [DVec3], s: usize, sf: SpringForce| {
-            let [i, j] = self.spring_ends[s];
-            f[i] += sf.force_on_i;
-            f[j] -= sf.force_on_i;
-        };
+        let mut buffer = self.force_buffer.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+        buffer.resize(self.spring_count(), DVec3::ZERO);
+        let points = self.incident_start.len() - 1;
         if self.spring_count() < PARALLEL_MIN_SPRINGS {
-            for s in 0..self.spring_count() {
-                scatter(f, s, self.force(s, state));
+            // One thread: scatter in spring order (cheaper than the gather for small sets).
+            for (c, chunk) in buffer.chunks_mut(FORCE_CHUNK).enumerate() {
+                self.forces_of_chunk(c * FORCE_CHUNK, state, chunk);
+            }
+            for (&[i, j], fs) in self.spring_ends.iter().zip(buffer.iter()) {
+                f[i] += *fs;
+                f[j] -= *fs;
             }
         } else {
-            let forces: Vec<SpringForce> =
-                (0..self.spring_count()).into_par_iter().map(|s| self.force(s, state)).collect();
-            for (s, sf) in forces.into_iter().enumerate() {
-                scatter(f, s, sf);
-            }
+            buffer
+                .par_chunks_mut(FORCE_CHUNK)
+                .enumerate()
+                .for_each(|(c, chunk)| self.forces_of_chunk(c * FORCE_CHUNK, state, chunk));
+            let buffer = &*buffer;
+            f[..points].par_iter_mut().enumerate().for_each(|(i, fi)| *fi += self.gather(i, buffer));
         }
     }
 

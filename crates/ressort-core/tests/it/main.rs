@@ -1,1 +1,10 @@
 //! Integration tests of the engine core, one module per topic.
+
+mod convergence;
+mod free_fall;
+mod jacobians;
+mod rk45;
+mod spring_energy;
+mod step_doubling;
+mod stiff_chain;
+mod support;

@@ -1,0 +1,133 @@
+"""Whole-scene benchmarks against reference implementations, run in the same process.
+
+``ressort bench rk45-chain``: Dormand–Prince on a hanging chain of 100 point masses against SciPy's
+``solve_ivp(method="RK45")`` on the same equations, tolerances and state layout. Both solutions are
+compared with a tight DOP853 reference, so the speed-up is quoted at equal accuracy.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import statistics
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+import ressort
+
+CHAIN_POINTS = 100
+CHAIN_MASS = 0.01  # kg each
+CHAIN_STIFFNESS = 100.0  # N/m
+CHAIN_REST = 0.05  # m
+GRAVITY = np.array([0.0, -9.81, 0.0])
+T_END = 2.0
+RTOL, ATOL = 1e-6, 1e-9
+
+
+def chain_initial_state() -> tuple[np.ndarray, np.ndarray]:
+    """Horizontal chain along x at rest, point 0 at the origin (pinned)."""
+    x = np.zeros((CHAIN_POINTS, 3))
+    x[:, 0] = CHAIN_REST * np.arange(CHAIN_POINTS)
+    return x, np.zeros_like(x)
+
+
+def chain_rhs_numpy():
+    """Vectorised right-hand side of the same system for SciPy, on y = (x₀…x₉₉, v₀…v₉₉) flattened."""
+    n = CHAIN_POINTS
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        x = y[: 3 * n].reshape(n, 3)
+        v = y[3 * n :].reshape(n, 3)
+        d = x[1:] - x[:-1]
+        length = np.linalg.norm(d, axis=1, keepdims=True)
+        f_spring = CHAIN_STIFFNESS * (length - CHAIN_REST) * d / length
+        force = np.tile(CHAIN_MASS * GRAVITY, (n, 1))
+        force[:-1] += f_spring
+        force[1:] -= f_spring
+        a = force / CHAIN_MASS
+        dx = v.copy()
+        dx[0] = 0.0
+        a[0] = 0.0
+        return np.concatenate([dx.ravel(), a.ravel()])
+
+    return rhs
+
+
+def run_ressort() -> tuple[np.ndarray, int, float]:
+    x, v = chain_initial_state()
+    springs = np.stack([np.arange(CHAIN_POINTS - 1), np.arange(1, CHAIN_POINTS)], axis=1)
+    start = time.perf_counter()
+    chain = ressort.SpringNetwork(x, springs, CHAIN_MASS, CHAIN_STIFFNESS, pins=[0], velocities=v)
+    sim = ressort.Simulation(chain, integrator="rk45", dt=T_END, gravity=GRAVITY, rtol=RTOL, atol=ATOL)
+    sim.advance(T_END)
+    wall = time.perf_counter() - start
+    return sim.positions(0), int(sim.stats()["function_evaluations"]), wall
+
+
+def run_scipy(method: str = "RK45", rtol: float = RTOL, atol: float = ATOL) -> tuple[np.ndarray, int, float]:
+    from scipy.integrate import solve_ivp
+
+    x, v = chain_initial_state()
+    y0 = np.concatenate([x.ravel(), v.ravel()])
+    start = time.perf_counter()
+    sol = solve_ivp(chain_rhs_numpy(), (0.0, T_END), y0, method=method, rtol=rtol, atol=atol)
+    wall = time.perf_counter() - start
+    if not sol.success:
+        raise RuntimeError(f"scipy {method} failed: {sol.message}")
+    return sol.y[: 3 * CHAIN_POINTS, -1].reshape(CHAIN_POINTS, 3), int(sol.nfev), wall
+
+
+@dataclass
+class ChainBenchmark:
+    ressort_median_s: float
+    scipy_median_s: float
+    speedup: float
+    ressort_nfev: int
+    scipy_nfev: int
+    ressort_max_error_m: float
+    scipy_max_error_m: float
+    repeats: int
+    machine: str
+
+
+def bench_rk45_chain(repeats: int = 7) -> ChainBenchmark:
+    reference, _, _ = run_scipy("DOP853", rtol=1e-12, atol=1e-14)
+    ours = [run_ressort() for _ in range(repeats)]
+    theirs = [run_scipy() for _ in range(max(3, repeats // 2))]
+    ours_median = statistics.median(w for _, _, w in ours)
+    theirs_median = statistics.median(w for _, _, w in theirs)
+    return ChainBenchmark(
+        ressort_median_s=ours_median,
+        scipy_median_s=theirs_median,
+        speedup=theirs_median / ours_median,
+        ressort_nfev=ours[0][1],
+        scipy_nfev=theirs[0][1],
+        ressort_max_error_m=float(np.abs(ours[0][0] - reference).max()),
+        scipy_max_error_m=float(np.abs(theirs[0][0] - reference).max()),
+        repeats=repeats,
+        machine=f"{platform.machine()} {os.cpu_count()} cores, {platform.python_implementation()} "
+        f"{platform.python_version()}",
+    )
+
+
+def main(name: str, out: Path | None, repeats: int) -> int:
+    if name != "rk45-chain":
+        raise ressort.ParameterError(f"unknown benchmark {name!r}; valid: rk45-chain")
+    result = bench_rk45_chain(repeats)
+    print(
+        f"rk45-chain (100 masses, 600 unknowns, t in [0, 2] s, rtol {RTOL:g}, atol {ATOL:g})\n"
+        f"  ressort rk45      median {result.ressort_median_s * 1e3:9.3f} ms   nfev {result.ressort_nfev:6d}   "
+        f"max error {result.ressort_max_error_m:.2e} m\n"
+        f"  scipy solve_ivp   median {result.scipy_median_s * 1e3:9.3f} ms   nfev {result.scipy_nfev:6d}   "
+        f"max error {result.scipy_max_error_m:.2e} m\n"
+        f"  speed-up {result.speedup:.1f}x   ({result.machine})"
+    )
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps({"benchmark": "rk45-chain", **asdict(result)}, indent=2) + "\n")
+        print(f"  written to {out}")
+    return 0
