@@ -13,8 +13,9 @@ pub enum StepError {
     NonFinite { time: Real, at: NonFiniteAt, advice: Option<String> },
     /// Energy grew far beyond what the system can gain: the integrator is unstable at this step.
     Unstable { time: Real, energy: Real, initial_energy: Real, advice: Option<String> },
-    /// The adaptive step fell below `dt_min` while the error stayed above tolerance.
-    StepTooSmall { time: Real, dt: Real, dt_min: Real, error_norm: Real },
+    /// The adaptive step fell below `dt_min` (or below the precision of `time`) while the error stayed
+    /// above tolerance; `error_norm` is the last estimate, when a step was tried at that size.
+    StepTooSmall { time: Real, dt: Real, dt_min: Real, error_norm: Option<Real> },
     /// Too many consecutive rejected steps.
     TooManyRejections { time: Real, dt: Real, rejections: usize },
     /// More internal steps than `max_steps` in one call.
@@ -66,11 +67,16 @@ impl std::fmt::Display for StepError {
                 write!(f, "unstable: total energy grew from {initial_energy:.6e} J to {energy:.6e} J by t = {time} s")?;
                 advice(f, a)
             }
-            Self::StepTooSmall { time, dt, dt_min, error_norm } => write!(
-                f,
-                "step size {dt:e} s fell below dt_min = {dt_min:e} s at t = {time} s with error norm {error_norm:e}: \
-                 the problem is stiff or discontinuous there (loosen rtol/atol, lower dt_min, or use implicit_euler)"
-            ),
+            Self::StepTooSmall { time, dt, dt_min, error_norm } => {
+                write!(f, "step size {dt:e} s fell below dt_min = {dt_min:e} s at t = {time} s")?;
+                if let Some(e) = error_norm {
+                    write!(f, " with error norm {e:e}")?;
+                }
+                write!(
+                    f,
+                    ": the problem is stiff or discontinuous there (loosen rtol/atol, lower dt_min, or use implicit_euler)"
+                )
+            }
             Self::TooManyRejections { time, dt, rejections } => write!(
                 f,
                 "{rejections} consecutive rejected steps at t = {time} s (last dt = {dt:e} s): \

@@ -54,6 +54,8 @@ pub struct Simulation {
     integrator: Box<dyn Integrator>,
     state: State,
     initial_state: State,
+    /// The state before the current integrator call, restored when the call fails.
+    last_good: State,
     dt: Real,
     stats: StepReport,
     check_energy: bool,
@@ -99,6 +101,7 @@ impl Simulation {
             kind,
             integrator,
             initial_state: state.clone(),
+            last_good: state.clone(),
             state,
             dt,
             stats: StepReport::default(),
@@ -124,7 +127,7 @@ impl Simulation {
         self.dt
     }
 
-    /// Current state.
+    /// Current state: always finite; after a failed step, the last good state.
     pub fn state(&self) -> &State {
         &self.state
     }
@@ -176,13 +179,24 @@ impl Simulation {
         Ok(total)
     }
 
+    /// One call of the integrator. On failure the state goes back to where the call started (the last
+    /// good state), the integrator's caches are dropped, and the error says why.
     fn advance_by(&mut self, h: Real) -> Result<StepReport, StepError> {
+        self.last_good.assign(&self.state);
         let Self { system, integrator, state, pool, .. } = self;
         let result = pool.install(|| integrator.step(system.as_ref(), state, h));
-        let report = result.map_err(|e| self.with_advice(e))?;
-        self.stats.merge(&report);
-        self.check()?;
-        Ok(report)
+        let outcome = match result {
+            Ok(report) => {
+                self.stats.merge(&report);
+                self.check().map(|()| report)
+            }
+            Err(e) => Err(self.with_advice(e)),
+        };
+        if outcome.is_err() {
+            std::mem::swap(&mut self.state, &mut self.last_good);
+            self.integrator.reset();
+        }
+        outcome
     }
 
     /// The phase that catches blow-ups: non-finite values, or energy far above anything the system

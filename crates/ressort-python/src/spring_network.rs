@@ -69,7 +69,7 @@ impl SpringNetwork {
             Some(r) => per_item(r, m, "rest_lengths", "spring")?,
             None => {
                 let lengths: Vec<f64> = springs.iter().map(|&[i, j]| (positions[j] - positions[i]).length()).collect();
-                if let Some(k) = lengths.iter().position(|l| *l == 0.0) {
+                if let Some(k) = lengths.iter().zip(&springs).position(|(l, [i, j])| *l == 0.0 && i != j) {
                     let [i, j] = springs[k];
                     return Err(parameter_error(format!(
                         "springs[{k}] joins points {i} and {j}, which coincide: a zero-length spring has no direction \

@@ -147,7 +147,9 @@ def _simulation(system: Any, integrator: str, dt: float, gravity: Any = None, **
         options["adaptive"] = False
     if integrator == "implicit_euler":
         options.setdefault("cg_tolerance", 1e-12)
-    return ressort.Simulation(system, integrator=integrator, dt=dt, gravity=gravity, check_energy=False, threads=1, **options)
+    return ressort.Simulation(
+        system, integrator=integrator, dt=dt, gravity=gravity, check_energy=False, threads=1, **options
+    )
 
 
 def _fixed_steps(sim: ressort.Simulation, n_steps: int) -> None:
@@ -276,9 +278,17 @@ def _free_fall(out_dir: pathlib.Path) -> dict[str, Any]:
     shown = [("explicit_euler", "above"), ("implicit_euler", "below"), ("midpoint", "on the parabola")]
     for name, where in shown:
         p = paths[name]
-        ax.plot(p[:, 0], p[:, 1], color=COLOR[name], marker=MARKER[name], ms=6, lw=1.2, ls="--",
-                label=f"{LABEL[name]} ({where})")  # fmt: skip
-    ax.set_title(f"Free fall thrown horizontally, Δt = {dt} s, {n} steps")
+        ax.plot(
+            p[:, 0],
+            p[:, 1],
+            color=COLOR[name],
+            marker=MARKER[name],
+            ms=6,
+            lw=1.2,
+            ls="--",
+            label=f"{LABEL[name]} ({where})",
+        )
+    ax.set_title(f"Free fall from 5 m, thrown at v₀ = 2 m/s horizontally: Δt = {dt} s, {n} steps")
     ax.set_xlabel("horizontal position x [m]")
     ax.set_ylabel("height y [m]")
     ax.legend(loc="lower left")
@@ -294,17 +304,25 @@ def _free_fall(out_dir: pathlib.Path) -> dict[str, Any]:
         transform=ax.transAxes,
         ha="right",
         va="top",
+        multialignment="left",
         fontsize=9.5,
         bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9},
     )
     kk = np.arange(n + 1)
     for name in ("explicit_euler", "implicit_euler", "midpoint"):
-        ax_gap.plot(kk, paths[name][:, 1] - closed["exact"][:, 1], color=COLOR[name], marker=MARKER[name], ls="",
-                    ms=7, label=LABEL[name])  # fmt: skip
+        ax_gap.plot(
+            kk,
+            paths[name][:, 1] - closed["exact"][:, 1],
+            color=COLOR[name],
+            marker=MARKER[name],
+            ls="",
+            ms=7,
+            label=LABEL[name],
+        )
     ax_gap.plot(kk, kk / 2 * dt**2 * G, color=COLOR["explicit_euler"], lw=1, label="+k/2 Δt² |g|  (order 1)")
     ax_gap.plot(kk, -kk / 2 * dt**2 * G, color=COLOR["implicit_euler"], lw=1, label="−k/2 Δt² |g|")
     ax_gap.axhline(0.0, color=COLOR["exact"], lw=1)
-    ax_gap.set_title("Height error y_k − y(kΔt): grows like kΔt² = t Δt")
+    ax_gap.set_title("Height error y_k − y(kΔt) = ±(k/2) Δt² |g|\n= ±(t/2) |g| Δt at t = kΔt: first order in Δt")
     ax_gap.set_xlabel("step k (t = k · 0.1 s)")
     ax_gap.set_ylabel("height error [m]")
     ax_gap.legend(loc="upper left")
@@ -379,43 +397,77 @@ def _convergence(out_dir: pathlib.Path) -> dict[str, Any]:
     work: dict[str, Any] = {}
     for job, (x, evals) in zip(adaptive, results[len(jobs) :], strict=True):
         key = "rk45_adaptive" if job[0] == "rk45" else f"step_doubling_{job[2]['base']}"
-        entry = work.setdefault(key, {"parameter": "rtol" if job[0] == "rk45" else "e_max", "values": [],
-                                      "error": [], "function_evaluations": []})  # fmt: skip
+        entry = work.setdefault(
+            key,
+            {
+                "parameter": "rtol" if job[0] == "rk45" else "e_max",
+                "values": [],
+                "error": [],
+                "function_evaluations": [],
+            },
+        )
         entry["values"].append(job[2].get("rtol", job[2].get("e_max")))
         entry["error"].append(float(np.linalg.norm(x - reference)))
         entry["function_evaluations"].append(evals)
 
-    fig = Figure(figsize=(14, 6), layout="constrained")
+    fig = Figure(figsize=(14, 7.5), layout="constrained")
     ax, ax_work = fig.subplots(1, 2)
     for name, s in schemes.items():
         dts, errs = np.array(s["dt"]), np.array(s["error"])
-        ax.loglog(dts, errs, color=COLOR[name], marker=MARKER[name], ms=6,
-                  label=f"{LABEL[name]}: slope {s['slope']:.2f} (order {s['expected_order']})")  # fmt: skip
-        ax_work.loglog(s["function_evaluations"], errs, color=COLOR[name], marker=MARKER[name], ms=5, lw=1,
-                       label=LABEL[name])  # fmt: skip
+        ax.loglog(
+            dts,
+            errs,
+            color=COLOR[name],
+            marker=MARKER[name],
+            ms=6,
+            label=f"{LABEL[name]}: slope {s['slope']:.2f} (order {s['expected_order']})",
+        )
+        ax_work.loglog(
+            s["function_evaluations"], errs, color=COLOR[name], marker=MARKER[name], ms=5, lw=1, label=LABEL[name]
+        )
     # Guide triangles: Δt^p through the middle point of each first-order / higher-order family.
     for p, name in ((1, "explicit_euler"), (2, "midpoint"), (4, "rk4"), (5, "rk45")):
         dts = np.array(schemes[name]["dt"])
         mid = len(dts) // 2
         e_mid = schemes[name]["error"][mid]
         guide = e_mid * (dts / dts[mid]) ** p
-        ax.loglog(dts, guide * 0.35, color="0.5", lw=0.8, ls=":")
-        ax.annotate(f"Δt^{p}", (dts[0], guide[0] * 0.35), fontsize=8, color="0.35", ha="left", va="top")
+        ax.loglog(dts, guide * 0.3, color="0.5", lw=0.8, ls=":")
+        ax.annotate(
+            f"$\\propto\\Delta t^{p}$", (dts[-1], guide[-1] * 0.3), fontsize=9, color="0.35", ha="right", va="top"
+        )
     for key, w in work.items():
-        ax_work.loglog(w["function_evaluations"], w["error"], color=COLOR[key], marker=MARKER[key], ms=7,
-                       lw=1.5, ls="--", label=LABEL[key])  # fmt: skip
-    ax.set_title(f"Error at T = {PEND_T:g} s against the step (elastic pendulum)")
+        ax_work.loglog(
+            w["function_evaluations"],
+            w["error"],
+            color=COLOR[key],
+            marker=MARKER[key],
+            ms=7,
+            lw=1.5,
+            ls="--",
+            label=LABEL[key],
+        )
+    ax.set_title(f"Error at T = {PEND_T:g} s against the time step")
     ax.set_xlabel("time step Δt [s]")
     ax.set_ylabel("position error ‖x(T) − x_ref(T)‖ [m]")
-    ax.legend(loc="lower right", fontsize=9, title="fitted log–log slope", title_fontsize=9)
+    ax.legend(
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.11),
+        ncol=2,
+        fontsize=9,
+        title="fitted log–log slope",
+        title_fontsize=9,
+    )
     ax.grid(alpha=0.3, which="both")
-    ax.text(0.02, 0.98, f"pinned point + {PEND_MASS} kg on a spring k = {PEND_K:g} N/m, rest {PEND_REST:g} m,\n"
-            f"released at rest from (1.2, 0, 0) m under gravity;\nreference: RK4 with Δt = 2^-15 s",
-            transform=ax.transAxes, va="top", fontsize=9)  # fmt: skip
+    fig.suptitle(
+        f"Elastic pendulum: pinned point + {PEND_MASS} kg on a spring k = {PEND_K:g} N/m, rest length "
+        f"{PEND_REST:g} m, released at rest from (1.2, 0, 0) m under gravity; reference: RK4 with "
+        "Δt = 2⁻¹⁵ s",
+        fontsize=11,
+    )
     ax_work.set_title("Same errors against the cost, adaptive schemes included")
     ax_work.set_xlabel("function evaluations over [0, T] (force evaluations)")
     ax_work.set_ylabel("position error ‖x(T) − x_ref(T)‖ [m]")
-    ax_work.legend(loc="lower left", fontsize=8.5)
+    ax_work.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), ncol=2, fontsize=8.5)
     ax_work.grid(alpha=0.3, which="both")
     _save(fig, out_dir / "convergence.png")
     return {
@@ -456,29 +508,37 @@ def _spring_energy(out_dir: pathlib.Path) -> dict[str, Any]:
     t_exact = np.linspace(0, ENERGY_T, 2000)
     for name, r in runs.items():
         lw = 2.2 if name in ("explicit_euler", "implicit_euler", "symplectic_euler", "rk4") else 1.2
-        ax_e.plot(r["t"], r["e"] / e0, color=COLOR[name], lw=lw, label=f"{LABEL[name]}: E(T)/E₀ = {ratio[name]:.4f}")
+        label = f"{LABEL[name]}: {ratio[name]:.4f}"
+        if name in predicted:
+            power = "k" if name == "explicit_euler" else "−k"
+            label += f"\n  (predicted (1 + (ωΔt)²)^{power} = {predicted[name]:.4f}, k = {n})"
+        ax_e.plot(r["t"], r["e"] / e0, color=COLOR[name], lw=lw, label=label)
         ax_zoom.plot(r["t"], r["e"] / e0, color=COLOR[name], lw=1.4, label=LABEL[name])
         ax_x.plot(r["t"], r["d"] * 100, color=COLOR[name], lw=1.1, label=LABEL[name])
     ax_e.axhline(1.0, color=COLOR["exact"], lw=1, ls="--", label="exact: E = E₀")
-    for name, value in predicted.items():
-        power = "k" if name == "explicit_euler" else "−k"
-        ax_e.annotate(f"predicted (1 + (ωΔt)²)^{power} = {value:.3f}", (ENERGY_T, value), xytext=(-5, 6),
-                      textcoords="offset points", ha="right", va="bottom", color=COLOR[name], fontsize=9)  # fmt: skip
     ax_zoom.axhline(1.0, color=COLOR["exact"], lw=1, ls="--")
     ax_zoom.set_ylim(1 - 0.02, 1 + 0.02)
     exact_d, _ = _exact_spring(t_exact, 0.0)
     ax_x.plot(t_exact, exact_d * 100, color=COLOR["exact"], lw=1, ls="--", label="exact")
-    ax_e.set_title(f"Undamped spring (k = {SPRING_K:g} N/m, m = {SPRING_MASS} kg, ω = {OMEGA0:g} rad/s), "
-                   f"Δt = {ENERGY_DT} s (ωΔt = {OMEGA0 * ENERGY_DT:g}): total energy")  # fmt: skip
+    ax_e.set_title(
+        f"Undamped spring (k = {SPRING_K:g} N/m, m = {SPRING_MASS} kg, ω = {OMEGA0:g} rad/s), "
+        f"Δt = {ENERGY_DT} s (ωΔt = {OMEGA0 * ENERGY_DT:g}): total energy"
+    )
     ax_e.set_ylabel("total energy E / E₀")
-    ax_e.legend(loc="upper left", fontsize=9, ncol=2)
+    ax_e.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9, title="E(T)/E₀ at T = 4 s", title_fontsize=9)
     ax_zoom.set_title("Zoom around E₀: symplectic Euler oscillates within ±ωΔt/2 but does not drift")
     ax_zoom.set_ylabel("E / E₀")
-    ax_zoom.legend(loc="lower left", fontsize=8.5, ncol=3)
-    ax_x.set_title("Position: stretch of the spring")
+    ax_zoom.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9)
+    ax_x.set_title("Position: explicit Euler's amplitude grows, implicit Euler's shrinks")
     ax_x.set_xlabel("time t [s]")
     ax_x.set_ylabel("stretch x − L₀ [cm]")
-    ax_x.legend(loc="lower left", fontsize=8.5, ncol=4)
+    ax_x.legend(
+        loc="upper left",
+        bbox_to_anchor=(1.01, 1.0),
+        fontsize=9,
+        title="symplectic Euler, midpoint,\nRK4 and RK45 lie on the exact curve",
+        title_fontsize=8.5,
+    )
     for a in (ax_e, ax_zoom, ax_x):
         a.grid(alpha=0.3)
     _save(fig, out_dir / "spring_energy.png")
@@ -515,32 +575,55 @@ def _damped_spring(out_dir: pathlib.Path) -> dict[str, Any]:
     fig = Figure(figsize=(14, 9.5), layout="constrained")
     ax_e, ax_demo = fig.subplots(2, 1)
     sel = t_exact <= DAMPED_T
-    ax_e.semilogy(t_exact[sel], exact_e[sel] / e0, color=COLOR["exact"], lw=2.5, ls="--",
-                  label=f"exact: E(T)/E₀ = {exact_end[0] / e0:.2e}")  # fmt: skip
+    ax_e.semilogy(
+        t_exact[sel],
+        exact_e[sel] / e0,
+        color=COLOR["exact"],
+        lw=2.5,
+        ls="--",
+        label=f"exact: E(T)/E₀ = {exact_end[0] / e0:.2e}",
+    )
     for name, r in runs.items():
         ax_e.semilogy(r["t"], r["e"] / e0, color=COLOR[name], lw=1.3, label=f"{LABEL[name]}: {ratio[name]:.2e}")
-    ax_e.set_title(f"Damped spring (k = {SPRING_K:g} N/m, m = {SPRING_MASS} kg, μ = {DAMPED_MU} N·s/m, ζ = "
-                   f"{DAMPED_MU / (2 * math.sqrt(SPRING_K * SPRING_MASS)):.2f}), Δt = {DAMPED_DT} s = h*/2: "
-                   "energy")  # fmt: skip
+    ax_e.set_title(
+        f"Damped spring (k = {SPRING_K:g} N/m, m = {SPRING_MASS} kg, μ = {DAMPED_MU} N·s/m, ζ = "
+        f"{DAMPED_MU / (2 * math.sqrt(SPRING_K * SPRING_MASS)):.2f}), Δt = {DAMPED_DT} s = h*/2: "
+        "energy"
+    )
     ax_e.set_xlabel("time t [s]")
     ax_e.set_ylabel("total energy E / E₀ (log)")
     ax_e.legend(loc="lower left", fontsize=9, ncol=2, title="E(T)/E₀ at T = 5 s", title_fontsize=9)
-    ax_e.text(0.99, 0.97, "explicit Euler damps too little, implicit Euler too much;\n"
-              "midpoint, RK4, RK45 and symplectic Euler follow the exact decay",
-              transform=ax_e.transAxes, ha="right", va="top", fontsize=9.5,
-              bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9})  # fmt: skip
+    ax_e.text(
+        0.99,
+        0.97,
+        "explicit Euler damps too little, implicit Euler too much;\n"
+        "midpoint, RK4, RK45 and symplectic Euler follow the exact decay",
+        transform=ax_e.transAxes,
+        ha="right",
+        va="top",
+        multialignment="left",
+        fontsize=9.5,
+        bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9},
+    )
     ax_e.grid(alpha=0.3, which="both")
     demo_out = []
     styles = {THRESHOLD_DEMO_FACTORS[0]: ("tab:cyan", "stable"), THRESHOLD_DEMO_FACTORS[1]: ("tab:red", "UNSTABLE")}
     for f, r in zip(THRESHOLD_DEMO_FACTORS, demos, strict=True):
         color, word = styles[f]
         er = float(r["e"][-1] / e0)
-        ax_demo.plot(r["t"], r["d"] * 100, color=color, lw=1.1,
-                     label=f"explicit Euler, Δt = {f:g} h* = {f * h_star * 1e3:.1f} ms ({word}): E(10 s)/E₀ = {er:.3g}")  # fmt: skip
+        ax_demo.plot(
+            r["t"],
+            r["d"] * 100,
+            color=color,
+            lw=1.1,
+            label=f"explicit Euler, Δt = {f:g} h* = {f * h_star * 1e3:.1f} ms ({word}): E(10 s)/E₀ = {er:.3g}",
+        )
         demo_out.append({"dt": f * h_star, "factor": f, "energy_ratio": er, "grows": bool(er > 1.0)})
     ax_demo.plot(t_exact, exact_d * 100, color=COLOR["exact"], lw=1.2, ls="--", label="exact")
-    ax_demo.set_title(f"Explicit Euler at its stability threshold h* = μ/k = {h_star * 1e3:.0f} ms: "
-                      "just below it decays, just above it grows")  # fmt: skip
+    ax_demo.set_title(
+        f"Explicit Euler at its stability threshold h* = μ/k = {h_star * 1e3:.0f} ms: "
+        "just below it decays (far slower than the exact motion), just above it grows"
+    )
     ax_demo.set_xlabel("time t [s]")
     ax_demo.set_ylabel("stretch x − L₀ [cm]")
     ax_demo.legend(loc="upper left", fontsize=9)
@@ -614,29 +697,69 @@ def _stability_threshold(out_dir: pathlib.Path) -> dict[str, Any]:
     mus = np.geomspace(THRESHOLD_MUS[0] / 1.5, THRESHOLD_MUS[-1] * 1.5, 400)
     under, over = mus[mus <= mu_c], mus[mus >= mu_c]
 
-    fig = Figure(figsize=(11, 6.5), layout="constrained")
-    ax = fig.subplots()
-    ax.loglog(under, under / SPRING_K, color="tab:blue", lw=2, label="analytic, underdamped: h* = μ/k")
-    ax.loglog(over, [analytic_threshold(m) for m in over], color="tab:green", lw=2,
-              label="analytic, overdamped: h* = 2 / (γ + √(γ² − ω₀²))")  # fmt: skip
-    ax.loglog(mus, mus / SPRING_K, color="tab:blue", lw=0.8, ls=":")
-    ax.loglog([p["mu"] for p in points], [p["measured"] for p in points], "o", color="tab:red", ms=8, mfc="none",
-              mew=2, label="measured: largest Δt whose energy does not grow (bisection)")  # fmt: skip
-    ax.axvline(mu_c, color="0.4", ls="--", lw=1)
-    ax.text(mu_c * 1.04, 2.5e-3, f"critical damping\nμ_c = 2√(km) = {mu_c:g} N·s/m", fontsize=9, color="0.3")
-    ax.fill_between(mus, [analytic_threshold(m) for m in mus], 1.0, color="tab:red", alpha=0.06)
-    ax.fill_between(mus, 1e-3, [analytic_threshold(m) for m in mus], color="tab:blue", alpha=0.06)
-    ax.text(0.3, 0.35, "unstable (amplitude grows)", fontsize=11, color="tab:red")
-    ax.text(3.0, 2e-3, "stable", fontsize=11, color="tab:blue")
+    curve = np.array([analytic_threshold(m) for m in mus])
     worst = max(abs(p["relative_difference"]) for p in points)
-    ax.set_title(f"Explicit Euler on m x'' = −k x − μ x' (k = {SPRING_K:g} N/m, m = {SPRING_MASS} kg): "
-                 f"stability threshold\nmeasured vs analytic, largest relative difference {worst:.1e}")  # fmt: skip
-    ax.set_xlabel("damping coefficient μ [N·s/m]  (γ = μ/2m, ω₀² = k/m)")
+    measured_mu = [p["mu"] for p in points]
+
+    fig = Figure(figsize=(11, 8.5), layout="constrained")
+    ax, ax_rel = fig.subplots(2, 1, sharex=True, height_ratios=[3, 1])
+    ax.fill_between(mus, curve, 1.0, color="tab:red", alpha=0.10, lw=0)
+    ax.fill_between(mus, 1e-3, curve, color="tab:blue", alpha=0.10, lw=0)
+    ax.loglog(under, under / SPRING_K, color="tab:blue", lw=2.2, label="analytic, underdamped: h* = μ/k")
+    ax.loglog(
+        over,
+        [analytic_threshold(m) for m in over],
+        color="tab:green",
+        lw=2.2,
+        label="analytic, overdamped: h* = 2 / (γ + √(γ² − ω₀²))",
+    )
+    ax.loglog(
+        mus[mus >= mu_c],
+        mus[mus >= mu_c] / SPRING_K,
+        color="tab:blue",
+        lw=0.9,
+        ls=":",
+        label="μ/k continued (no longer the threshold)",
+    )
+    ax.loglog(
+        measured_mu,
+        [p["measured"] for p in points],
+        "o",
+        color="tab:red",
+        ms=9,
+        mfc="none",
+        mew=2,
+        label="measured: largest Δt whose energy does not grow\n(bisection over Δt, 13 halvings of the bracket)",
+    )
+    ax.axvline(mu_c, color="0.4", ls="--", lw=1)
+    ax.text(mu_c * 1.05, 2.0e-3, f"critical damping\nμ_c = 2√(km) = {mu_c:g} N·s/m", fontsize=9, color="0.3")
+    ax.text(6.0, 0.25, "UNSTABLE\n(amplitude grows)", fontsize=12, color="tab:red", ha="center")
+    ax.text(0.35, 3.0e-3, "STABLE", fontsize=12, color="tab:blue", ha="center")
+    ax.set_title(
+        f"Stability threshold of explicit Euler on m x'' = −k x − μ x' (k = {SPRING_K:g} N/m, "
+        f"m = {SPRING_MASS} kg, ω₀ = {OMEGA0:g} rad/s)"
+    )
     ax.set_ylabel("largest stable time step h* [s]")
     ax.set_ylim(1.5e-3, 0.6)
     ax.set_xlim(mus[0], mus[-1])
     ax.legend(loc="upper left", fontsize=9.5)
     ax.grid(alpha=0.3, which="both")
+    ax_rel.semilogx(
+        measured_mu, [100 * p["relative_difference"] for p in points], "o-", color="tab:red", mfc="none", mew=2
+    )
+    ax_rel.axhline(0.0, color="black", lw=1)
+    ax_rel.axvline(mu_c, color="0.4", ls="--", lw=1)
+    ax_rel.set_ylim(-1.0, 1.0)
+    ax_rel.set_title(
+        f"(measured − analytic) / analytic: largest |difference| {100 * worst:.2f} % "
+        "(at critical damping the double eigenvalue grows linearly at h*)",
+        fontsize=10,
+    )
+    ax_rel.set_xlabel("damping coefficient μ [N·s/m]  (log; γ = μ/2m, ω₀² = k/m)")
+    ticks = [0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0]
+    ax_rel.set_xticks(ticks, [f"{t:g}" for t in ticks])
+    ax_rel.set_ylabel("relative difference [%]")
+    ax_rel.grid(alpha=0.3, which="both")
     _save(fig, out_dir / "stability_threshold.png")
     return {
         "figure": "stability_threshold.png",
@@ -698,23 +821,57 @@ def _step_doubling(out_dir: pathlib.Path) -> dict[str, Any]:
     ax_m, ax_dt, ax_err = fig.subplots(3, 1, sharex=True, height_ratios=[1, 1.4, 1])
     ax_m.plot(times, np.array(stretch) * 100, color="tab:blue", lw=1.2, label="spring stretch l − L₀ [cm]")
     ax_m.plot(times, angle, color="tab:orange", lw=1.8, label="pendulum angle from vertical [°]")
-    ax_m.set_title(f"Stiff damped spring pendulum (k = {SD_K:g} N/m, μ = {SD_MU:g} N·s/m, m = {SD_MASS} kg): "
-                   "fast radial vibration that dies out, then a smooth swing")  # fmt: skip
+    ax_m.set_title(
+        f"Stiff damped spring pendulum (k = {SD_K:g} N/m, μ = {SD_MU:g} N·s/m, m = {SD_MASS} kg): "
+        "fast radial vibration that dies out, then a smooth swing"
+    )
     ax_m.set_ylabel("stretch [cm] / angle [°]")
     ax_m.legend(loc="upper right", fontsize=9)
     ax_m.grid(alpha=0.3)
 
     ax_dt.semilogy(t[accepted], dt[accepted], ".", color="tab:green", ms=3, label=f"accepted step ({accepted.sum()})")
-    ax_dt.semilogy(t[~accepted], dt[~accepted], "x", color="tab:red", ms=6, mew=1.5,
-                   label=f"rejected step, e > E_max, Δt halved ({(~accepted).sum()})")  # fmt: skip
-    ax_dt.semilogy(t[doubling], dt[doubling], "^", color="tab:purple", ms=4, mfc="none",
-                   label=f"doubled after e < E_min ({len(doubling)})")  # fmt: skip
+    ax_dt.semilogy(
+        t[~accepted],
+        dt[~accepted],
+        "x",
+        color="tab:red",
+        ms=6,
+        mew=1.5,
+        label=f"rejected step, e > E_max, Δt halved ({(~accepted).sum()})",
+    )
+    ax_dt.semilogy(
+        t[doubling],
+        dt[doubling],
+        "^",
+        color="tab:purple",
+        ms=4,
+        mfc="none",
+        label=f"doubled after e < E_min ({len(doubling)})",
+    )
     ax_dt.axhline(h_star, color="0.3", ls="--", lw=1)
-    ax_dt.text(0.02 * SD_T, h_star * 1.15, f"explicit Euler stability limit of the radial mode h* = μ/k = "
-               f"{h_star * 1e3:.0f} ms", fontsize=9, color="0.3")  # fmt: skip
+    ax_dt.text(
+        0.02 * SD_T,
+        h_star * 1.15,
+        f"explicit Euler stability limit of the radial mode h* = μ/k = {h_star * 1e3:.0f} ms",
+        fontsize=9,
+        color="0.3",
+    )
+    ax_dt.text(
+        0.36,
+        0.06,
+        "fast transient: small steps, halved whenever e > E_max.\n"
+        "smooth swing: Δt doubles while e < E_min, up to 4 ms. But 4 ms > h*: the radial mode, damped out\n"
+        "by then, regrows under explicit Euler until e > E_max, and Δt falls back to h* = 2 ms (stiffness).",
+        transform=ax_dt.transAxes,
+        fontsize=9,
+        va="bottom",
+        ha="left",
+        multialignment="left",
+        bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9},
+    )
     ax_dt.set_title(f"Step doubling around {LABEL[SD_BASE]} (E_max = {SD_E_MAX:g} m, E_min = E_max/8): step size")
     ax_dt.set_ylabel("time step Δt [s] (log)")
-    ax_dt.legend(loc="lower right", fontsize=9)
+    ax_dt.legend(loc="center right", fontsize=9)
     ax_dt.grid(alpha=0.3, which="both")
 
     ax_err.semilogy(t[accepted], err[accepted], ".", color="tab:green", ms=3, label="accepted")

@@ -102,7 +102,7 @@ impl DormandPrince {
         for s in 1..7 {
             let (done, rest) = self.k.split_at_mut(s);
             let target = if s < 6 { &mut self.stage } else { &mut self.trial };
-            target.advance_from_sum(state, h, if s < 6 { A[s] } else { &B }, done);
+            target.advance_from_sum(state, h, A.get(s).copied().unwrap_or(&B), done);
             target.time = state.time + C.get(s).map_or(h, |c| c * h);
             rest[0].reset(n);
             system.eval(target, &mut rest[0]);
@@ -214,6 +214,15 @@ impl Integrator for DormandPrince {
                 let remaining = t_end - state.time;
                 let clipped = h >= remaining;
                 let h_try = if clipped { remaining } else { h };
+                if !clipped && (h < o.dt_min || state.time + h_try == state.time) {
+                    self.next_dt = None;
+                    return Err(StepError::StepTooSmall {
+                        time: state.time,
+                        dt: h,
+                        dt_min: o.dt_min,
+                        error_norm: None,
+                    });
+                }
                 self.try_step(system, state, h_try);
                 report.function_evaluations += 6;
                 let mut error = self.error_norm(h_try, state);
@@ -266,7 +275,7 @@ impl Integrator for DormandPrince {
                         time: state.time,
                         dt: h,
                         dt_min: o.dt_min,
-                        error_norm: error,
+                        error_norm: Some(error),
                     });
                 }
                 if rejections >= o.max_rejections {

@@ -84,6 +84,15 @@ impl Integrator for StepDoubling {
                 let remaining = t_end - state.time;
                 let clipped = h >= remaining;
                 let h_try = if clipped { remaining } else { h };
+                if !clipped && (h < self.dt_min || state.time + h_try == state.time) {
+                    self.next_dt = None;
+                    return Err(StepError::StepTooSmall {
+                        time: state.time,
+                        dt: h,
+                        dt_min: self.dt_min,
+                        error_norm: None,
+                    });
+                }
                 self.full.assign(state);
                 report.merge(&self.base.step(system, &mut self.full, h_try)?);
                 self.half.assign(state);
@@ -117,7 +126,7 @@ impl Integrator for StepDoubling {
                         time: state.time,
                         dt: h,
                         dt_min: self.dt_min,
-                        error_norm: e,
+                        error_norm: Some(e),
                     });
                 }
                 if rejections >= self.max_rejections {

@@ -31,14 +31,16 @@ fn cloth() -> (MechanicalSystem, State, usize) {
     let rest: Vec<Real> = ends.iter().map(|&[a, b]| (x[b] - x[a]).length()).collect();
     let count = ends.len();
     let springs = springs(N * N, ends, rest, vec![100.0; count], vec![0.01; count]);
-    let system = MechanicalSystem::new(vec![0.01; N * N], &[idx(0, 0), idx(N - 1, 0)], vec![gravity(), Box::new(springs)])
-        .expect("valid");
+    let system =
+        MechanicalSystem::new(vec![0.01; N * N], &[idx(0, 0), idx(N - 1, 0)], vec![gravity(), Box::new(springs)])
+            .expect("valid");
     (system, State::new(x, vec![DVec3::ZERO; N * N]), count)
 }
 
 fn final_state(kind: IntegratorKind, dt: Real, steps: usize, threads: usize) -> State {
     let (system, state, _) = cloth();
-    let mut sim = Simulation::new(Box::new(system), state, kind, &IntegratorOptions::default(), dt, threads).expect("valid");
+    let mut sim =
+        Simulation::new(Box::new(system), state, kind, &IntegratorOptions::default(), dt, threads).expect("valid");
     for step in 1..=steps {
         sim.step().unwrap_or_else(|e| panic!("{kind}, {threads} threads, step {step}: {e}"));
     }

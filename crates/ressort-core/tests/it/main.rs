@@ -1,6 +1,8 @@
 //! Integration tests of the engine core, one module per topic.
 
+mod cg_report;
 mod convergence;
+mod determinism;
 mod free_fall;
 mod jacobians;
 mod rk45;

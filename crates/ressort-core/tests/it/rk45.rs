@@ -85,8 +85,6 @@ fn rk45_reports_a_non_finite_right_hand_side_promptly() {
 /// Fixed-step rk45 must not return `Ok` with a stale state when a stage is non-finite: it should report
 /// `NonFinite` (or at least leave a non-finite state for `Simulation`'s check).
 #[test]
-#[ignore = "src bug: DormandPrince::fixed_step ignores try_step's non-finite result and swaps in a stale trial \
-            state (time goes back, or the state becomes empty on the first step)"]
 fn fixed_step_rk45_does_not_return_ok_past_a_non_finite_stage() {
     for dt in [0.2, 1.0] {
         let options = IntegratorOptions { adaptive: false, ..Default::default() };

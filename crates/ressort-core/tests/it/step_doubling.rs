@@ -87,3 +87,27 @@ fn step_doubling_halves_through_the_transient_and_doubles_after() {
     let expected = 2.0 * MASS * (V0 + G * T_END);
     assert!((momentum - expected).length() <= 1e-10 * expected.length(), "momentum {momentum}, expected {expected}");
 }
+
+/// On free fall the estimate `h²|g|/4` is the same every step, so with `h = 2⁻⁸ s` (estimate 3.7e-5, between
+/// e_min and e_max) every step is accepted at that size. Keeping the two half steps makes the result
+/// explicit Euler at `h/2`: `x_k = x₀ + k(h/2) v₀ + k(k−1)/2 (h/2)² g` after `k = 2n` half steps.
+#[test]
+fn step_doubling_keeps_the_two_half_steps() {
+    let h = 1.0 / 256.0;
+    let n = 100;
+    let options = IntegratorOptions { first_step: Some(h), ..Default::default() };
+    let system = MechanicalSystem::new(vec![1.0], &[], vec![gravity()]).expect("valid");
+    let x0 = DVec3::new(0.0, 5.0, 1.0);
+    let state = State::new(vec![x0], vec![V0]);
+    let mut sim =
+        Simulation::new(Box::new(system), state, IntegratorKind::StepDoubling, &options, h, 1).expect("valid");
+    sim.advance_to(n as Real * h).expect("step doubling succeeds");
+    let log = sim.step_log();
+    assert_eq!(log.len(), n);
+    assert!(log.iter().all(|e| e.accepted && e.dt == h));
+    let k = (2 * n) as Real;
+    let half = h / 2.0;
+    let x = x0 + k * half * V0 + k * (k - 1.0) / 2.0 * half * half * G;
+    crate::support::assert_vec_rel(sim.state().particle_x[0], x, 1e-12, "position after step doubling");
+    crate::support::assert_vec_rel(sim.state().particle_v[0], V0 + k * half * G, 1e-12, "velocity");
+}
