@@ -34,6 +34,4 @@ __all__ = [
 
 def Particles(positions, mass, velocities=None, name: str | None = None) -> SpringNetwork:  # noqa: N802
     """Free point masses (a spring network without springs): projectiles, free fall, the lecture's examples."""
-    return SpringNetwork(
-        positions, np.empty((0, 2), dtype=np.int64), mass, 0.0, velocities=velocities, name=name
-    )
+    return SpringNetwork(positions, np.empty((0, 2), dtype=np.int64), mass, 0.0, velocities=velocities, name=name)

@@ -223,9 +223,9 @@ fn definite_stiffness_is_symmetric_positive_semidefinite_under_heavy_compression
     let k = definite.stiffness.to_dense();
     let n = k.len();
     let norm = k.iter().flatten().map(|v| v.abs()).fold(0.0, Real::max);
-    for r in 0..n {
-        for c in 0..n {
-            assert!((k[r][c] - k[c][r]).abs() <= 1e-13 * norm, "definite K not symmetric at ({r}, {c})");
+    for (r, row) in k.iter().enumerate() {
+        for (c, value) in row.iter().enumerate() {
+            assert!((value - k[c][r]).abs() <= 1e-13 * norm, "definite K not symmetric at ({r}, {c})");
         }
     }
     let quadratic = |m: &[Vec<Real>], x: &[Real]| -> Real {

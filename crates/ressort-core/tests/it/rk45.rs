@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use ressort_core::math::{DVec3, Real};
-use ressort_core::{IntegratorKind, IntegratorOptions, State, StateDot, StepError, System};
+use ressort_core::{IntegratorKind, IntegratorOptions, Simulation, State, StateDot, StepError, System};
 
 use crate::support::{elastic_pendulum, elastic_pendulum_reference, integrator, max_abs_diff};
 
@@ -41,6 +41,23 @@ fn rk45_error_is_of_the_order_of_the_tolerance() {
     assert!(tight < loose / 10.0, "rtol 1e-8: error {tight:e} vs {loose:e} at rtol 1e-6");
     let ratio = tight_report.steps_accepted as Real / loose_report.steps_accepted as Real;
     assert!((1.8..=3.5).contains(&ratio), "step count ratio {ratio}, expected about 100^(1/5)");
+}
+
+#[test]
+fn rk45_rejects_an_oversized_first_step_and_counts_it() {
+    let (system, mut state) = elastic_pendulum();
+    let options = IntegratorOptions { rtol: 1e-6, atol: 1e-9, first_step: Some(0.5), ..Default::default() };
+    let mut rk45 = integrator(IntegratorKind::Rk45, &options);
+    let report = rk45.step(&system, &mut state, 1.0).expect("rk45 succeeds");
+    let log = rk45.step_log();
+    assert!(!log[0].accepted && log[0].dt == 0.5, "a 0.5 s step (11 radial periods / 2π) must be rejected");
+    assert!(report.steps_rejected >= 1);
+    assert_eq!(report.steps_rejected, log.iter().filter(|e| !e.accepted).count() as u64);
+    assert_eq!(report.steps_accepted, log.iter().filter(|e| e.accepted).count() as u64);
+    // No starting-step probe when the first step is given: only F(u₀) besides six per try.
+    assert_eq!(report.function_evaluations, 6 * (report.steps_accepted + report.steps_rejected) + 1);
+    let error = max_abs_diff(&state, elastic_pendulum_reference());
+    assert!(error < 1e-4, "error {error:e}");
 }
 
 /// Free motion `ẍ = 0` from x = 0 at 1 m/s, whose acceleration is NaN beyond x = 0.5 m (a model that
@@ -107,5 +124,29 @@ fn fixed_step_rk45_does_not_return_ok_past_a_non_finite_stage() {
             }
         });
         assert!(outcome.is_some(), "dt = {dt}: crossing x = 0.5 m must be reported");
+    }
+}
+
+/// Whatever the integrator returns, `Simulation` never hands back `Ok` with a non-finite state.
+#[test]
+fn simulation_reports_the_non_finite_right_hand_side_for_fixed_and_adaptive_rk45() {
+    for adaptive in [true, false] {
+        let options = IntegratorOptions { adaptive, ..Default::default() };
+        let mut sim =
+            Simulation::new(Box::new(BreaksAtHalfMetre), breaking_state(), IntegratorKind::Rk45, &options, 0.2, 1)
+                .expect("valid");
+        let failure = (0..10).find_map(|_| match sim.step() {
+            Ok(_) => {
+                assert!(sim.state().find_non_finite().is_none(), "adaptive = {adaptive}: Ok with a NaN state");
+                None
+            }
+            Err(e) => Some(e),
+        });
+        match failure {
+            Some(StepError::NonFinite { time, .. }) => {
+                assert!(time <= 0.6 + 1e-12, "adaptive = {adaptive}: t = {time}")
+            }
+            other => panic!("adaptive = {adaptive}: expected StepError::NonFinite, got {other:?}"),
+        }
     }
 }
