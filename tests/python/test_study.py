@@ -7,6 +7,7 @@ import json
 import pathlib
 
 import pytest
+
 from ressort.study import run
 from ressort.study.integrators import analytic_threshold
 

@@ -869,7 +869,9 @@ def _step_doubling(out_dir: pathlib.Path) -> dict[str, Any]:
         multialignment="left",
         bbox={"boxstyle": "round", "facecolor": "white", "alpha": 0.9},
     )
-    ax_dt.set_title(f"Step doubling around {LABEL[SD_BASE]} (E_max = {SD_E_MAX:g} m, E_min = E_max/8): step size")
+    ax_dt.set_title(
+        f"Step doubling around {LABEL[SD_BASE]} (E_max = {SD_E_MAX:g}, E_min = E_max/8 = {e_min:g}): step size"
+    )
     ax_dt.set_ylabel("time step Δt [s] (log)")
     ax_dt.legend(loc="center right", fontsize=9)
     ax_dt.grid(alpha=0.3, which="both")

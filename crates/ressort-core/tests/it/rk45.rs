@@ -50,7 +50,7 @@ fn rk45_rejects_an_oversized_first_step_and_counts_it() {
     let mut rk45 = integrator(IntegratorKind::Rk45, &options);
     let report = rk45.step(&system, &mut state, 1.0).expect("rk45 succeeds");
     let log = rk45.step_log();
-    assert!(!log[0].accepted && log[0].dt == 0.5, "a 0.5 s step (11 radial periods / 2π) must be rejected");
+    assert!(!log[0].accepted && log[0].dt == 0.5, "a 0.5 s step (ωΔt ≈ 11) must be rejected");
     assert!(report.steps_rejected >= 1);
     assert_eq!(report.steps_rejected, log.iter().filter(|e| !e.accepted).count() as u64);
     assert_eq!(report.steps_accepted, log.iter().filter(|e| e.accepted).count() as u64);

@@ -37,8 +37,9 @@ fn simulation(kind: IntegratorKind) -> Simulation {
 }
 
 /// The linearised step (one Newton iteration) cannot see the `O((hv)²/l)` stretch a link gets when it
-/// rotates by `hv/l` in one step, so some energy goes into spring strain while the chain swings; it
-/// stays bounded (a few J, against hundreds of J per step for an unstable scheme) and is damped out.
+/// rotates by `hv/l` in one step, so some energy goes into spring strain while the chain swings (it
+/// peaks near 9 J, about 5× the potential drop, where explicit Euler reaches ~1e6 J within four
+/// steps) and is then damped out.
 #[test]
 fn implicit_euler_keeps_the_stiff_chain_bounded() {
     let mut sim = simulation(IntegratorKind::ImplicitEuler);
