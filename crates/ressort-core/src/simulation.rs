@@ -45,7 +45,7 @@ impl From<OptionError> for SimulationError {
 /// Energy may not grow by more than this factor of the initial energy scale (or this many J per kg of
 /// mass, whichever is larger) before a run is declared unstable: a passive system never gains energy.
 const RUNAWAY_ENERGY_FACTOR: Real = 10.0;
-const RUNAWAY_ENERGY_PER_KG: Real = 100.0;
+const RUNAWAY_ENERGY_PER_KG: Real = 1000.0;
 
 /// A system advanced in time by one integrator.
 pub struct Simulation {

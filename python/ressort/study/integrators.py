@@ -483,6 +483,7 @@ def _convergence(out_dir: pathlib.Path) -> dict[str, Any]:
         "reference": {"integrator": "rk4", "dt": PEND_T / REFERENCE_STEPS, "position": [float(c) for c in reference]},
         "slopes": {name: s["slope"] for name, s in schemes.items()},
         "final_errors": {name: s["final_error"] for name, s in schemes.items()},
+        "final_errors_dt": {name: s["dt"][-1] for name, s in schemes.items()},  # the smallest Δt of each scheme
         "schemes": schemes,
         "adaptive": work,
     }

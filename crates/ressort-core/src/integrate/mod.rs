@@ -81,6 +81,11 @@ pub struct StepLogEntry {
 }
 
 /// A time integrator.
+///
+/// An instance serves one system: it may cache what it learned of it (implicit Euler's factorisation and
+/// pattern, Dormand–Prince's last stage for FSAL, the adaptive step size). Call [`Integrator::reset`]
+/// whenever the system or the state changes outside the integrator (collision response, births, a new
+/// system).
 pub trait Integrator: Send + Sync {
     /// The scheme's name, as in scene files and the Python API.
     fn name(&self) -> &'static str;
