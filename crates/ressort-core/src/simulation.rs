@@ -60,8 +60,16 @@ pub struct Simulation {
     stats: StepReport,
     check_energy: bool,
     energy_limit: Option<(Real, Real)>,
-    pool: rayon::ThreadPool,
+    /// Whether the integrator chooses its own steps (rk45 with `adaptive = false` does not).
+    adaptive: bool,
+    /// Threads for systems large enough to run kernels in parallel; small systems step on the caller's
+    /// thread (a hand-off to a pool costs microseconds per step). Results are identical either way.
+    pool: Option<rayon::ThreadPool>,
 }
+
+/// Systems with fewer points step on the caller's thread: every parallel kernel has a threshold above
+/// this, so they would run serially anyway.
+const POOL_MIN_PARTICLES: usize = 1024;
 
 impl Simulation {
     /// `dt` is the step of fixed-step schemes, and the output interval of `step()` for adaptive ones.
@@ -86,10 +94,13 @@ impl Simulation {
             });
         }
         let integrator = build_integrator(kind, options)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .map_err(|e| SimulationError::Threads(e.to_string()))?;
+        let pool = if system.particle_count() >= POOL_MIN_PARTICLES {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+            Some(pool.map_err(|e| SimulationError::Threads(e.to_string()))?)
+        } else {
+            None
+        };
+        let adaptive = kind.is_adaptive() && !(kind == IntegratorKind::Rk45 && !options.adaptive);
         let energy_limit = system.energy(&state).map(|e| {
             let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
             let scale =
@@ -107,6 +118,7 @@ impl Simulation {
             stats: StepReport::default(),
             check_energy: true,
             energy_limit,
+            adaptive,
             pool,
         })
     }
@@ -161,7 +173,7 @@ impl Simulation {
     /// Advances to time `t` exactly. Fixed-step schemes take steps of `dt`, the last one shortened.
     pub fn advance_to(&mut self, t: Real) -> Result<StepReport, StepError> {
         let mut total = StepReport::default();
-        if self.kind.is_adaptive() {
+        if self.adaptive {
             let span = t - self.state.time;
             if span > 0.0 {
                 total.merge(&self.advance_by(span)?);
@@ -184,7 +196,11 @@ impl Simulation {
     fn advance_by(&mut self, h: Real) -> Result<StepReport, StepError> {
         self.last_good.assign(&self.state);
         let Self { system, integrator, state, pool, .. } = self;
-        let result = pool.install(|| integrator.step(system.as_ref(), state, h));
+        let mut run = || integrator.step(system.as_ref(), state, h);
+        let result = match pool {
+            Some(pool) => pool.install(run),
+            None => run(),
+        };
         let outcome = match result {
             Ok(report) => {
                 self.stats.merge(&report);

@@ -94,6 +94,16 @@ impl DormandPrince {
         }
     }
 
+    /// Evaluates `k₀ = F(state)` unless the last step left it (FSAL).
+    fn ensure_first_stage(&mut self, system: &dyn System, state: &State, report: &mut StepReport) {
+        if !self.first_stage_valid || self.k[0].particle_dx.len() != state.particle_count() {
+            self.k[0].reset(state.particle_count());
+            system.eval(state, &mut self.k[0]);
+            report.function_evaluations += 1;
+            self.first_stage_valid = true;
+        }
+    }
+
     /// One Dormand–Prince step of size `h` from `state` into `self.trial`; `k[0]` must hold `F(state)`.
     /// A non-finite stage propagates into the trial state and so into the error norm, which the caller
     /// checks: no per-stage scan is needed.
@@ -152,12 +162,11 @@ impl DormandPrince {
 
     fn fixed_step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let mut report = StepReport::default();
-        self.k[0].reset(state.particle_count());
-        system.eval(state, &mut self.k[0]);
-        report.function_evaluations += 1;
+        self.ensure_first_stage(system, state, &mut report);
         self.try_step(system, state, dt);
         report.function_evaluations += 6;
         std::mem::swap(state, &mut self.trial);
+        self.k.swap(0, 6);
         report.steps_accepted = 1;
         report.last_dt = dt;
         Ok(report)
@@ -184,12 +193,7 @@ impl Integrator for DormandPrince {
         let o = self.options.clone();
         let mut report = StepReport::default();
         let t_end = state.time + dt;
-        if !self.first_stage_valid || self.k[0].particle_dx.len() != state.particle_count() {
-            self.k[0].reset(state.particle_count());
-            system.eval(state, &mut self.k[0]);
-            report.function_evaluations += 1;
-            self.first_stage_valid = true;
-        }
+        self.ensure_first_stage(system, state, &mut report);
         if let Some(at) = self.k[0].find_non_finite() {
             self.first_stage_valid = false;
             return Err(StepError::NonFinite { time: state.time, at, advice: None });
