@@ -100,7 +100,7 @@ impl Simulation {
         } else {
             None
         };
-        let adaptive = kind.is_adaptive() && !(kind == IntegratorKind::Rk45 && !options.adaptive);
+        let adaptive = kind.is_adaptive() && (kind != IntegratorKind::Rk45 || options.adaptive);
         let energy_limit = system.energy(&state).map(|e| {
             let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
             let scale =

@@ -128,31 +128,24 @@ impl DormandPrince {
         for (u, u_new, block) in blocks {
             let (u, u_new) = (flat(u), flat(u_new));
             let len = u.len();
-            let u_new = &u_new[..len];
+            let (u, u_new) = (&u[..len], &u_new[..len]);
             let k: [&[Real]; 7] = std::array::from_fn(|s| {
                 &flat(if block == 0 { &self.k[s].particle_dx } else { &self.k[s].particle_dv })[..len]
             });
-            let term = |j: usize| {
-                let e = h
-                    * (E[0] * k[0][j]
-                        + E[2] * k[2][j]
-                        + E[3] * k[3][j]
-                        + E[4] * k[4][j]
-                        + E[5] * k[5][j]
-                        + E[6] * k[6][j]);
-                let scale = atol + rtol * u[j].abs().max(u_new[j].abs());
-                (e / scale) * (e / scale)
-            };
+            let [k0, _, k2, k3, k4, k5, k6] = k;
             // Eight independent partial sums, added in a fixed order: vectorises, and stays deterministic.
             let mut partial = [0.0; 8];
-            let whole = len / 8 * 8;
-            for start in (0..whole).step_by(8) {
-                for (lane, acc) in partial.iter_mut().enumerate() {
-                    *acc += term(start + lane);
+            let mut start = 0;
+            while start < len {
+                let lanes = 8.min(len - start);
+                for (lane, acc) in partial.iter_mut().enumerate().take(lanes) {
+                    let j = start + lane;
+                    let e =
+                        h * (E[0] * k0[j] + E[2] * k2[j] + E[3] * k3[j] + E[4] * k4[j] + E[5] * k5[j] + E[6] * k6[j]);
+                    let ratio = e / (atol + rtol * u[j].abs().max(u_new[j].abs()));
+                    *acc += ratio * ratio;
                 }
-            }
-            for (lane, j) in (whole..len).enumerate() {
-                partial[lane] += term(j);
+                start += lanes;
             }
             sum += partial.iter().sum::<Real>();
             count += len;

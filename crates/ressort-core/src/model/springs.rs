@@ -76,8 +76,10 @@ pub struct Springs {
     /// point i's force is gathered from `incident[incident_start[i]..incident_start[i + 1]]`.
     incident_start: Vec<usize>,
     incident: Vec<(usize, Real)>,
-    /// Per-spring force on end i, reused between evaluations.
+    /// Per-spring force on end i, reused between evaluations (parallel path).
     force_buffer: Mutex<Vec<DVec3>>,
+    /// Whether any spring has damping (otherwise the relative velocities are not read).
+    has_damping: bool,
 }
 
 /// Springs are evaluated in chunks of this many, through stack scratch arrays.
@@ -146,7 +148,9 @@ impl Springs {
         for list in &incident_lists {
             incident_start.push(incident_start.last().copied().unwrap_or(0) + list.len());
         }
+        let has_damping = spring_damping.iter().any(|c| *c != 0.0);
         Ok(Self {
+            has_damping,
             spring_ends,
             spring_rest_length,
             spring_stiffness,
@@ -185,15 +189,27 @@ impl Springs {
     /// Forces on the first end of springs `first..first + out.len()`, in three passes over structure-of-
     /// arrays scratch so the square roots and divisions (the cost of a spring) run several lanes at a time.
     fn forces_of_chunk(&self, first: usize, state: &State, out: &mut [DVec3]) {
-        let count = out.len();
+        self.for_each_force_in_chunk(first, out.len(), state, |k, force| out[k] = force);
+    }
+
+    /// Calls `emit(k, force on the first end of spring first + k)` for the `count` springs from `first`,
+    /// in order, in three passes over stack scratch so the square roots and divisions (the cost of a
+    /// spring) run several lanes at a time.
+    #[inline(always)]
+    fn for_each_force_in_chunk(&self, first: usize, count: usize, state: &State, mut emit: impl FnMut(usize, DVec3)) {
         let (x, v) = (&state.particle_x, &state.particle_v);
         let mut d = [DVec3::ZERO; FORCE_CHUNK];
         let mut l2 = [0.0; FORCE_CHUNK];
         let mut wd = [0.0; FORCE_CHUNK];
-        for (k, &[i, j]) in self.spring_ends[first..first + count].iter().enumerate() {
+        let ends = &self.spring_ends[first..first + count];
+        for (k, &[i, j]) in ends.iter().enumerate() {
             d[k] = x[j] - x[i];
             l2[k] = d[k].length_squared();
-            wd[k] = (v[j] - v[i]).dot(d[k]);
+        }
+        if self.has_damping {
+            for (k, &[i, j]) in ends.iter().enumerate() {
+                wd[k] = (v[j] - v[i]).dot(d[k]);
+            }
         }
         let rest = &self.spring_rest_length[first..first + count];
         let stiffness = &self.spring_stiffness[first..first + count];
@@ -203,7 +219,7 @@ impl Springs {
             coefficient[k] = spring_force_coefficient(l2[k], wd[k], rest[k], stiffness[k], damping[k]);
         }
         for k in 0..count {
-            out[k] = d[k] * coefficient[k];
+            emit(k, d[k] * coefficient[k]);
         }
     }
 
@@ -262,19 +278,21 @@ impl ForceModel for Springs {
     /// run both passes in parallel, each point gathering its incident springs in spring order, so no two
     /// threads ever add into the same point and the sums do not depend on the thread count.
     fn add_forces(&self, _ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
-        let mut buffer = self.force_buffer.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
-        buffer.resize(self.spring_count(), DVec3::ZERO);
-        let points = self.incident_start.len() - 1;
         if self.spring_count() < PARALLEL_MIN_SPRINGS {
             // One thread: scatter in spring order (cheaper than the gather for small sets).
-            for (c, chunk) in buffer.chunks_mut(FORCE_CHUNK).enumerate() {
-                self.forces_of_chunk(c * FORCE_CHUNK, state, chunk);
-            }
-            for (&[i, j], fs) in self.spring_ends.iter().zip(buffer.iter()) {
-                f[i] += *fs;
-                f[j] -= *fs;
+            for first in (0..self.spring_count()).step_by(FORCE_CHUNK) {
+                let count = FORCE_CHUNK.min(self.spring_count() - first);
+                let ends = &self.spring_ends[first..first + count];
+                self.for_each_force_in_chunk(first, count, state, |k, force| {
+                    let [i, j] = ends[k];
+                    f[i] += force;
+                    f[j] -= force;
+                });
             }
         } else {
+            let mut buffer = self.force_buffer.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+            buffer.resize(self.spring_count(), DVec3::ZERO);
+            let points = self.incident_start.len() - 1;
             buffer
                 .par_chunks_mut(FORCE_CHUNK)
                 .enumerate()
