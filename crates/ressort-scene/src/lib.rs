@@ -1,13 +1,25 @@
-//! ressort-scene: scene descriptions shared by scene files, the CLI and the Python API.
+//! ressort-scene: scene files (format version 1, TOML or JSON) → validated description → `World`, and
+//! the bake directory that frames are written to.
 //!
-//! Format version 1 (see `docs/` and the scene-format contract). For now it holds the integrator names
-//! and the settings every front end reads; the parser and validator grow here section by section.
+//! ```text
+//! load_scene_file / load_scene_str ──► ValidScene ──► build_world ──► ressort_core::World
+//!        (parse + validate: every problem at once,          │
+//!         with file:line:column and field path)             └──► bake::Baker (manifest + frames)
+//! ```
 #![forbid(unsafe_code)]
 
+mod desc;
+mod error;
+mod parse;
+mod validate;
+
+pub use desc::*;
+pub use error::{SceneError, SceneIssue};
+pub use parse::{load_scene_file, load_scene_str, SceneFormat, ValidScene};
 pub use ressort_core::IntegratorKind;
 
 /// The scene format version this build reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: i64 = 1;
 
 /// Parses an integrator name as written in a scene file, the CLI or Python.
 pub fn parse_integrator(name: &str) -> Result<IntegratorKind, String> {

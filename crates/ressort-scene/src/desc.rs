@@ -1,0 +1,342 @@
+//! The scene description: serde types of scene format version 1 (TOML or JSON, same structure).
+//!
+//! Every table rejects unknown keys. Sections of later features are read loosely (as "something is
+//! here") so the validator can say "not supported yet: …" instead of ignoring them. Numbers are read as
+//! they are written (`i64` for counts and indices, `f64` for quantities) and range-checked by the
+//! validator, which reports every problem at once with its field path.
+
+use serde::de::{self, IgnoredAny, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+
+/// A whole scene file.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneDesc {
+    /// Format version; this build reads 1.
+    pub format: i64,
+    #[serde(default)]
+    pub settings: SettingsDesc,
+    #[serde(default)]
+    pub output: OutputDesc,
+    #[serde(default)]
+    pub particles: Vec<ParticlesDesc>,
+    #[serde(default)]
+    pub spring_network: Vec<SpringNetworkDesc>,
+    #[serde(default)]
+    pub collider: Vec<ColliderDesc>,
+    #[serde(default)]
+    pub force: Vec<ForceDesc>,
+    #[serde(default)]
+    pub expect: Option<ExpectDesc>,
+    /// Sections of later features, rejected with "not supported yet".
+    #[serde(default)]
+    pub cloth: Option<IgnoredAny>,
+    #[serde(default)]
+    pub emitter: Option<IgnoredAny>,
+    #[serde(default)]
+    pub rigid_body: Option<IgnoredAny>,
+    #[serde(default)]
+    pub soft_body: Option<IgnoredAny>,
+}
+
+/// `[settings]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SettingsDesc {
+    /// Simulated time [s], > 0.
+    pub duration: f64,
+    /// Frames written per second, > 0.
+    pub fps: f64,
+    /// One of the integrator names.
+    pub integrator: String,
+    /// Fixed solver steps per frame, ≥ 1 (adaptive schemes take their own steps inside each substep).
+    pub substeps: i64,
+    /// [m/s²].
+    pub gravity: [f64; 3],
+    /// Seed of every random choice.
+    pub seed: i64,
+    /// 0 = all cores; results never depend on it.
+    pub threads: i64,
+    pub adaptive: AdaptiveDesc,
+    pub implicit: ImplicitDesc,
+    pub linear_solver: LinearSolverDesc,
+}
+
+impl Default for SettingsDesc {
+    fn default() -> Self {
+        Self {
+            duration: 1.0,
+            fps: 60.0,
+            integrator: "implicit_euler".into(),
+            substeps: 1,
+            gravity: [0.0, -9.81, 0.0],
+            seed: 0,
+            threads: 0,
+            adaptive: AdaptiveDesc::default(),
+            implicit: ImplicitDesc::default(),
+            linear_solver: LinearSolverDesc::default(),
+        }
+    }
+}
+
+/// `[settings.adaptive]`: rk45 and step_doubling.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AdaptiveDesc {
+    pub rtol: f64,
+    pub atol: f64,
+    /// [s]
+    pub dt_min: f64,
+    /// [s]
+    pub dt_max: f64,
+    /// step_doubling: halve above, double below (`e_min` defaults to `e_max / 2^(p+2)`).
+    pub e_max: f64,
+    pub e_min: Option<f64>,
+    /// step_doubling: the fixed-step scheme it wraps.
+    pub base: String,
+}
+
+impl Default for AdaptiveDesc {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-4,
+            atol: 1e-6,
+            dt_min: 1e-8,
+            dt_max: 1.0 / 60.0,
+            e_max: 1e-4,
+            e_min: None,
+            base: "explicit_euler".into(),
+        }
+    }
+}
+
+/// `[settings.implicit]`: implicit_euler.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImplicitDesc {
+    /// "newton" (Baraff–Witkin); "projective" comes with cloth.
+    pub method: String,
+    /// Newton iterations (1 = the linearised step).
+    pub iterations: i64,
+}
+
+impl Default for ImplicitDesc {
+    fn default() -> Self {
+        Self { method: "newton".into(), iterations: 1 }
+    }
+}
+
+/// `[settings.linear_solver]`: implicit_euler, method newton.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LinearSolverDesc {
+    /// "cg"; "cholesky" comes with cloth.
+    pub kind: String,
+    /// Relative residual.
+    pub tolerance: f64,
+    pub max_iterations: i64,
+}
+
+impl Default for LinearSolverDesc {
+    fn default() -> Self {
+        Self { kind: "cg".into(), tolerance: 1e-6, max_iterations: 500 }
+    }
+}
+
+/// `[output]`: what each frame file holds besides positions.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputDesc {
+    /// Also write float32 velocities per frame.
+    pub velocities: bool,
+}
+
+/// One value for every item, or one value per item.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PerItem {
+    One(f64),
+    Each(Vec<f64>),
+}
+
+impl PerItem {
+    /// The values for `count` items (a list is returned as it is; the validator checks its length).
+    pub fn values(&self, count: usize) -> Vec<f64> {
+        match self {
+            Self::One(v) => vec![*v; count],
+            Self::Each(v) => v.clone(),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PerItem {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct PerItemVisitor;
+        impl<'de> Visitor<'de> for PerItemVisitor {
+            type Value = PerItem;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a number, or a list with one number per item")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<PerItem, E> {
+                Ok(PerItem::One(v))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PerItem, E> {
+                Ok(PerItem::One(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PerItem, E> {
+                Ok(PerItem::One(v as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerItem, A::Error> {
+                let mut values = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                Ok(PerItem::Each(values))
+            }
+        }
+        deserializer.deserialize_any(PerItemVisitor)
+    }
+}
+
+/// `[[particles]]`: free point masses.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticlesDesc {
+    pub name: String,
+    /// [m]
+    pub positions: Vec<[f64; 3]>,
+    /// [m/s], default zero.
+    #[serde(default)]
+    pub velocities: Option<Vec<[f64; 3]>>,
+    /// [kg], each or per particle.
+    pub mass: PerItem,
+}
+
+/// `[[spring_network]]`: point masses and springs.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringNetworkDesc {
+    pub name: String,
+    /// [m]
+    pub positions: Vec<[f64; 3]>,
+    /// [m/s], default zero.
+    #[serde(default)]
+    pub velocities: Option<Vec<[f64; 3]>>,
+    /// [kg], each or per point.
+    pub mass: PerItem,
+    /// Point index pairs.
+    pub springs: Vec<[i64; 2]>,
+    /// [N/m], each or per spring.
+    pub stiffness: PerItem,
+    /// [N·s/m] along the spring, each or per spring; default 0.
+    #[serde(default)]
+    pub damping: Option<PerItem>,
+    /// [m], each or per spring; default: the initial distances.
+    #[serde(default)]
+    pub rest_lengths: Option<PerItem>,
+    /// Points held in place.
+    #[serde(default)]
+    pub pins: Vec<i64>,
+}
+
+/// `[[collider]]`: a static obstacle.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColliderDesc {
+    pub name: String,
+    pub shape: ShapeDesc,
+    /// Coulomb friction coefficient, ≥ 0.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Normal restitution in [0, 1].
+    #[serde(default)]
+    pub restitution: f64,
+    /// Keyframed motion: comes with cloth.
+    #[serde(default)]
+    pub motion: Option<IgnoredAny>,
+}
+
+fn default_friction() -> f64 {
+    0.5
+}
+
+/// Collider shapes. Only `plane` is supported in this version; the others are recognised so the
+/// validator can say they are not supported yet.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ShapeDesc {
+    Plane(PlaneDesc),
+    Sphere(IgnoredAny),
+    Box(IgnoredAny),
+    Capsule(IgnoredAny),
+    Mesh(IgnoredAny),
+}
+
+/// The half-space `n·x ≥ offset` is outside the plane collider.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlaneDesc {
+    /// Outward normal (normalised by the engine; must not be zero).
+    pub normal: [f64; 3],
+    /// [m] `n·x = offset` on the surface.
+    #[serde(default)]
+    pub offset: f64,
+}
+
+/// `[[force]]`: exactly one of the kinds, optionally limited to some objects.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ForceDesc {
+    #[serde(default)]
+    pub wind: Option<WindDesc>,
+    #[serde(default)]
+    pub drag: Option<DragDesc>,
+    /// Come with particle systems.
+    #[serde(default)]
+    pub attractor: Option<IgnoredAny>,
+    #[serde(default)]
+    pub vortex: Option<IgnoredAny>,
+    /// Names of the objects it acts on; default all.
+    #[serde(default)]
+    pub objects: Option<Vec<String>>,
+}
+
+/// Moving air: `f = −c m (v − w)` on every point.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindDesc {
+    /// `w` [m/s].
+    pub velocity: [f64; 3],
+    /// Seeded turbulence: comes with cloth; must be 0 here.
+    #[serde(default)]
+    pub turbulence: f64,
+    /// `c` [1/s], default 1.
+    #[serde(default = "default_wind_coefficient")]
+    pub coefficient: f64,
+}
+
+fn default_wind_coefficient() -> f64 {
+    1.0
+}
+
+/// Still-air linear drag: `f = −c m v`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DragDesc {
+    /// `c` [1/s], ≥ 0.
+    pub coefficient: f64,
+}
+
+/// `[expect]`: checks that make a scene a test.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExpectDesc {
+    /// Number of frames the bake must complete.
+    pub frames: Option<i64>,
+    /// No point below this height (y) at any frame [m].
+    pub min_height: Option<f64>,
+    /// Longest spring / rest length at any frame.
+    pub max_stretch: Option<f64>,
+    /// Total energy stays within these bounds at every frame [J].
+    pub energy_min: Option<f64>,
+    pub energy_max: Option<f64>,
+}
