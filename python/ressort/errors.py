@@ -15,3 +15,14 @@ class StepError(RessortError):
 
 class ConvergenceError(StepError):
     """Implicit Euler's linear solve did not converge (iterations and residual in the message)."""
+
+
+class SceneError(RessortError, ValueError):
+    """A scene does not load. The message has one line per problem (``file:line:column: path: message``);
+    ``.issues`` lists them as dicts with keys file, line, column, path, message."""
+
+    issues: list
+
+
+class BakeError(RessortError):
+    """A bake directory cannot be created, continued or read (the message says which file and why)."""

@@ -12,7 +12,8 @@ pub enum StepError {
     /// A position, velocity or right-hand side became NaN or infinite.
     NonFinite { time: Real, at: NonFiniteAt, advice: Option<String> },
     /// Energy grew far beyond what the system can gain: the integrator is unstable at this step.
-    Unstable { time: Real, energy: Real, initial_energy: Real, advice: Option<String> },
+    /// `particle` is the fastest point of the failed state, where the blow-up shows first.
+    Unstable { time: Real, energy: Real, initial_energy: Real, particle: usize, advice: Option<String> },
     /// The adaptive step fell below `dt_min` (or below the precision of `time`) while the error stayed
     /// above tolerance; `error_norm` is the last estimate, when a step was tried at that size.
     StepTooSmall { time: Real, dt: Real, dt_min: Real, error_norm: Option<Real> },
@@ -43,6 +44,15 @@ impl StepError {
         }
     }
 
+    /// The point the error is about, when there is one.
+    pub fn particle(&self) -> Option<usize> {
+        match self {
+            Self::NonFinite { at, .. } => Some(at.particle),
+            Self::Unstable { particle, .. } => Some(*particle),
+            _ => None,
+        }
+    }
+
     /// Attaches a suggested fix to the errors that carry one.
     pub fn with_advice(mut self, text: String) -> Self {
         if let Self::NonFinite { advice, .. } | Self::Unstable { advice, .. } = &mut self {
@@ -63,8 +73,12 @@ impl std::fmt::Display for StepError {
                 write!(f, "non-finite {} at point {} at t = {time} s", at.quantity, at.particle)?;
                 advice(f, a)
             }
-            Self::Unstable { time, energy, initial_energy, advice: a } => {
-                write!(f, "unstable: total energy grew from {initial_energy:.6e} J to {energy:.6e} J by t = {time} s")?;
+            Self::Unstable { time, energy, initial_energy, particle, advice: a } => {
+                write!(
+                    f,
+                    "unstable: total energy grew from {initial_energy:.6e} J to {energy:.6e} J by t = {time} s \
+                     (fastest point: {particle})"
+                )?;
                 advice(f, a)
             }
             Self::StepTooSmall { time, dt, dt_min, error_norm } => {

@@ -6,8 +6,10 @@
 //! * [`ForceModel`] — what physical models implement ([`model`]: gravity, drag, springs).
 //! * [`integrate`] — explicit, symplectic and implicit Euler, midpoint, RK4, Dormand–Prince, step doubling.
 //! * [`Simulation`] — one system driven by one integrator, with statistics and blow-up checks.
+//! * [`World`] — named objects, colliders and the frame loop with its phases.
 #![forbid(unsafe_code)]
 
+pub mod collide;
 pub mod dense;
 mod error;
 mod force_model;
@@ -20,6 +22,7 @@ mod simulation;
 mod stability;
 mod state;
 mod system;
+mod world;
 
 pub use error::StepError;
 pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
@@ -27,7 +30,8 @@ pub use integrate::{build_integrator, Integrator, IntegratorKind, IntegratorOpti
 pub use linear_system::{LinearSystem, LinearSystemError};
 pub use math::Real;
 pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};
-pub use simulation::{Simulation, SimulationError};
+pub use simulation::{Simulation, SimulationCheckpoint, SimulationError};
 pub use stability::StabilityAdvice;
 pub use state::{NonFiniteAt, State, StateDot};
 pub use system::{Energy, System};
+pub use world::{FrameReport, FrameSettings, ObjectKind, World, WorldObject, WorldStepError};

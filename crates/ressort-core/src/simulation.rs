@@ -42,6 +42,14 @@ impl From<OptionError> for SimulationError {
     }
 }
 
+/// A snapshot of a run: state, statistics and the integrator's carried values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulationCheckpoint {
+    pub state: State,
+    pub stats: StepReport,
+    pub integrator: Vec<Real>,
+}
+
 /// Energy may not grow by more than this factor of the initial energy scale (or this many J per kg of
 /// mass, whichever is larger) before a run is declared unstable: a passive system never gains energy.
 const RUNAWAY_ENERGY_FACTOR: Real = 10.0;
@@ -225,11 +233,51 @@ impl Simulation {
             if let Some(e) = self.system.energy(&self.state) {
                 let energy = e.total();
                 if !energy.is_finite() || energy > limit {
-                    let err = StepError::Unstable { time: self.state.time, energy, initial_energy, advice: None };
+                    let particle = (0..self.state.particle_count())
+                        .max_by(|&a, &b| {
+                            let speed = |i: usize| self.state.particle_v[i].length_squared();
+                            speed(a).total_cmp(&speed(b))
+                        })
+                        .unwrap_or(0);
+                    let err =
+                        StepError::Unstable { time: self.state.time, energy, initial_energy, particle, advice: None };
                     return Err(self.with_advice(err));
                 }
             }
         }
+        Ok(())
+    }
+
+    /// Lets `change` edit the state between steps (collision response, pins); when it returns true
+    /// (something changed) the integrator drops what it derived from the old state.
+    pub fn modify_state(&mut self, change: impl FnOnce(&mut State, &dyn System) -> bool) {
+        if change(&mut self.state, self.system.as_ref()) {
+            self.integrator.state_changed();
+        }
+    }
+
+    /// Tells the integrator the state may have changed outside it (it re-derives, e.g., FSAL stages).
+    pub fn invalidate_derived(&mut self) {
+        self.integrator.state_changed();
+    }
+
+    /// Everything needed to continue this run bit for bit later.
+    pub fn checkpoint(&self) -> SimulationCheckpoint {
+        SimulationCheckpoint { state: self.state.clone(), stats: self.stats, integrator: self.integrator.checkpoint() }
+    }
+
+    /// Continues from a checkpoint of a simulation built the same way.
+    pub fn restore(&mut self, checkpoint: &SimulationCheckpoint) -> Result<(), SimulationError> {
+        if checkpoint.state.particle_count() != self.state.particle_count() {
+            return Err(SimulationError::StateMismatch {
+                system: self.state.particle_count(),
+                state: checkpoint.state.particle_count(),
+            });
+        }
+        self.state.assign(&checkpoint.state);
+        self.stats = checkpoint.stats;
+        self.integrator.reset();
+        self.integrator.restore_checkpoint(&checkpoint.integrator);
         Ok(())
     }
 

@@ -14,15 +14,65 @@ use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 use pyo3::types::PyType;
 
-fn raise(class: &str, message: String) -> PyErr {
-    Python::attach(|py| {
-        let found =
-            py.import("ressort.errors").and_then(|m| m.getattr(class)).and_then(|c| Ok(c.cast_into::<PyType>()?));
-        match found {
-            Ok(class) => PyErr::from_type(class, message),
-            Err(_) => PyRuntimeError::new_err(message),
-        }
+fn class<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyType>> {
+    Ok(py.import("ressort.errors")?.getattr(name)?.cast_into::<PyType>()?)
+}
+
+fn raise(name: &str, message: String) -> PyErr {
+    Python::attach(|py| match class(py, name) {
+        Ok(class) => PyErr::from_type(class, message),
+        Err(_) => PyRuntimeError::new_err(message),
     })
+}
+
+/// A `SceneError` whose message has one line per problem, with `.issues`: a list of dicts
+/// `{file, line, column, path, message}`.
+pub fn scene_error(error: &ressort_scene::SceneError) -> PyErr {
+    Python::attach(|py| {
+        let build = || -> PyResult<PyErr> {
+            let instance = class(py, "SceneError")?.call1((error.to_string(),))?;
+            let issues = pyo3::types::PyList::empty(py);
+            for issue in &error.issues {
+                let d = pyo3::types::PyDict::new(py);
+                d.set_item("file", &error.file)?;
+                d.set_item("line", issue.line)?;
+                d.set_item("column", issue.column)?;
+                d.set_item("path", &issue.path)?;
+                d.set_item("message", &issue.message)?;
+                issues.append(d)?;
+            }
+            instance.setattr("issues", issues)?;
+            Ok(PyErr::from_value(instance))
+        };
+        build().unwrap_or_else(|e| e)
+    })
+}
+
+/// A failed frame: `StepError` with `.frame`, `.substep`, `.object`, `.element`.
+pub fn world_step_error(error: &ressort_core::WorldStepError) -> PyErr {
+    Python::attach(|py| {
+        let name =
+            if matches!(error.error, ressort_core::StepError::LinearSolve { .. }) { "ConvergenceError" } else { "StepError" };
+        let build = || -> PyResult<PyErr> {
+            let instance = class(py, name)?.call1((error.to_string(),))?;
+            instance.setattr("frame", error.frame)?;
+            instance.setattr("substep", error.substep)?;
+            instance.setattr("object", error.object.clone())?;
+            instance.setattr("element", error.element)?;
+            Ok(PyErr::from_value(instance))
+        };
+        build().unwrap_or_else(|e| e)
+    })
+}
+
+/// Errors of the bake directory.
+pub fn bake_error(error: &ressort_scene::bake::BakeError) -> PyErr {
+    use ressort_scene::bake::BakeError;
+    match error {
+        BakeError::Scene(e) => scene_error(e),
+        BakeError::Step(e) => world_step_error(e),
+        other => raise("BakeError", other.to_string()),
+    }
 }
 
 /// An argument, array or option is invalid.

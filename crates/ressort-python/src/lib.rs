@@ -7,6 +7,7 @@ mod errors;
 mod linear_system;
 mod simulation;
 mod spring_network;
+mod world;
 
 use pyo3::prelude::*;
 
@@ -17,5 +18,8 @@ fn _ressort(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<spring_network::SpringNetwork>()?;
     m.add_class::<linear_system::LinearSystem>()?;
     m.add_class::<simulation::Simulation>()?;
+    m.add_class::<world::World>()?;
+    m.add_class::<world::BakeWriter>()?;
+    m.add_function(pyo3::wrap_pyfunction!(world::check_scene, m)?)?;
     Ok(())
 }

@@ -125,7 +125,7 @@ impl Simulation {
             models.push(Box::new(Gravity { acceleration: gravity }));
         }
         if drag != 0.0 {
-            models.push(Box::new(LinearDrag { coefficient: drag, wind }));
+            models.push(Box::new(LinearDrag::everywhere(drag, wind)));
         }
         if !ends.is_empty() {
             let springs =

@@ -8,11 +8,14 @@
 //! ```
 #![forbid(unsafe_code)]
 
+pub mod bake;
+mod build;
 mod desc;
 mod error;
 mod parse;
 mod validate;
 
+pub use build::{build_world, run_settings, Overrides, RunSettings};
 pub use desc::*;
 pub use error::{SceneError, SceneIssue};
 pub use parse::{load_scene_file, load_scene_str, SceneFormat, ValidScene};

@@ -290,6 +290,19 @@ impl Integrator for DormandPrince {
         self.first_stage_valid = false;
     }
 
+    fn state_changed(&mut self) {
+        self.first_stage_valid = false;
+    }
+
+    fn checkpoint(&self) -> Vec<Real> {
+        self.next_dt.into_iter().collect()
+    }
+
+    fn restore_checkpoint(&mut self, data: &[Real]) {
+        self.next_dt = data.first().copied();
+        self.first_stage_valid = false;
+    }
+
     fn step_log(&self) -> &[StepLogEntry] {
         &self.log
     }

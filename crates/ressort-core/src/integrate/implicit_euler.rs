@@ -32,6 +32,8 @@ pub struct ImplicitEuler {
     cg: CgParams,
     mechanical: Option<MechanicalScratch>,
     linear: Option<(Real, DenseLu)>,
+    /// A warm start restored from a checkpoint, used by the next mechanical step.
+    restored_warm_start: Option<Vec<DVec3>>,
 }
 
 struct MechanicalScratch {
@@ -48,7 +50,7 @@ struct MechanicalScratch {
 
 impl ImplicitEuler {
     pub fn new(cg: CgParams) -> Self {
-        Self { cg, mechanical: None, linear: None }
+        Self { cg, mechanical: None, linear: None, restored_warm_start: None }
     }
 
     fn step_linear(&mut self, system: &LinearSystem, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
@@ -95,6 +97,9 @@ impl ImplicitEuler {
                 dv: vec![DVec3::ZERO; n],
             }
         });
+        if let Some(dv) = self.restored_warm_start.take().filter(|dv| dv.len() == n) {
+            scratch.dv = dv;
+        }
         system.total_forces(state, &mut scratch.force);
         system.assemble_jacobian(state, &mut scratch.jacobian);
 
@@ -167,5 +172,15 @@ impl Integrator for ImplicitEuler {
     fn reset(&mut self) {
         self.mechanical = None;
         self.linear = None;
+        self.restored_warm_start = None;
+    }
+
+    /// The warm start of CG: the previous `Δv`, flattened.
+    fn checkpoint(&self) -> Vec<Real> {
+        self.mechanical.as_ref().map_or_else(Vec::new, |m| crate::state::flat(&m.dv).to_vec())
+    }
+
+    fn restore_checkpoint(&mut self, data: &[Real]) {
+        self.restored_warm_start = Some(data.chunks_exact(3).map(DVec3::from_slice).collect());
     }
 }

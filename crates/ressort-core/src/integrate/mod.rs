@@ -100,6 +100,19 @@ pub trait Integrator: Send + Sync {
     /// Drops caches (step size, factorisation, warm start) after the state's layout changed.
     fn reset(&mut self);
 
+    /// The state was changed outside the integrator (collision response) but its layout was not: drop
+    /// what was derived from the old state (Dormand–Prince's first stage), keep the step size.
+    fn state_changed(&mut self) {}
+
+    /// What the integrator carries from one call to the next (step size, warm start), as numbers, so a
+    /// resumed run continues bit for bit like an uninterrupted one.
+    fn checkpoint(&self) -> Vec<Real> {
+        Vec::new()
+    }
+
+    /// Restores what [`Integrator::checkpoint`] returned.
+    fn restore_checkpoint(&mut self, _data: &[Real]) {}
+
     /// Internal steps tried so far, for adaptive schemes that keep a log.
     fn step_log(&self) -> &[StepLogEntry] {
         &[]

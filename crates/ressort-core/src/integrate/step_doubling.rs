@@ -146,6 +146,20 @@ impl Integrator for StepDoubling {
         self.base.reset();
     }
 
+    fn state_changed(&mut self) {
+        self.base.state_changed();
+    }
+
+    /// `[next_dt or NaN, base checkpoint…]`.
+    fn checkpoint(&self) -> Vec<Real> {
+        std::iter::once(self.next_dt.unwrap_or(Real::NAN)).chain(self.base.checkpoint()).collect()
+    }
+
+    fn restore_checkpoint(&mut self, data: &[Real]) {
+        self.next_dt = data.first().copied().filter(|h| !h.is_nan());
+        self.base.restore_checkpoint(data.get(1..).unwrap_or(&[]));
+    }
+
     fn step_log(&self) -> &[StepLogEntry] {
         &self.log
     }

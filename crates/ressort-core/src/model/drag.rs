@@ -8,12 +8,25 @@ use crate::math::{DMat3, DVec3, Real};
 use crate::state::State;
 
 /// Linear drag towards the wind velocity.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LinearDrag {
     /// `c` [1/s].
     pub coefficient: Real,
     /// Wind velocity `w` [m/s].
     pub wind: DVec3,
+    /// The points it acts on (`None`: all).
+    pub particles: Option<std::ops::Range<usize>>,
+}
+
+impl LinearDrag {
+    /// Drag on every point.
+    pub fn everywhere(coefficient: Real, wind: DVec3) -> Self {
+        Self { coefficient, wind, particles: None }
+    }
+
+    fn range(&self, n: usize) -> std::ops::Range<usize> {
+        self.particles.clone().map_or(0..n, |r| r.start.min(n)..r.end.min(n))
+    }
 }
 
 impl ForceModel for LinearDrag {
@@ -22,15 +35,16 @@ impl ForceModel for LinearDrag {
     }
 
     fn add_forces(&self, ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
-        for ((fi, m), v) in f.iter_mut().zip(ctx.particle_mass).zip(&state.particle_v) {
-            *fi -= self.coefficient * *m * (*v - self.wind);
+        for i in self.range(f.len()) {
+            f[i] -= self.coefficient * ctx.particle_mass[i] * (state.particle_v[i] - self.wind);
         }
     }
 
     fn add_jacobian(&self, ctx: &ForceContext, _state: &State, jac: &mut ForceJacobian) {
         let pattern = jac.damping.pattern().clone();
-        for (i, m) in ctx.particle_mass.iter().enumerate() {
-            jac.damping.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(self.coefficient * m)));
+        for i in self.range(ctx.particle_mass.len()) {
+            let block = DMat3::from_diagonal(DVec3::splat(self.coefficient * ctx.particle_mass[i]));
+            jac.damping.add_at(pattern.diagonal_slot(i), block);
         }
     }
 

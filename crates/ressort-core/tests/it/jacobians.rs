@@ -77,7 +77,7 @@ impl Network {
 }
 
 fn drag() -> LinearDrag {
-    LinearDrag { coefficient: 0.7, wind: WIND }
+    LinearDrag::everywhere(0.7, WIND)
 }
 
 fn forces(system: &MechanicalSystem, state: &State) -> Vec<Real> {

@@ -1,0 +1,233 @@
+//! The World: named objects in one mechanical system, colliders, and the frame loop.
+//!
+//! One frame of `World::step_frame`, phase by phase:
+//!
+//! ```text
+//! for each substep s of the frame (target time t = (frame·S + s + 1) / (fps·S), hit exactly):
+//!   integrate   simulation.advance_to(t)       fixed scheme: one step; adaptive: its own steps
+//!   check       non-finite values, runaway energy (inside the simulation) → WorldStepError
+//!   project     colliders push points out and apply restitution and friction
+//! report        energy, lowest point, largest spring stretch, the frame's step statistics
+//! ```
+
+use crate::collide::PlaneCollider;
+use crate::error::StepError;
+use crate::integrate::StepReport;
+use crate::math::Real;
+use crate::simulation::{Simulation, SimulationCheckpoint};
+use crate::state::State;
+use crate::system::Energy;
+
+/// What an object is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObjectKind {
+    /// Free point masses.
+    Particles,
+    /// Point masses joined by springs.
+    SpringNetwork,
+}
+
+impl ObjectKind {
+    /// The name used in scene files and bakes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Particles => "particles",
+            Self::SpringNetwork => "spring_network",
+        }
+    }
+}
+
+/// A named block of points of the world's state, with its static topology.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldObject {
+    pub name: String,
+    pub kind: ObjectKind,
+    /// Index of the object's first point in the world's state.
+    pub first_particle: usize,
+    pub particle_count: usize,
+    /// Springs with object-local point indices.
+    pub springs: Vec<[usize; 2]>,
+    /// Rest length of each spring [m].
+    pub rest_lengths: Vec<Real>,
+}
+
+/// Frame timing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameSettings {
+    /// Frames per second.
+    pub fps: Real,
+    /// Integrator calls per frame.
+    pub substeps: usize,
+}
+
+/// What one frame did and what it looks like.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameReport {
+    /// Index of the frame just completed (the initial state is frame 0).
+    pub frame: usize,
+    pub time: Real,
+    /// Steps of this frame.
+    pub steps: StepReport,
+    pub energy: Option<Energy>,
+    /// Lowest y of any point [m].
+    pub min_height: Real,
+    /// Largest length / rest length over every spring, when there are springs.
+    pub max_stretch: Option<Real>,
+}
+
+/// A failed frame: where and why.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldStepError {
+    /// The frame being computed (the last good frame is `frame − 1`).
+    pub frame: usize,
+    /// Substep within the frame (0-based).
+    pub substep: usize,
+    /// Object and object-local point index, when the error is about a point.
+    pub object: Option<String>,
+    pub element: Option<usize>,
+    pub error: StepError,
+}
+
+impl std::fmt::Display for WorldStepError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "frame {}, substep {}", self.frame, self.substep)?;
+        if let (Some(object), Some(element)) = (&self.object, self.element) {
+            write!(f, ", object {object:?}, point {element}")?;
+        }
+        write!(f, ": {}", self.error)
+    }
+}
+
+impl std::error::Error for WorldStepError {}
+
+/// Objects, colliders and the simulation that moves them.
+pub struct World {
+    simulation: Simulation,
+    objects: Vec<WorldObject>,
+    colliders: Vec<PlaneCollider>,
+    settings: FrameSettings,
+    pinned: Vec<bool>,
+    frame: usize,
+}
+
+impl World {
+    /// `simulation`'s step must be `1 / (fps · substeps)`; objects cover its points in order.
+    pub fn new(
+        simulation: Simulation,
+        objects: Vec<WorldObject>,
+        colliders: Vec<PlaneCollider>,
+        settings: FrameSettings,
+    ) -> Self {
+        let n = simulation.state().particle_count();
+        let pinned = simulation.system().as_mechanical().map_or_else(|| vec![false; n], |m| m.pinned().to_vec());
+        Self { simulation, objects, colliders, settings, pinned, frame: 0 }
+    }
+
+    /// Frames completed since the start (0 = only the initial state).
+    pub fn frame(&self) -> usize {
+        self.frame
+    }
+
+    /// Simulated time [s].
+    pub fn time(&self) -> Real {
+        self.simulation.state().time
+    }
+
+    pub fn state(&self) -> &State {
+        self.simulation.state()
+    }
+
+    pub fn objects(&self) -> &[WorldObject] {
+        &self.objects
+    }
+
+    pub fn colliders(&self) -> &[PlaneCollider] {
+        &self.colliders
+    }
+
+    pub fn settings(&self) -> FrameSettings {
+        self.settings
+    }
+
+    pub fn simulation(&self) -> &Simulation {
+        &self.simulation
+    }
+
+    /// The object holding global point `particle`, and the point's index inside it.
+    pub fn locate(&self, particle: usize) -> Option<(&WorldObject, usize)> {
+        self.objects
+            .iter()
+            .find(|o| (o.first_particle..o.first_particle + o.particle_count).contains(&particle))
+            .map(|o| (o, particle - o.first_particle))
+    }
+
+    /// The object named `name`.
+    pub fn object(&self, name: &str) -> Option<&WorldObject> {
+        self.objects.iter().find(|o| o.name == name)
+    }
+
+    /// Advances one frame (see the module documentation for the phases).
+    pub fn step_frame(&mut self) -> Result<FrameReport, WorldStepError> {
+        let frame = self.frame + 1;
+        let substeps = self.settings.substeps;
+        let mut steps = StepReport::default();
+        // Each frame starts afresh from its state, so a run resumed at a frame boundary continues exactly
+        // like an uninterrupted one.
+        self.simulation.invalidate_derived();
+        for substep in 0..substeps {
+            let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
+            let report = self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
+            steps.merge(&report);
+            self.project_collisions();
+        }
+        self.frame = frame;
+        Ok(self.report(steps))
+    }
+
+    fn project_collisions(&mut self) {
+        let (colliders, pinned) = (&self.colliders, &self.pinned);
+        self.simulation.modify_state(|state, _| {
+            colliders.iter().fold(false, |touched, collider| collider.project(state, pinned) | touched)
+        });
+    }
+
+    fn step_error(&self, frame: usize, substep: usize, error: StepError) -> WorldStepError {
+        let place = error.particle().and_then(|p| self.locate(p)).map(|(o, i)| (o.name.clone(), i));
+        let (object, element) = place.map_or((None, None), |(o, i)| (Some(o), Some(i)));
+        WorldStepError { frame, substep, object, element, error }
+    }
+
+    /// The report of the current state (also valid for frame 0).
+    pub fn report(&self, steps: StepReport) -> FrameReport {
+        let state = self.simulation.state();
+        let min_height = state.particle_x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
+        let mut max_stretch: Option<Real> = None;
+        for object in &self.objects {
+            for (&[i, j], rest) in object.springs.iter().zip(&object.rest_lengths) {
+                let (a, b) = (object.first_particle + i, object.first_particle + j);
+                let ratio = (state.particle_x[b] - state.particle_x[a]).length() / rest;
+                max_stretch = Some(max_stretch.map_or(ratio, |m| m.max(ratio)));
+            }
+        }
+        FrameReport {
+            frame: self.frame,
+            time: state.time,
+            steps,
+            energy: self.simulation.energy(),
+            min_height,
+            max_stretch,
+        }
+    }
+
+    /// Everything needed to continue bit for bit: the simulation's checkpoint and the frame index.
+    pub fn checkpoint(&self) -> (usize, SimulationCheckpoint) {
+        (self.frame, self.simulation.checkpoint())
+    }
+
+    /// Continues from a checkpoint of a world built from the same scene.
+    pub fn restore(&mut self, frame: usize, checkpoint: &SimulationCheckpoint) -> Result<(), crate::SimulationError> {
+        self.simulation.restore(checkpoint)?;
+        self.frame = frame;
+        Ok(())
+    }
+}

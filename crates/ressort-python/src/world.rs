@@ -1,0 +1,300 @@
+//! `ressort.World` (a scene loaded and stepped frame by frame) and the bake writer behind `ressort run`.
+
+use std::path::PathBuf;
+
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use ressort_core::FrameReport;
+use ressort_scene::bake::{BakeError, Baker};
+use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ValidScene};
+
+use crate::convert::points_to_numpy;
+use crate::errors::{bake_error, parameter_error, scene_error, world_step_error};
+
+fn overrides(integrator: Option<String>, substeps: Option<usize>, frames: Option<usize>, threads: Option<usize>) -> Overrides {
+    Overrides { integrator, substeps, frames, threads }
+}
+
+fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("frame", report.frame)?;
+    d.set_item("time", report.time)?;
+    d.set_item("steps_accepted", report.steps.steps_accepted)?;
+    d.set_item("steps_rejected", report.steps.steps_rejected)?;
+    d.set_item("function_evaluations", report.steps.function_evaluations)?;
+    d.set_item("cg_iterations", report.steps.cg_iterations)?;
+    d.set_item("min_height", report.min_height)?;
+    d.set_item("max_stretch", report.max_stretch)?;
+    match report.energy {
+        Some(e) => {
+            d.set_item("kinetic_energy", e.kinetic)?;
+            d.set_item("potential_energy", e.potential)?;
+            d.set_item("energy", e.total())?;
+        }
+        None => d.set_item("energy", py.None())?,
+    }
+    Ok(d)
+}
+
+fn warnings_list<'py>(py: Python<'py>, scene: &ValidScene) -> PyResult<Bound<'py, PyList>> {
+    let text: Vec<String> = scene
+        .warnings
+        .iter()
+        .map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string())
+        .collect();
+    PyList::new(py, text)
+}
+
+fn load(path: &str) -> PyResult<ValidScene> {
+    load_scene_file(std::path::Path::new(path)).map_err(|e| scene_error(&e))
+}
+
+/// Validates a scene file: `(ok, messages, warnings)` without raising.
+#[pyfunction]
+pub fn check_scene(py: Python<'_>, path: &str) -> PyResult<(bool, Vec<String>, Py<PyList>)> {
+    match load_scene_file(std::path::Path::new(path)) {
+        Ok(scene) => Ok((true, Vec::new(), warnings_list(py, &scene)?.unbind())),
+        Err(e) => {
+            let lines = e.to_string().lines().map(str::to_owned).collect();
+            Ok((false, lines, PyList::empty(py).unbind()))
+        }
+    }
+}
+
+/// A scene loaded into the engine, stepped one frame at a time.
+#[pyclass(module = "ressort._ressort")]
+pub struct World {
+    world: ressort_core::World,
+    frame_count: usize,
+    warnings: Vec<String>,
+}
+
+impl World {
+    fn build(scene: &ValidScene, o: &Overrides) -> PyResult<Self> {
+        let (world, settings) = build_world(scene, o).map_err(|e| scene_error(&e))?;
+        let warnings =
+            scene.warnings.iter().map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string()).collect();
+        Ok(Self { world, frame_count: settings.frame_count, warnings })
+    }
+
+    fn object_range(&self, name: &str) -> PyResult<std::ops::Range<usize>> {
+        let object = self.world.object(name).ok_or_else(|| {
+            let names: Vec<String> = self.world.objects().iter().map(|o| format!("{:?}", o.name)).collect();
+            parameter_error(format!("no object named {name:?}; objects: {}", names.join(", ")))
+        })?;
+        Ok(object.first_particle..object.first_particle + object.particle_count)
+    }
+}
+
+#[pymethods]
+impl World {
+    /// Loads and validates a scene file (TOML or JSON); raises `SceneError` listing every problem.
+    #[staticmethod]
+    #[pyo3(signature = (path, integrator=None, substeps=None, frames=None, threads=None))]
+    fn from_file(
+        path: PathBuf,
+        integrator: Option<String>,
+        substeps: Option<usize>,
+        frames: Option<usize>,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        let scene = load(&path.display().to_string())?;
+        Self::build(&scene, &overrides(integrator, substeps, frames, threads))
+    }
+
+    /// Builds a scene from a dict of the same structure as a scene file.
+    #[staticmethod]
+    #[pyo3(signature = (scene, integrator=None, substeps=None, frames=None, threads=None))]
+    fn from_dict(
+        py: Python<'_>,
+        scene: &Bound<'_, PyAny>,
+        integrator: Option<String>,
+        substeps: Option<usize>,
+        frames: Option<usize>,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        let json = py.import("json")?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item("allow_nan", false)?;
+        let text: String = match json.call_method("dumps", (scene,), Some(&kwargs)) {
+            Ok(text) => text.extract()?,
+            Err(e) => {
+                return Err(scene_error(&SceneError {
+                    file: "<dict>".into(),
+                    issues: vec![ressort_scene::SceneIssue {
+                        path: String::new(),
+                        message: format!("the scene cannot be written as JSON: {} (NaN and infinity are not valid values)", e.value(py)),
+                        line: None,
+                        column: None,
+                    }],
+                }))
+            }
+        };
+        let scene = load_scene_str(&text, "<dict>", SceneFormat::Json).map_err(|e| scene_error(&e))?;
+        Self::build(&scene, &overrides(integrator, substeps, frames, threads))
+    }
+
+    /// Advances one frame and returns its report.
+    fn step_frame<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let world = &mut self.world;
+        let report = py.detach(|| world.step_frame()).map_err(|e| world_step_error(&e))?;
+        report_dict(py, &report)
+    }
+
+    /// Simulated time [s].
+    #[getter]
+    fn time(&self) -> f64 {
+        self.world.time()
+    }
+
+    /// Frames completed (0: the initial state).
+    #[getter]
+    fn frame(&self) -> usize {
+        self.world.frame()
+    }
+
+    /// Frames the scene asks for (after the initial one).
+    #[getter]
+    fn frame_count(&self) -> usize {
+        self.frame_count
+    }
+
+    /// Frames per second.
+    #[getter]
+    fn fps(&self) -> f64 {
+        self.world.settings().fps
+    }
+
+    /// Object names, in order.
+    #[getter]
+    fn objects(&self) -> Vec<String> {
+        self.world.objects().iter().map(|o| o.name.clone()).collect()
+    }
+
+    /// Warnings of the scene's validation.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// Positions `(n, 3)` [m] of the object `name`.
+    fn positions<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(points_to_numpy(py, &self.world.state().particle_x[self.object_range(name)?]))
+    }
+
+    /// Velocities `(n, 3)` [m/s] of the object `name`.
+    fn velocities<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        Ok(points_to_numpy(py, &self.world.state().particle_v[self.object_range(name)?]))
+    }
+
+    /// Report of the current state (energy, lowest point, largest stretch).
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        report_dict(py, &self.world.report(Default::default()))
+    }
+
+    fn __repr__(&self) -> String {
+        format!("World(frame={}, time={}, objects={:?})", self.world.frame(), self.world.time(), self.objects())
+    }
+}
+
+/// A bake being written: `ressort run` drives it frame by frame.
+#[pyclass(module = "ressort._ressort")]
+pub struct BakeWriter {
+    baker: Baker,
+    warnings: Vec<String>,
+}
+
+#[pymethods]
+impl BakeWriter {
+    /// Starts a new bake of the scene file `scene` into `out`.
+    #[staticmethod]
+    #[pyo3(signature = (scene, out, force=false, integrator=None, substeps=None, frames=None, threads=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn create(
+        py: Python<'_>,
+        scene: PathBuf,
+        out: PathBuf,
+        force: bool,
+        integrator: Option<String>,
+        substeps: Option<usize>,
+        frames: Option<usize>,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        let valid = load(&scene.display().to_string())?;
+        let source = std::fs::read(&scene).map_err(|e| parameter_error(format!("{}: {e}", scene.display())))?;
+        let warnings = warnings_list(py, &valid)?.extract()?;
+        let o = overrides(integrator, substeps, frames, threads);
+        let baker = py
+            .detach(|| Baker::create(&out, &valid, &source, Some(&scene), &o, force))
+            .map_err(|e: BakeError| bake_error(&e))?;
+        Ok(Self { baker, warnings })
+    }
+
+    /// Continues the interrupted bake in `out`.
+    #[staticmethod]
+    fn resume(py: Python<'_>, out: PathBuf) -> PyResult<Self> {
+        let baker = py.detach(|| Baker::resume(&out)).map_err(|e| bake_error(&e))?;
+        Ok(Self { baker, warnings: Vec::new() })
+    }
+
+    /// Computes and writes the next frame; returns its report.
+    fn step<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let baker = &mut self.baker;
+        let report = py.detach(|| baker.step().cloned()).map_err(|e| bake_error(&e))?;
+        report_dict(py, &report)
+    }
+
+    /// Records the final status: "complete", "interrupted" or "failed".
+    #[pyo3(signature = (status, failure=None))]
+    fn finish(&mut self, status: &str, failure: Option<String>) -> PyResult<()> {
+        self.baker.finish(status, failure).map_err(|e| bake_error(&e))
+    }
+
+    #[getter]
+    fn frames_complete(&self) -> usize {
+        self.baker.manifest().frames_complete
+    }
+
+    #[getter]
+    fn frames_planned(&self) -> usize {
+        self.baker.manifest().frames_planned
+    }
+
+    #[getter]
+    fn complete(&self) -> bool {
+        self.baker.is_complete()
+    }
+
+    #[getter]
+    fn fps(&self) -> f64 {
+        self.baker.manifest().settings.fps
+    }
+
+    #[getter]
+    fn integrator(&self) -> String {
+        self.baker.manifest().settings.integrator.clone()
+    }
+
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.warnings.clone()
+    }
+
+    /// Report of the last frame computed.
+    fn last_report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        report_dict(py, self.baker.last_report())
+    }
+
+    /// Totals of the run so far (steps, rejections, evaluations, CG iterations).
+    fn totals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.baker.world().simulation().stats();
+        let d = PyDict::new(py);
+        d.set_item("steps_accepted", s.steps_accepted)?;
+        d.set_item("steps_rejected", s.steps_rejected)?;
+        d.set_item("function_evaluations", s.function_evaluations)?;
+        d.set_item("cg_iterations", s.cg_iterations)?;
+        d.set_item("cg_relative_residual", s.cg_relative_residual)?;
+        Ok(d)
+    }
+}

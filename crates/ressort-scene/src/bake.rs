@@ -1,0 +1,470 @@
+//! The bake directory: a manifest, one float32 file per frame, and checkpoints to resume from.
+//!
+//! ```text
+//! OUT/manifest.json                  what the bake is and how far it got (see docs/bake-format.md)
+//! OUT/scene.toml | scene.json        copy of the scene source
+//! OUT/topology/<k>.springs.u32       spring end points of object k, uint32 pairs
+//! OUT/frames/<frame>.pos.f32         float32 little-endian positions of every point, (points, 3)
+//! OUT/frames/<frame>.vel.f32         velocities, when [output] velocities = true
+//! OUT/checkpoints/<frame>.ckpt       exact f64 state and integrator values of that frame (last two kept)
+//! ```
+//!
+//! Every file is written atomically (temporary file, fsync, rename, fsync of the folder), in the order
+//! frame → checkpoint → manifest, so after a crash at any moment the manifest lists only frames that are
+//! complete and there is a checkpoint for the last of them. The manifest holds no time stamps: a bake
+//! resumed after an interruption ends byte-identical to an uninterrupted one.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use ressort_core::{FrameReport, SimulationCheckpoint, State, StepReport, World, WorldStepError};
+use serde::{Deserialize, Serialize};
+
+use crate::build::{build_world, run_settings, Overrides, RunSettings};
+use crate::error::SceneError;
+use crate::parse::{load_scene_file, sha256_hex, ValidScene};
+
+/// Version of the bake directory layout this build writes and reads.
+pub const BAKE_FORMAT_VERSION: u32 = 1;
+const CHECKPOINT_MAGIC: &[u8; 8] = b"RSCKPT01";
+
+/// Why a bake could not be created, continued or written.
+#[derive(Debug)]
+pub enum BakeError {
+    /// A file could not be read or written.
+    Io { path: PathBuf, message: String },
+    /// The output folder exists and overwriting was not asked for.
+    Exists { path: PathBuf },
+    /// The folder is not a bake, or its manifest is unreadable or of another format.
+    NotABake { path: PathBuf, reason: String },
+    /// Resuming would not reproduce the same bake: something it depends on changed.
+    Changed { what: String },
+    /// The scene does not load.
+    Scene(SceneError),
+    /// A frame failed; the frames before it are kept.
+    Step(WorldStepError),
+}
+
+impl std::fmt::Display for BakeError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Io { path, message } => write!(f, "{}: {message}", path.display()),
+            Self::Exists { path } => write!(
+                f,
+                "{} already exists: pass --force to overwrite it, or --resume to continue the bake in it",
+                path.display()
+            ),
+            Self::NotABake { path, reason } => write!(f, "{} is not a ressort bake: {reason}", path.display()),
+            Self::Changed { what } => write!(f, "cannot resume: {what}; start a new bake (--force) instead"),
+            Self::Scene(e) => e.fmt(f),
+            Self::Step(e) => e.fmt(f),
+        }
+    }
+}
+
+impl std::error::Error for BakeError {}
+
+fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> BakeError + '_ {
+    move |e| BakeError::Io { path: path.to_path_buf(), message: e.to_string() }
+}
+
+/// Writes `bytes` to `path` atomically: temporary file in the same folder, fsync, rename, fsync folder.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), BakeError> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let tmp = dir.join(format!(".{}.tmp", path.file_name().and_then(|n| n.to_str()).unwrap_or("file")));
+    {
+        let mut file = fs::File::create(&tmp).map_err(io_error(&tmp))?;
+        file.write_all(bytes).map_err(io_error(&tmp))?;
+        file.sync_all().map_err(io_error(&tmp))?;
+    }
+    fs::rename(&tmp, path).map_err(io_error(path))?;
+    fs::File::open(dir).and_then(|d| d.sync_all()).map_err(io_error(dir))?;
+    Ok(())
+}
+
+/// One frame in the manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameEntry {
+    pub index: usize,
+    /// Simulated time [s].
+    pub time: f64,
+    pub positions: String,
+    pub positions_sha256: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocities: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocities_sha256: Option<String>,
+}
+
+/// Static topology of an object with springs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpringTopology {
+    /// uint32 little-endian pairs of object-local point indices.
+    pub file: String,
+    pub count: usize,
+    /// float32 rest lengths [m].
+    pub rest_lengths_file: String,
+}
+
+/// One object in the manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ObjectEntry {
+    pub name: String,
+    pub kind: String,
+    /// Rows `first_point .. first_point + point_count` of every frame file.
+    pub first_point: usize,
+    pub point_count: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub springs: Option<SpringTopology>,
+}
+
+/// Where the scene came from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SceneEntry {
+    /// Absolute path of the scene file (empty for a scene built in memory).
+    pub path: String,
+    /// The copy kept in the bake.
+    pub copy: String,
+    pub sha256: String,
+}
+
+/// Command-line overrides the bake was started with (resume applies them again).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OverridesEntry {
+    pub integrator: Option<String>,
+    pub substeps: Option<usize>,
+    pub frames: Option<usize>,
+}
+
+/// `manifest.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// Always "ressort-bake".
+    pub format: String,
+    pub format_version: u32,
+    pub engine_version: String,
+    pub scene: SceneEntry,
+    pub overrides: OverridesEntry,
+    pub settings: RunSettings,
+    pub point_count: usize,
+    pub objects: Vec<ObjectEntry>,
+    /// Frames the bake will have when complete (the initial state is frame 0).
+    pub frames_planned: usize,
+    pub frames_complete: usize,
+    /// "running", "complete", "interrupted" or "failed".
+    pub status: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failure: Option<String>,
+    pub frames: Vec<FrameEntry>,
+}
+
+/// A bake in progress: the world and the folder it writes to.
+pub struct Baker {
+    dir: PathBuf,
+    manifest: Manifest,
+    world: World,
+    last_report: FrameReport,
+}
+
+fn frame_name(index: usize, what: &str) -> String {
+    format!("frames/{index:06}.{what}.f32")
+}
+
+fn checkpoint_name(index: usize) -> String {
+    format!("checkpoints/{index:06}.ckpt")
+}
+
+fn f32_bytes(points: &[glam::DVec3]) -> Vec<u8> {
+    points.iter().flat_map(|p| p.to_array()).flat_map(|c| (c as f32).to_le_bytes()).collect()
+}
+
+fn encode_checkpoint(frame: usize, c: &SimulationCheckpoint) -> Vec<u8> {
+    let s = &c.stats;
+    let counts = [s.steps_accepted, s.steps_rejected, s.function_evaluations, s.cg_iterations];
+    let mut values: Vec<f64> = vec![frame as f64, c.state.time, c.state.particle_count() as f64];
+    values.extend(c.state.particle_x.iter().chain(&c.state.particle_v).flat_map(|p| p.to_array()));
+    values.extend(counts.iter().map(|&n| n as f64));
+    values.extend([s.cg_relative_residual, s.last_dt, c.integrator.len() as f64]);
+    values.extend_from_slice(&c.integrator);
+    let mut bytes = CHECKPOINT_MAGIC.to_vec();
+    bytes.extend(values.iter().flat_map(|v| v.to_le_bytes()));
+    bytes.extend(sha256_hex(&bytes).as_bytes());
+    bytes
+}
+
+fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<(usize, SimulationCheckpoint), BakeError> {
+    let corrupt = |reason: &str| BakeError::NotABake { path: path.to_path_buf(), reason: reason.into() };
+    if bytes.len() < 8 + 64 || &bytes[..8] != CHECKPOINT_MAGIC {
+        return Err(corrupt("checkpoint is truncated or of another format"));
+    }
+    let (body, digest) = bytes.split_at(bytes.len() - 64);
+    if sha256_hex(body).as_bytes() != digest {
+        return Err(corrupt("checkpoint fails its checksum"));
+    }
+    let values: Vec<f64> = body[8..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    let mut it = values.into_iter();
+    let mut next = || it.next().ok_or_else(|| corrupt("checkpoint is truncated"));
+    let frame = next()? as usize;
+    let time = next()?;
+    let n = next()? as usize;
+    let mut read_points = |count: usize| -> Result<Vec<glam::DVec3>, BakeError> {
+        (0..count).map(|_| Ok(glam::DVec3::new(next()?, next()?, next()?))).collect()
+    };
+    let x = read_points(n)?;
+    let v = read_points(n)?;
+    let mut state = State::new(x, v);
+    state.time = time;
+    let mut next = || it.next().ok_or_else(|| corrupt("checkpoint is truncated"));
+    let stats = StepReport {
+        steps_accepted: next()? as u64,
+        steps_rejected: next()? as u64,
+        function_evaluations: next()? as u64,
+        cg_iterations: next()? as u64,
+        cg_relative_residual: next()?,
+        last_dt: next()?,
+    };
+    let len = next()? as usize;
+    let integrator = (0..len).map(|_| next()).collect::<Result<Vec<_>, _>>()?;
+    Ok((frame, SimulationCheckpoint { state, stats, integrator }))
+}
+
+impl Baker {
+    /// Starts a new bake of `scene` in `dir`. An existing non-empty `dir` is refused unless `force`, and
+    /// even then only a previous bake (a folder with a manifest.json) is cleared.
+    pub fn create(
+        dir: &Path,
+        scene: &ValidScene,
+        scene_source: &[u8],
+        scene_path: Option<&Path>,
+        overrides: &Overrides,
+        force: bool,
+    ) -> Result<Self, BakeError> {
+        if dir.exists() && fs::read_dir(dir).map_err(io_error(dir))?.next().is_some() {
+            if !force {
+                return Err(BakeError::Exists { path: dir.to_path_buf() });
+            }
+            if !dir.join("manifest.json").exists() {
+                return Err(BakeError::NotABake {
+                    path: dir.to_path_buf(),
+                    reason: "it is not empty and has no manifest.json; refusing to delete it".into(),
+                });
+            }
+            fs::remove_dir_all(dir).map_err(io_error(dir))?;
+        }
+        for sub in ["frames", "topology", "checkpoints"] {
+            fs::create_dir_all(dir.join(sub)).map_err(io_error(dir))?;
+        }
+        let (world, settings) = build_world(scene, overrides).map_err(BakeError::Scene)?;
+        let copy = if scene.file.ends_with(".json") { "scene.json" } else { "scene.toml" };
+        write_atomic(&dir.join(copy), scene_source)?;
+        let mut objects = Vec::new();
+        for (k, o) in world.objects().iter().enumerate() {
+            let springs = if o.springs.is_empty() {
+                None
+            } else {
+                let file = format!("topology/{k}.springs.u32");
+                let rest_lengths_file = format!("topology/{k}.rest_lengths.f32");
+                let ends: Vec<u8> = o.springs.iter().flatten().flat_map(|&i| (i as u32).to_le_bytes()).collect();
+                let rest: Vec<u8> = o.rest_lengths.iter().flat_map(|&r| (r as f32).to_le_bytes()).collect();
+                write_atomic(&dir.join(&file), &ends)?;
+                write_atomic(&dir.join(&rest_lengths_file), &rest)?;
+                Some(SpringTopology { file, count: o.springs.len(), rest_lengths_file })
+            };
+            objects.push(ObjectEntry {
+                name: o.name.clone(),
+                kind: o.kind.name().into(),
+                first_point: o.first_particle,
+                point_count: o.particle_count,
+                springs,
+            });
+        }
+        let manifest = Manifest {
+            format: "ressort-bake".into(),
+            format_version: BAKE_FORMAT_VERSION,
+            engine_version: env!("CARGO_PKG_VERSION").into(),
+            scene: SceneEntry {
+                path: scene_path.map(|p| fs::canonicalize(p).unwrap_or(p.to_path_buf()).display().to_string()).unwrap_or_default(),
+                copy: copy.into(),
+                sha256: scene.source_hash.clone(),
+            },
+            overrides: OverridesEntry {
+                integrator: overrides.integrator.clone(),
+                substeps: overrides.substeps,
+                frames: overrides.frames,
+            },
+            point_count: world.state().particle_count(),
+            frames_planned: settings.frame_count + 1,
+            settings,
+            objects,
+            frames_complete: 0,
+            status: "running".into(),
+            failure: None,
+            frames: Vec::new(),
+        };
+        let last_report = world.report(StepReport::default());
+        let mut baker = Self { dir: dir.to_path_buf(), manifest, world, last_report };
+        baker.write_current_frame()?;
+        Ok(baker)
+    }
+
+    /// Continues the bake in `dir` from its last complete frame. Refuses, saying which, when the scene
+    /// file, the settings or the engine version changed since the bake started.
+    pub fn resume(dir: &Path) -> Result<Self, BakeError> {
+        let mut manifest = read_manifest(dir)?;
+        if manifest.engine_version != env!("CARGO_PKG_VERSION") {
+            return Err(BakeError::Changed {
+                what: format!(
+                    "the bake was started by ressort {} and this is {}",
+                    manifest.engine_version,
+                    env!("CARGO_PKG_VERSION")
+                ),
+            });
+        }
+        if manifest.status == "complete" {
+            return Err(BakeError::Changed { what: "the bake is already complete".into() });
+        }
+        let scene_path = PathBuf::from(&manifest.scene.path);
+        let source = fs::read(&scene_path).map_err(|e| BakeError::Changed {
+            what: format!("the scene file {} cannot be read ({e})", scene_path.display()),
+        })?;
+        if sha256_hex(&source) != manifest.scene.sha256 {
+            return Err(BakeError::Changed { what: format!("the scene file {} changed", scene_path.display()) });
+        }
+        let scene = load_scene_file(&scene_path).map_err(BakeError::Scene)?;
+        let o = &manifest.overrides;
+        let overrides = Overrides { integrator: o.integrator.clone(), substeps: o.substeps, frames: o.frames, threads: None };
+        let settings = run_settings(&scene, &overrides).map_err(BakeError::Scene)?;
+        if settings != manifest.settings {
+            return Err(BakeError::Changed { what: "the run settings differ from the manifest's".into() });
+        }
+        // Keep the frames that pass their checksum, up to the first that does not.
+        let good = manifest.frames.iter().take_while(|f| frame_is_intact(dir, f)).count();
+        manifest.frames.truncate(good);
+        let Some(last) = manifest.frames.last().map(|f| f.index) else {
+            return Err(BakeError::NotABake { path: dir.to_path_buf(), reason: "no complete frame to resume from".into() });
+        };
+        let checkpoint_path = dir.join(checkpoint_name(last));
+        let bytes = fs::read(&checkpoint_path).map_err(io_error(&checkpoint_path))?;
+        let (frame, checkpoint) = decode_checkpoint(&bytes, &checkpoint_path)?;
+        let (mut world, _) = build_world(&scene, &overrides).map_err(BakeError::Scene)?;
+        world.restore(frame, &checkpoint).map_err(|e| BakeError::Changed { what: e.to_string() })?;
+        manifest.frames_complete = manifest.frames.len();
+        manifest.status = "running".into();
+        manifest.failure = None;
+        let last_report = world.report(StepReport::default());
+        Ok(Self { dir: dir.to_path_buf(), manifest, world, last_report })
+    }
+
+    /// The world being baked.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    /// Report of the last frame computed.
+    pub fn last_report(&self) -> &FrameReport {
+        &self.last_report
+    }
+
+    /// Whether every planned frame is written.
+    pub fn is_complete(&self) -> bool {
+        self.manifest.frames_complete >= self.manifest.frames_planned
+    }
+
+    /// Computes and writes the next frame. On a failed step the manifest says so and keeps every good
+    /// frame; nothing of the failed frame is written.
+    pub fn step(&mut self) -> Result<&FrameReport, BakeError> {
+        match self.world.step_frame() {
+            Ok(report) => {
+                self.last_report = report;
+                self.write_current_frame()?;
+                if self.is_complete() {
+                    self.finish("complete", None)?;
+                }
+                Ok(&self.last_report)
+            }
+            Err(e) => {
+                self.finish("failed", Some(e.to_string()))?;
+                Err(BakeError::Step(e))
+            }
+        }
+    }
+
+    /// Records the final status ("complete", "interrupted", "failed").
+    pub fn finish(&mut self, status: &str, failure: Option<String>) -> Result<(), BakeError> {
+        self.manifest.status = status.into();
+        self.manifest.failure = failure;
+        self.write_manifest()
+    }
+
+    fn write_manifest(&self) -> Result<(), BakeError> {
+        let json = serde_json::to_vec_pretty(&self.manifest).expect("the manifest serialises");
+        write_atomic(&self.dir.join("manifest.json"), &json)
+    }
+
+    /// Frame file(s), then the checkpoint, then the manifest (see the module documentation).
+    fn write_current_frame(&mut self) -> Result<(), BakeError> {
+        let index = self.world.frame();
+        let state = self.world.state();
+        let positions = frame_name(index, "pos");
+        let bytes = f32_bytes(&state.particle_x);
+        write_atomic(&self.dir.join(&positions), &bytes)?;
+        let mut entry = FrameEntry {
+            index,
+            time: state.time,
+            positions,
+            positions_sha256: sha256_hex(&bytes),
+            velocities: None,
+            velocities_sha256: None,
+        };
+        if self.manifest.settings.velocities {
+            let name = frame_name(index, "vel");
+            let bytes = f32_bytes(&state.particle_v);
+            write_atomic(&self.dir.join(&name), &bytes)?;
+            entry.velocities = Some(name);
+            entry.velocities_sha256 = Some(sha256_hex(&bytes));
+        }
+        let (frame, checkpoint) = self.world.checkpoint();
+        write_atomic(&self.dir.join(checkpoint_name(frame)), &encode_checkpoint(frame, &checkpoint))?;
+        self.manifest.frames.truncate(index);
+        self.manifest.frames.push(entry);
+        self.manifest.frames_complete = self.manifest.frames.len();
+        self.write_manifest()?;
+        if index >= 2 {
+            let _ = fs::remove_file(self.dir.join(checkpoint_name(index - 2)));
+        }
+        Ok(())
+    }
+}
+
+fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {
+    let check = |file: &str, digest: &str| fs::read(dir.join(file)).is_ok_and(|b| sha256_hex(&b) == digest);
+    check(&frame.positions, &frame.positions_sha256)
+        && match (&frame.velocities, &frame.velocities_sha256) {
+            (Some(f), Some(d)) => check(f, d),
+            _ => true,
+        }
+}
+
+/// Reads and checks the manifest of the bake in `dir`.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, BakeError> {
+    let path = dir.join("manifest.json");
+    let not_a_bake = |reason: String| BakeError::NotABake { path: dir.to_path_buf(), reason };
+    let bytes = fs::read(&path).map_err(|e| not_a_bake(format!("cannot read manifest.json ({e})")))?;
+    let value: serde_json::Value =
+        serde_json::from_slice(&bytes).map_err(|e| not_a_bake(format!("manifest.json is not valid JSON ({e})")))?;
+    if value.get("format").and_then(|f| f.as_str()) != Some("ressort-bake") {
+        return Err(not_a_bake("manifest.json has no \"format\": \"ressort-bake\"".into()));
+    }
+    let version = value.get("format_version").and_then(|v| v.as_u64()).unwrap_or(0);
+    if version != u64::from(BAKE_FORMAT_VERSION) {
+        return Err(not_a_bake(format!(
+            "bake format version {version}; this build reads version {BAKE_FORMAT_VERSION}"
+        )));
+    }
+    serde_json::from_value(value).map_err(|e| not_a_bake(format!("manifest.json is malformed ({e})")))
+}

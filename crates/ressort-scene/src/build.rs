@@ -1,0 +1,239 @@
+//! A validated scene becomes a `World`: objects concatenated into one mechanical system, forces and
+//! colliders, the integrator and its options. Command-line overrides apply here.
+
+use glam::DVec3;
+use ressort_core::collide::PlaneCollider;
+use ressort_core::model::{Gravity, LinearDrag, Springs};
+use ressort_core::{
+    ForceModel, FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, ObjectKind, Simulation, State, World,
+    WorldObject,
+};
+use serde::{Deserialize, Serialize};
+
+use crate::desc::{ShapeDesc, SceneDesc};
+use crate::error::{SceneError, SceneIssue};
+use crate::parse::ValidScene;
+
+/// Settings a run may override from the command line or Python.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Overrides {
+    pub integrator: Option<String>,
+    pub substeps: Option<usize>,
+    pub frames: Option<usize>,
+    pub threads: Option<usize>,
+}
+
+/// The settings a run actually uses (scene plus overrides), as recorded in a bake's manifest.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSettings {
+    pub fps: f64,
+    /// Frames after the initial one.
+    pub frame_count: usize,
+    pub integrator: String,
+    pub substeps: usize,
+    /// Step of fixed schemes (output interval of each integrator call for adaptive ones) [s].
+    pub dt: f64,
+    pub gravity: [f64; 3],
+    pub seed: i64,
+    pub rtol: f64,
+    pub atol: f64,
+    pub dt_min: f64,
+    pub dt_max: f64,
+    pub e_max: f64,
+    pub e_min: Option<f64>,
+    pub base: String,
+    pub cg_tolerance: f64,
+    pub cg_max_iterations: usize,
+    pub velocities: bool,
+}
+
+fn override_error(file: &str, path: &str, message: String) -> SceneError {
+    SceneError { file: file.into(), issues: vec![SceneIssue { path: path.into(), message, line: None, column: None }] }
+}
+
+/// The effective settings of `scene` under `overrides`.
+pub fn run_settings(scene: &ValidScene, overrides: &Overrides) -> Result<RunSettings, SceneError> {
+    let s = &scene.desc.settings;
+    let integrator = overrides.integrator.clone().unwrap_or_else(|| s.integrator.clone());
+    IntegratorKind::from_name(&integrator).map_err(|e| override_error(&scene.file, "--integrator", e.message))?;
+    let substeps = match overrides.substeps {
+        Some(0) => return Err(override_error(&scene.file, "--substeps", "0 is not valid; must be at least 1".into())),
+        Some(n) => n,
+        None => s.substeps as usize,
+    };
+    let frame_count = overrides.frames.unwrap_or((s.duration * s.fps).round() as usize);
+    Ok(RunSettings {
+        fps: s.fps,
+        frame_count,
+        integrator,
+        substeps,
+        dt: 1.0 / (s.fps * substeps as f64),
+        gravity: s.gravity,
+        seed: s.seed,
+        rtol: s.adaptive.rtol,
+        atol: s.adaptive.atol,
+        dt_min: s.adaptive.dt_min,
+        dt_max: s.adaptive.dt_max,
+        e_max: s.adaptive.e_max,
+        e_min: s.adaptive.e_min,
+        base: s.adaptive.base.clone(),
+        cg_tolerance: s.linear_solver.tolerance,
+        cg_max_iterations: s.linear_solver.max_iterations as usize,
+        velocities: scene.desc.output.velocities,
+    })
+}
+
+/// Everything the objects of a scene contribute to the one mechanical system.
+#[derive(Default)]
+struct Assembly {
+    objects: Vec<WorldObject>,
+    mass: Vec<f64>,
+    pins: Vec<usize>,
+    x: Vec<DVec3>,
+    v: Vec<DVec3>,
+    ends: Vec<[usize; 2]>,
+    rest: Vec<f64>,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+}
+
+impl Assembly {
+    fn add_points(&mut self, positions: &[[f64; 3]], velocities: Option<&Vec<[f64; 3]>>, mass: Vec<f64>) -> usize {
+        let first = self.x.len();
+        self.x.extend(positions.iter().map(|p| DVec3::from_array(*p)));
+        match velocities {
+            Some(v) => self.v.extend(v.iter().map(|p| DVec3::from_array(*p))),
+            None => self.v.extend(std::iter::repeat_n(DVec3::ZERO, positions.len())),
+        }
+        self.mass.extend(mass);
+        first
+    }
+
+    fn from_scene(desc: &SceneDesc) -> Self {
+        let mut a = Self::default();
+        for p in &desc.particles {
+            let n = p.positions.len();
+            let first = a.add_points(&p.positions, p.velocities.as_ref(), p.mass.values(n));
+            a.objects.push(WorldObject {
+                name: p.name.clone(),
+                kind: ObjectKind::Particles,
+                first_particle: first,
+                particle_count: n,
+                springs: Vec::new(),
+                rest_lengths: Vec::new(),
+            });
+        }
+        for net in &desc.spring_network {
+            let n = net.positions.len();
+            let m = net.springs.len();
+            let first = a.add_points(&net.positions, net.velocities.as_ref(), net.mass.values(n));
+            let springs: Vec<[usize; 2]> = net.springs.iter().map(|&[i, j]| [i as usize, j as usize]).collect();
+            let rest = match &net.rest_lengths {
+                Some(r) => r.values(m),
+                None => springs
+                    .iter()
+                    .map(|&[i, j]| (DVec3::from_array(net.positions[j]) - DVec3::from_array(net.positions[i])).length())
+                    .collect(),
+            };
+            a.pins.extend(net.pins.iter().map(|&p| first + p as usize));
+            for &p in &net.pins {
+                a.v[first + p as usize] = DVec3::ZERO;
+            }
+            a.ends.extend(springs.iter().map(|&[i, j]| [first + i, first + j]));
+            a.rest.extend_from_slice(&rest);
+            a.stiffness.extend(net.stiffness.values(m));
+            a.damping.extend(net.damping.as_ref().map_or_else(|| vec![0.0; m], |d| d.values(m)));
+            a.objects.push(WorldObject {
+                name: net.name.clone(),
+                kind: ObjectKind::SpringNetwork,
+                first_particle: first,
+                particle_count: n,
+                springs,
+                rest_lengths: rest,
+            });
+        }
+        a
+    }
+
+    /// The point range of each named object, for forces limited to some objects.
+    fn ranges_of(&self, names: Option<&Vec<String>>) -> Vec<Option<std::ops::Range<usize>>> {
+        match names {
+            None => vec![None],
+            Some(names) => self
+                .objects
+                .iter()
+                .filter(|o| names.contains(&o.name))
+                .map(|o| Some(o.first_particle..o.first_particle + o.particle_count))
+                .collect(),
+        }
+    }
+}
+
+/// Builds the world of a validated scene.
+pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, RunSettings), SceneError> {
+    let settings = run_settings(scene, overrides)?;
+    let desc = &scene.desc;
+    let assembly = Assembly::from_scene(desc);
+    let n = assembly.x.len();
+    let internal = |message: String| override_error(&scene.file, "", message);
+
+    let mut models: Vec<Box<dyn ForceModel>> = Vec::new();
+    let gravity = DVec3::from_array(settings.gravity);
+    if gravity != DVec3::ZERO {
+        models.push(Box::new(Gravity { acceleration: gravity }));
+    }
+    for force in &desc.force {
+        let (coefficient, wind) = match (&force.drag, &force.wind) {
+            (Some(drag), _) => (drag.coefficient, DVec3::ZERO),
+            (None, Some(wind)) => (wind.coefficient, DVec3::from_array(wind.velocity)),
+            (None, None) => continue,
+        };
+        for particles in assembly.ranges_of(force.objects.as_ref()) {
+            models.push(Box::new(LinearDrag { coefficient, wind, particles }));
+        }
+    }
+    if !assembly.ends.is_empty() {
+        let springs = Springs::new(n, assembly.ends, assembly.rest, assembly.stiffness, assembly.damping)
+            .map_err(|e| internal(e.to_string()))?;
+        models.push(Box::new(springs));
+    }
+    let system = MechanicalSystem::new(assembly.mass, &assembly.pins, models).map_err(|e| internal(e.to_string()))?;
+
+    let kind = IntegratorKind::from_name(&settings.integrator).map_err(|e| internal(e.message))?;
+    let options = IntegratorOptions {
+        rtol: settings.rtol,
+        atol: settings.atol,
+        dt_min: settings.dt_min,
+        dt_max: settings.dt_max,
+        e_max: settings.e_max,
+        e_min: settings.e_min,
+        base: IntegratorKind::from_name(&settings.base).map_err(|e| internal(e.message))?,
+        cg_tolerance: settings.cg_tolerance,
+        cg_max_iterations: settings.cg_max_iterations,
+        ..IntegratorOptions::default()
+    };
+    let threads = overrides.threads.unwrap_or(desc.settings.threads as usize);
+    let state = State::new(assembly.x, assembly.v);
+    let simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
+        .map_err(|e| internal(e.to_string()))?;
+    let colliders = desc
+        .collider
+        .iter()
+        .filter_map(|c| match &c.shape {
+            ShapeDesc::Plane(plane) => {
+                let normal = DVec3::from_array(plane.normal);
+                let length = normal.length();
+                Some(PlaneCollider {
+                    name: c.name.clone(),
+                    normal: normal / length,
+                    offset: plane.offset / length,
+                    friction: c.friction,
+                    restitution: c.restitution,
+                })
+            }
+            _ => None,
+        })
+        .collect();
+    let world = World::new(simulation, assembly.objects, colliders, FrameSettings { fps: settings.fps, substeps: settings.substeps });
+    Ok((world, settings))
+}
