@@ -15,20 +15,26 @@ from __future__ import annotations
 
 import numpy as np
 
-from ressort._ressort import INTEGRATORS, LinearSystem, Simulation, SpringNetwork, __version__
-from ressort.errors import ConvergenceError, ParameterError, RessortError, StepError
+from ressort._ressort import INTEGRATORS, LinearSystem, Simulation, SpringNetwork, World, __version__
+from ressort.bake import Bake, open_bake
+from ressort.errors import BakeError, ConvergenceError, ParameterError, RessortError, SceneError, StepError
 
 __all__ = [
     "INTEGRATORS",
+    "Bake",
+    "BakeError",
     "ConvergenceError",
     "LinearSystem",
     "ParameterError",
     "Particles",
     "RessortError",
+    "SceneError",
     "Simulation",
     "SpringNetwork",
     "StepError",
+    "World",
     "__version__",
+    "open_bake",
 ]
 
 

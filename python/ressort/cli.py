@@ -30,6 +30,66 @@ def _bench(args: argparse.Namespace) -> int:
     return bench.main(args.name, Path(args.output) if args.output else None, args.repeat)
 
 
+def _check(args: argparse.Namespace) -> int:
+    from ressort import run
+
+    return run.check(Path(args.scene))
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ressort import run
+
+    if args.resume is not None:
+        if args.scene is not None or args.output is not None:
+            raise ressort.ParameterError("--resume OUT continues a bake: give no SCENE and no -o")
+        out = Path(args.resume)
+        return run.bake(None, out, resume=True, threads=args.threads, quiet=args.quiet)
+    if args.scene is None or args.output is None:
+        raise ressort.ParameterError("usage: ressort run SCENE -o OUT   (or: ressort run --resume OUT)")
+    return run.bake(
+        Path(args.scene),
+        Path(args.output),
+        force=args.force,
+        integrator=args.integrator,
+        substeps=args.substeps,
+        frames=args.frames,
+        threads=args.threads,
+        quiet=args.quiet,
+    )
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from ressort import demo, run
+
+    out = Path(args.output)
+    scene = demo.write_demo_scene(out.parent / f"{out.name}-scene.toml")
+    code = run.bake(scene, out, force=True, quiet=args.quiet)
+    if code == 0:
+        print(
+            f"demo baked into {out}/ from {scene}\n"
+            f"look at it from Python:\n"
+            f"  import ressort\n"
+            f"  bake = ressort.open_bake({str(out)!r})\n"
+            f"  bake.positions('net', bake.frame_count - 1)   # (144, 3) float32, metres\n"
+            f"or with numpy alone: see docs/bake-format.md"
+        )
+    return code
+
+
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} is not valid: must be at least 1")
+    return value
+
+
+def _non_negative(text: str) -> int:
+    value = int(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"{value} is not valid: must be 0 (all cores) or more")
+    return value
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="ressort", description="ressort: physics for animating 3D objects")
     parser.add_argument("--version", action="version", version=f"ressort {ressort.__version__}")
@@ -39,6 +99,27 @@ def build_parser() -> argparse.ArgumentParser:
     study.add_argument("topic", choices=["integrators"], help="which study")
     study.add_argument("-o", "--output", default="out/study", help="output folder (default: out/study)")
     study.set_defaults(run=_study)
+
+    check = commands.add_parser("check", help="validate a scene file: every problem with file, line and field")
+    check.add_argument("scene", help="scene file (.toml or .json)")
+    check.set_defaults(run=_check)
+
+    run = commands.add_parser("run", help="bake a scene into a folder of frames (crash-safe, resumable)")
+    run.add_argument("scene", nargs="?", help="scene file (.toml or .json)")
+    run.add_argument("-o", "--output", help="bake folder to create")
+    run.add_argument("--resume", metavar="OUT", help="continue the interrupted bake in OUT")
+    run.add_argument("--force", action="store_true", help="overwrite an existing bake folder")
+    run.add_argument("--integrator", choices=ressort.INTEGRATORS, help="override [settings] integrator")
+    run.add_argument("--substeps", type=_positive, help="override [settings] substeps")
+    run.add_argument("--frames", type=_non_negative, help="bake this many frames instead of duration × fps")
+    run.add_argument("--threads", type=_non_negative, help="worker threads (0 = all cores; results never change)")
+    run.add_argument("--quiet", action="store_true", help="no progress line and no summary")
+    run.set_defaults(run=_run)
+
+    demo = commands.add_parser("demo", help="bake the built-in demo scene and say how to look at it")
+    demo.add_argument("-o", "--output", default="out/demo", help="bake folder (default: out/demo)")
+    demo.add_argument("--quiet", action="store_true", help="no progress line")
+    demo.set_defaults(run=_demo)
 
     bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
     bench.add_argument("name", choices=["rk45-chain"], help="which benchmark")

@@ -68,14 +68,19 @@ pub struct World {
     world: ressort_core::World,
     frame_count: usize,
     warnings: Vec<String>,
+    /// What `bake()` needs to start a bake of the same scene.
+    scene: ValidScene,
+    source: Vec<u8>,
+    path: Option<PathBuf>,
+    overrides: Overrides,
 }
 
 impl World {
-    fn build(scene: &ValidScene, o: &Overrides) -> PyResult<Self> {
-        let (world, settings) = build_world(scene, o).map_err(|e| scene_error(&e))?;
+    fn build(scene: ValidScene, source: Vec<u8>, path: Option<PathBuf>, overrides: Overrides) -> PyResult<Self> {
+        let (world, settings) = build_world(&scene, &overrides).map_err(|e| scene_error(&e))?;
         let warnings =
             scene.warnings.iter().map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string()).collect();
-        Ok(Self { world, frame_count: settings.frame_count, warnings })
+        Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 
     fn object_range(&self, name: &str) -> PyResult<std::ops::Range<usize>> {
@@ -100,7 +105,8 @@ impl World {
         threads: Option<usize>,
     ) -> PyResult<Self> {
         let scene = load(&path.display().to_string())?;
-        Self::build(&scene, &overrides(integrator, substeps, frames, threads))
+        let source = std::fs::read(&path).map_err(|e| parameter_error(format!("{}: {e}", path.display())))?;
+        Self::build(scene, source, Some(path), overrides(integrator, substeps, frames, threads))
     }
 
     /// Builds a scene from a dict of the same structure as a scene file.
@@ -131,8 +137,8 @@ impl World {
                 }))
             }
         };
-        let scene = load_scene_str(&text, "<dict>", SceneFormat::Json).map_err(|e| scene_error(&e))?;
-        Self::build(&scene, &overrides(integrator, substeps, frames, threads))
+        let scene = load_scene_str(&text, "<dict>.json", SceneFormat::Json).map_err(|e| scene_error(&e))?;
+        Self::build(scene, text.into_bytes(), None, overrides(integrator, substeps, frames, threads))
     }
 
     /// Advances one frame and returns its report.
@@ -186,6 +192,22 @@ impl World {
     /// Velocities `(n, 3)` [m/s] of the object `name`.
     fn velocities<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         Ok(points_to_numpy(py, &self.world.state().particle_v[self.object_range(name)?]))
+    }
+
+    /// Bakes the scene from its initial state into `out_dir` (every frame; the world itself is not
+    /// advanced). Returns the totals. A scene from a dict can be baked but not resumed.
+    #[pyo3(signature = (out_dir, force=false))]
+    fn bake<'py>(&self, py: Python<'py>, out_dir: PathBuf, force: bool) -> PyResult<Bound<'py, PyDict>> {
+        let (scene, source, path, o) = (&self.scene, &self.source, self.path.as_deref(), &self.overrides);
+        let mut baker = py.detach(|| Baker::create(&out_dir, scene, source, path, o, force)).map_err(|e| bake_error(&e))?;
+        while !baker.is_complete() {
+            py.detach(|| baker.step().map(|_| ())).map_err(|e| bake_error(&e))?;
+            py.check_signals()?;
+        }
+        let d = PyDict::new(py);
+        d.set_item("frames", baker.manifest().frames_complete)?;
+        d.set_item("out_dir", out_dir)?;
+        Ok(d)
     }
 
     /// Report of the current state (energy, lowest point, largest stretch).

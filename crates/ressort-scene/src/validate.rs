@@ -1,9 +1,580 @@
 //! Physical and structural checks of a parsed scene. Collects every problem, never stops at the first.
+//!
+//! Issues carry a field path only (`spring_network[0].stiffness[3]`); the parser adds the file, line and
+//! column by looking the path up in the file. Every message shows the value and what would be valid.
 
-use crate::desc::SceneDesc;
+use std::collections::HashMap;
+
+use ressort_core::IntegratorKind;
+
+use crate::desc::{
+    AdaptiveDesc, ColliderDesc, ExpectDesc, ForceDesc, ImplicitDesc, LinearSolverDesc, ParticlesDesc, PerItem,
+    SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
+};
 use crate::error::SceneIssue;
 
 /// Every problem of `desc` (Err), or the warnings of a valid scene (Ok).
-pub fn validate(_desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
-    Ok(Vec::new())
+pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
+    let mut c = Checker::default();
+    if desc.format != crate::FORMAT_VERSION {
+        c.error(
+            "format",
+            format!("format {} is not supported; this build reads format {}", desc.format, crate::FORMAT_VERSION),
+        );
+    }
+    c.settings(&desc.settings);
+    c.names(desc);
+    for (i, p) in desc.particles.iter().enumerate() {
+        c.particles(&format!("particles[{i}]"), p);
+    }
+    for (i, n) in desc.spring_network.iter().enumerate() {
+        c.spring_network(&format!("spring_network[{i}]"), n);
+    }
+    for (i, collider) in desc.collider.iter().enumerate() {
+        c.collider(&format!("collider[{i}]"), collider);
+    }
+    for (i, force) in desc.force.iter().enumerate() {
+        c.force(&format!("force[{i}]"), force, desc);
+    }
+    if let Some(expect) = &desc.expect {
+        c.expect(expect, &desc.settings);
+    }
+    let later = [
+        ("cloth", desc.cloth.is_some(), "the cloth issue"),
+        ("emitter", desc.emitter.is_some(), "the particle-systems issue"),
+        ("rigid_body", desc.rigid_body.is_some(), "the rigid-body issue"),
+        ("soft_body", desc.soft_body.is_some(), "the soft-body issue"),
+    ];
+    for (section, present, issue) in later {
+        if present {
+            c.error(section, format!("not supported yet: [[{section}]] (comes with {issue})"));
+        }
+    }
+    let has_later_objects = later.iter().any(|&(_, present, _)| present);
+    if desc.particles.is_empty() && desc.spring_network.is_empty() && !has_later_objects {
+        c.error("", "the scene has no object; add a [[particles]] or [[spring_network]]");
+    }
+    if c.errors.is_empty() {
+        Ok(c.warnings)
+    } else {
+        Err(c.errors)
+    }
+}
+
+/// A number as a scene file writes it (`nan`, `inf`, `1e-8`, `2.0`).
+pub(crate) fn num(v: f64) -> String {
+    if v.is_nan() {
+        "nan".into()
+    } else if v.is_infinite() {
+        if v > 0.0 { "inf" } else { "-inf" }.into()
+    } else {
+        format!("{v:?}")
+    }
+}
+
+fn vec3(v: &[f64; 3]) -> String {
+    format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
+}
+
+/// Range rules for quantities.
+#[derive(Clone, Copy)]
+enum Rule {
+    /// Finite.
+    Finite,
+    /// Finite and > 0.
+    Positive,
+    /// Finite and ≥ 0.
+    NonNegative,
+}
+
+impl Rule {
+    fn holds(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Rule::Finite => true,
+                Rule::Positive => v > 0.0,
+                Rule::NonNegative => v >= 0.0,
+            }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Rule::Finite => "must be finite",
+            Rule::Positive => "must be finite and > 0",
+            Rule::NonNegative => "must be finite and >= 0",
+        }
+    }
+}
+
+#[derive(Default)]
+struct Checker {
+    errors: Vec<SceneIssue>,
+    warnings: Vec<SceneIssue>,
+}
+
+fn issue(path: impl Into<String>, message: impl Into<String>) -> SceneIssue {
+    SceneIssue { path: path.into(), message: message.into(), line: None, column: None }
+}
+
+impl Checker {
+    fn error(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.errors.push(issue(path, message));
+    }
+
+    fn warn(&mut self, path: impl Into<String>, message: impl Into<String>) {
+        self.warnings.push(issue(path, message));
+    }
+
+    /// Checks one quantity; `what` names it in the message (`a mass [kg]`).
+    fn quantity(&mut self, path: &str, v: f64, rule: Rule, what: &str) -> bool {
+        let ok = rule.holds(v);
+        if !ok {
+            self.error(path, format!("{} is not valid; {what} {}", num(v), rule.describe()));
+        }
+        ok
+    }
+
+    fn finite3(&mut self, path: &str, v: &[f64; 3], what: &str) -> bool {
+        let ok = v.iter().all(|x| x.is_finite());
+        if !ok {
+            self.error(path, format!("{} is not valid; every coordinate of {what} must be finite", vec3(v)));
+        }
+        ok
+    }
+
+    fn at_least(&mut self, path: &str, v: i64, min: i64, what: &str) -> bool {
+        let ok = v >= min;
+        if !ok {
+            self.error(path, format!("{v} is not valid; {what} must be >= {min}"));
+        }
+        ok
+    }
+
+    /// A value for every item or one per item: list length and each value.
+    fn per_item(&mut self, path: &str, v: &PerItem, count: usize, items: &str, rule: Rule, what: &str) {
+        match v {
+            PerItem::One(x) => {
+                self.quantity(path, *x, rule, what);
+            }
+            PerItem::Each(list) => {
+                if list.len() != count {
+                    self.error(
+                        path,
+                        format!(
+                            "a list of {} values for {count} {items}; give one value per item, or a single number \
+                             for all",
+                            list.len()
+                        ),
+                    );
+                }
+                for (k, x) in list.iter().enumerate() {
+                    self.quantity(&format!("{path}[{k}]"), *x, rule, what);
+                }
+            }
+        }
+    }
+
+    fn settings(&mut self, s: &SettingsDesc) {
+        self.quantity("settings.duration", s.duration, Rule::Positive, "the duration [s]");
+        self.quantity("settings.fps", s.fps, Rule::Positive, "the frame rate [1/s]");
+        if let Err(e) = IntegratorKind::from_name(&s.integrator) {
+            self.error("settings.integrator", e.message);
+        }
+        self.at_least("settings.substeps", s.substeps, 1, "the number of substeps per frame");
+        self.finite3("settings.gravity", &s.gravity, "gravity [m/s²]");
+        self.at_least("settings.seed", s.seed, 0, "the seed");
+        self.at_least("settings.threads", s.threads, 0, "the number of threads (0 = all cores)");
+        self.adaptive(&s.adaptive);
+        self.implicit(&s.implicit);
+        self.linear_solver(&s.linear_solver);
+    }
+
+    fn adaptive(&mut self, a: &AdaptiveDesc) {
+        const P: &str = "settings.adaptive";
+        self.quantity(&format!("{P}.rtol"), a.rtol, Rule::Positive, "the relative tolerance");
+        self.quantity(&format!("{P}.atol"), a.atol, Rule::NonNegative, "the absolute tolerance");
+        let dt_min = self.quantity(&format!("{P}.dt_min"), a.dt_min, Rule::NonNegative, "the smallest step [s]");
+        let dt_max = self.quantity(&format!("{P}.dt_max"), a.dt_max, Rule::Positive, "the largest step [s]");
+        if dt_min && dt_max && a.dt_min >= a.dt_max {
+            self.error(
+                format!("{P}.dt_min"),
+                format!("dt_min = {} is not valid; it must be below dt_max = {}", num(a.dt_min), num(a.dt_max)),
+            );
+        }
+        let e_max = self.quantity(&format!("{P}.e_max"), a.e_max, Rule::Positive, "the error bound e_max");
+        if let Some(e_min) = a.e_min {
+            let ok = e_min.is_finite() && e_min >= 0.0 && (!e_max || e_min < a.e_max);
+            if !ok {
+                self.error(
+                    format!("{P}.e_min"),
+                    format!(
+                        "{} is not valid; e_min must be finite, >= 0 and below e_max = {}",
+                        num(e_min),
+                        num(a.e_max)
+                    ),
+                );
+            }
+        }
+        let fixed: Vec<&str> = IntegratorKind::ALL.iter().filter(|k| !k.is_adaptive()).map(|k| k.name()).collect();
+        match IntegratorKind::from_name(&a.base) {
+            Err(_) => self.error(
+                format!("{P}.base"),
+                format!("unknown integrator {:?}; valid: {}", a.base, fixed.join(", ")),
+            ),
+            Ok(kind) if kind.is_adaptive() => self.error(
+                format!("{P}.base"),
+                format!(
+                    "{kind} is adaptive; step_doubling wraps a fixed-step scheme (valid: {})",
+                    fixed.join(", ")
+                ),
+            ),
+            Ok(_) => {}
+        }
+    }
+
+    fn implicit(&mut self, s: &ImplicitDesc) {
+        match s.method.as_str() {
+            "newton" => {}
+            "projective" => self.error(
+                "settings.implicit.method",
+                "not supported yet: method \"projective\" (projective dynamics comes with cloth); valid: newton",
+            ),
+            other => self.error(
+                "settings.implicit.method",
+                format!("unknown method {other:?}; valid: newton (projective comes with cloth)"),
+            ),
+        }
+        if s.iterations > 1 {
+            self.error(
+                "settings.implicit.iterations",
+                format!(
+                    "not supported yet: {} Newton iterations (this version takes the linearised step); valid: 1",
+                    s.iterations
+                ),
+            );
+        } else if s.iterations < 1 {
+            self.error("settings.implicit.iterations", format!("{} is not valid; valid: 1", s.iterations));
+        }
+    }
+
+    fn linear_solver(&mut self, s: &LinearSolverDesc) {
+        const P: &str = "settings.linear_solver";
+        match s.kind.as_str() {
+            "cg" => {}
+            "cholesky" => self.error(
+                format!("{P}.kind"),
+                "not supported yet: linear solver \"cholesky\" (comes with cloth); valid: cg",
+            ),
+            other => self.error(
+                format!("{P}.kind"),
+                format!("unknown linear solver {other:?}; valid: cg (cholesky comes with cloth)"),
+            ),
+        }
+        self.quantity(&format!("{P}.tolerance"), s.tolerance, Rule::Positive, "the relative residual");
+        self.at_least(&format!("{P}.max_iterations"), s.max_iterations, 1, "the iteration cap");
+    }
+
+    /// Names: non-empty and unique across every object.
+    fn names(&mut self, desc: &SceneDesc) {
+        let names = (desc.particles.iter().enumerate().map(|(i, p)| (format!("particles[{i}]"), &p.name)))
+            .chain(desc.spring_network.iter().enumerate().map(|(i, n)| (format!("spring_network[{i}]"), &n.name)))
+            .chain(desc.collider.iter().enumerate().map(|(i, c)| (format!("collider[{i}]"), &c.name)));
+        let mut seen: HashMap<&str, String> = HashMap::new();
+        for (path, name) in names {
+            if name.trim().is_empty() {
+                self.error(
+                    format!("{path}.name"),
+                    format!("{name:?} is not valid; every object needs a non-empty name"),
+                );
+            } else if let Some(first) = seen.get(name.as_str()) {
+                self.error(
+                    format!("{path}.name"),
+                    format!(
+                        "duplicate name {name:?} (already used by {first}); names must be unique across particles, \
+                         spring networks and colliders"
+                    ),
+                );
+            } else {
+                seen.insert(name, path);
+            }
+        }
+    }
+
+    /// Positions, velocities and masses of point sets; returns whether every position is finite.
+    fn points(
+        &mut self,
+        path: &str,
+        positions: &[[f64; 3]],
+        velocities: Option<&Vec<[f64; 3]>>,
+        mass: &PerItem,
+        items: &str,
+    ) -> bool {
+        if positions.is_empty() {
+            self.error(format!("{path}.positions"), format!("the list is empty; give at least one position [x, y, z] [m]"));
+        }
+        let mut finite = true;
+        for (k, p) in positions.iter().enumerate() {
+            finite &= self.finite3(&format!("{path}.positions[{k}]"), p, "a position [m]");
+        }
+        if let Some(velocities) = velocities {
+            if velocities.len() != positions.len() {
+                self.error(
+                    format!("{path}.velocities"),
+                    format!(
+                        "{} velocities for {} positions; give one per position, or leave velocities out (zero)",
+                        velocities.len(),
+                        positions.len()
+                    ),
+                );
+            }
+            for (k, v) in velocities.iter().enumerate() {
+                self.finite3(&format!("{path}.velocities[{k}]"), v, "a velocity [m/s]");
+            }
+        }
+        self.per_item(&format!("{path}.mass"), mass, positions.len(), items, Rule::Positive, "a mass [kg]");
+        finite
+    }
+
+    fn particles(&mut self, path: &str, p: &ParticlesDesc) {
+        self.points(path, &p.positions, p.velocities.as_ref(), &p.mass, "particles");
+    }
+
+    fn spring_network(&mut self, path: &str, n: &SpringNetworkDesc) {
+        let finite = self.points(path, &n.positions, n.velocities.as_ref(), &n.mass, "points");
+        let count = n.positions.len();
+        let index_ok = |i: i64| usize::try_from(i).is_ok_and(|i| i < count);
+        let range = if count == 0 { "none (no positions)".to_string() } else { format!("0 to {}", count - 1) };
+        let mut seen: HashMap<(i64, i64), usize> = HashMap::new();
+        for (k, &[a, b]) in n.springs.iter().enumerate() {
+            let spath = format!("{path}.springs[{k}]");
+            let bad: Vec<String> = [a, b].into_iter().filter(|&i| !index_ok(i)).map(|i| i.to_string()).collect();
+            if !bad.is_empty() {
+                self.error(
+                    &spath,
+                    format!(
+                        "[{a}, {b}]: point index {} out of range; valid: {range} ({count} points)",
+                        bad.join(" and ")
+                    ),
+                );
+                continue;
+            }
+            if a == b {
+                self.error(&spath, format!("[{a}, {b}] is a self-loop (it joins point {a} to itself)"));
+                continue;
+            }
+            if n.rest_lengths.is_none() && finite {
+                let (pa, pb) = (n.positions[a as usize], n.positions[b as usize]);
+                if pa == pb {
+                    self.error(
+                        &spath,
+                        format!(
+                            "[{a}, {b}] has zero length: points {a} and {b} are both at {}; move them apart \
+                             (zero-length springs are not supported)",
+                            vec3(&pa)
+                        ),
+                    );
+                }
+            }
+            match seen.get(&(a.min(b), a.max(b))) {
+                Some(first) => self.warn(
+                    &spath,
+                    format!("[{a}, {b}] repeats springs[{first}]: the two springs act together"),
+                ),
+                None => {
+                    seen.insert((a.min(b), a.max(b)), k);
+                }
+            }
+        }
+        if n.springs.is_empty() {
+            self.warn(format!("{path}.springs"), "no springs: the points move as free particles");
+        }
+        let springs = n.springs.len();
+        self.per_item(&format!("{path}.stiffness"), &n.stiffness, springs, "springs", Rule::NonNegative, "a stiffness [N/m]");
+        if let Some(damping) = &n.damping {
+            self.per_item(&format!("{path}.damping"), damping, springs, "springs", Rule::NonNegative, "a damping [N·s/m]");
+        }
+        if let Some(rest) = &n.rest_lengths {
+            self.per_item(
+                &format!("{path}.rest_lengths"),
+                rest,
+                springs,
+                "springs",
+                Rule::Positive,
+                "a rest length [m] (zero-length springs are not supported)",
+            );
+        }
+        let mut pinned: HashMap<i64, usize> = HashMap::new();
+        for (k, &pin) in n.pins.iter().enumerate() {
+            let ppath = format!("{path}.pins[{k}]");
+            if !index_ok(pin) {
+                self.error(&ppath, format!("pin {pin} is out of range; valid: {range} ({count} points)"));
+            } else if let Some(first) = pinned.get(&pin) {
+                self.error(&ppath, format!("pin {pin} is listed twice (also pins[{first}])"));
+            } else {
+                pinned.insert(pin, k);
+            }
+        }
+    }
+
+    fn collider(&mut self, path: &str, c: &ColliderDesc) {
+        let shape = |name: &str| format!("not supported yet: collider shape `{name}` (comes with cloth); valid: plane");
+        match &c.shape {
+            ShapeDesc::Plane(plane) => {
+                let npath = format!("{path}.shape.plane.normal");
+                if self.finite3(&npath, &plane.normal, "the normal") && plane.normal.iter().all(|&x| x == 0.0) {
+                    self.error(
+                        &npath,
+                        format!(
+                            "{} is not valid; the normal must not be zero (e.g. [0, 1, 0] for a ground plane)",
+                            vec3(&plane.normal)
+                        ),
+                    );
+                }
+                self.quantity(&format!("{path}.shape.plane.offset"), plane.offset, Rule::Finite, "the offset [m]");
+            }
+            ShapeDesc::Sphere(_) => self.error(format!("{path}.shape"), shape("sphere")),
+            ShapeDesc::Box(_) => self.error(format!("{path}.shape"), shape("box")),
+            ShapeDesc::Capsule(_) => self.error(format!("{path}.shape"), shape("capsule")),
+            ShapeDesc::Mesh(_) => self.error(format!("{path}.shape"), shape("mesh")),
+        }
+        self.quantity(&format!("{path}.friction"), c.friction, Rule::NonNegative, "the friction coefficient");
+        if !(0.0..=1.0).contains(&c.restitution) {
+            self.error(
+                format!("{path}.restitution"),
+                format!(
+                    "{} is not valid; restitution must be in [0, 1] (0: no bounce, 1: elastic)",
+                    num(c.restitution)
+                ),
+            );
+        }
+        if c.motion.is_some() {
+            self.error(
+                format!("{path}.motion"),
+                "not supported yet: collider motion (keyframed colliders come with cloth); leave it out for a \
+                 static collider",
+            );
+        }
+    }
+
+    fn force(&mut self, path: &str, f: &ForceDesc, desc: &SceneDesc) {
+        let kinds: Vec<&str> = [
+            ("wind", f.wind.is_some()),
+            ("drag", f.drag.is_some()),
+            ("attractor", f.attractor.is_some()),
+            ("vortex", f.vortex.is_some()),
+        ]
+        .into_iter()
+        .filter_map(|(name, present)| present.then_some(name))
+        .collect();
+        match kinds.len() {
+            0 => self.error(path, "a [[force]] needs one of wind, drag, attractor, vortex"),
+            1 => {}
+            _ => self.error(
+                path,
+                format!(
+                    "a [[force]] holds exactly one of wind, drag, attractor, vortex; found {}: write one [[force]] \
+                     per kind",
+                    kinds.join(" and ")
+                ),
+            ),
+        }
+        if let Some(wind) = &f.wind {
+            self.finite3(&format!("{path}.wind.velocity"), &wind.velocity, "the wind velocity [m/s]");
+            if wind.turbulence != 0.0 {
+                self.error(
+                    format!("{path}.wind.turbulence"),
+                    format!(
+                        "not supported yet: turbulence = {} (turbulence comes with cloth); valid: 0",
+                        num(wind.turbulence)
+                    ),
+                );
+            }
+            self.quantity(&format!("{path}.wind.coefficient"), wind.coefficient, Rule::NonNegative, "the coefficient [1/s]");
+        }
+        if let Some(drag) = &f.drag {
+            self.quantity(&format!("{path}.drag.coefficient"), drag.coefficient, Rule::NonNegative, "the coefficient [1/s]");
+        }
+        if f.attractor.is_some() {
+            self.error(format!("{path}.attractor"), "not supported yet: attractor forces (come with particle systems)");
+        }
+        if f.vortex.is_some() {
+            self.error(format!("{path}.vortex"), "not supported yet: vortex forces (come with particle systems)");
+        }
+        if let Some(objects) = &f.objects {
+            let dynamic: Vec<&str> = desc
+                .particles
+                .iter()
+                .map(|p| p.name.as_str())
+                .chain(desc.spring_network.iter().map(|n| n.name.as_str()))
+                .collect();
+            if objects.is_empty() {
+                self.warn(format!("{path}.objects"), "the list is empty: the force acts on no object");
+            }
+            for (k, name) in objects.iter().enumerate() {
+                if dynamic.contains(&name.as_str()) {
+                    continue;
+                }
+                let opath = format!("{path}.objects[{k}]");
+                if desc.collider.iter().any(|c| &c.name == name) {
+                    self.error(
+                        opath,
+                        format!("{name:?} is a collider; forces act on particles and spring networks only"),
+                    );
+                } else {
+                    let valid = if dynamic.is_empty() { "none".to_string() } else { dynamic.join(", ") };
+                    self.error(opath, format!("no object named {name:?}; valid: {valid}"));
+                }
+            }
+        }
+    }
+
+    fn expect(&mut self, e: &ExpectDesc, s: &SettingsDesc) {
+        if let Some(frames) = e.frames {
+            if self.at_least("expect.frames", frames, 0, "the number of frames") {
+                let timing_ok = Rule::Positive.holds(s.duration) && Rule::Positive.holds(s.fps);
+                let n = (s.duration * s.fps).round();
+                if timing_ok && n.is_finite() && frames as f64 != n {
+                    self.error(
+                        "expect.frames",
+                        format!(
+                            "{frames} is not valid; duration × fps = {} s × {} = {n} frames (write frames = {n})",
+                            num(s.duration),
+                            num(s.fps)
+                        ),
+                    );
+                }
+            }
+        }
+        if let Some(h) = e.min_height {
+            self.quantity("expect.min_height", h, Rule::Finite, "the lowest height [m]");
+        }
+        if let Some(stretch) = e.max_stretch {
+            self.quantity("expect.max_stretch", stretch, Rule::Positive, "the largest stretch ratio");
+        }
+        let lo = e.energy_min.map(|v| self.quantity("expect.energy_min", v, Rule::Finite, "the energy bound [J]"));
+        let hi = e.energy_max.map(|v| self.quantity("expect.energy_max", v, Rule::Finite, "the energy bound [J]"));
+        if let (Some(true), Some(true), Some(lo), Some(hi)) = (lo, hi, e.energy_min, e.energy_max) {
+            if lo > hi {
+                self.error(
+                    "expect.energy_min",
+                    format!("energy_min = {} is not valid; it must be <= energy_max = {}", num(lo), num(hi)),
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_written_as_in_a_scene_file() {
+        assert_eq!(num(f64::NAN), "nan");
+        assert_eq!(num(f64::INFINITY), "inf");
+        assert_eq!(num(f64::NEG_INFINITY), "-inf");
+        assert_eq!(num(2.0), "2.0");
+        assert_eq!(num(1e-8), "1e-8");
+        assert_eq!(num(1e300), "1e300");
+    }
 }

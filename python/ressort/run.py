@@ -1,0 +1,183 @@
+"""``ressort run``: bake a scene with a progress line, a final report and ``OUT/report.json``."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from ressort import _ressort
+from ressort.errors import RessortError, StepError
+
+
+@dataclass
+class Progress:
+    """A progress line: carriage-return updates on a terminal, a plain line every few seconds elsewhere."""
+
+    total: int
+    quiet: bool = False
+    stream: object = sys.stderr
+    started: float = field(default_factory=time.perf_counter)
+    _last_print: float = 0.0
+
+    def update(self, frame: int, sim_time: float, steps: int) -> None:
+        if self.quiet:
+            return
+        now = time.perf_counter()
+        tty = getattr(self.stream, "isatty", lambda: False)()
+        if not tty and now - self._last_print < 2.0 and frame < self.total:
+            return
+        self._last_print = now
+        elapsed = now - self.started
+        rate = steps / elapsed if elapsed > 0 else 0.0
+        done = frame / self.total if self.total else 1.0
+        eta = elapsed / done - elapsed if done > 0 else math.inf
+        width = 30
+        bar = "#" * int(width * done) + "-" * (width - int(width * done))
+        line = (
+            f"[{bar}] frame {frame}/{self.total}  t = {sim_time:.3f} s  {rate:,.0f} steps/s  "
+            f"ETA {eta:.1f} s" if math.isfinite(eta) else f"frame {frame}/{self.total}"
+        )
+        if tty:
+            print("\r" + line, end="", file=self.stream, flush=True)
+            if frame >= self.total:
+                print(file=self.stream)
+        else:
+            print(line, file=self.stream, flush=True)
+
+
+def read_expect(scene: Path) -> dict:
+    """The scene's [expect] block (scenes double as tests)."""
+    text = scene.read_text()
+    data = json.loads(text) if scene.suffix.lower() == ".json" else tomllib.loads(text)
+    return data.get("expect", {}) or {}
+
+
+def check_expectations(expect: dict, frames: list[dict], frames_complete: int) -> list[str]:
+    """Every failed [expect] check, as a sentence."""
+    failures = []
+    if "frames" in expect and frames_complete - 1 != expect["frames"]:
+        failures.append(f"expected {expect['frames']} frames, the bake has {frames_complete - 1}")
+    if "min_height" in expect:
+        lowest = min(f["min_height"] for f in frames)
+        if lowest < expect["min_height"]:
+            failures.append(f"a point went down to y = {lowest:.6g} m, below min_height = {expect['min_height']}")
+    if "max_stretch" in expect:
+        stretches = [f["max_stretch"] for f in frames if f["max_stretch"] is not None]
+        if stretches and max(stretches) > expect["max_stretch"]:
+            failures.append(f"a spring stretched to {max(stretches):.6g}× its rest length > {expect['max_stretch']}")
+    energies = [f["energy"] for f in frames if f["energy"] is not None]
+    if "energy_max" in expect and energies and max(energies) > expect["energy_max"]:
+        failures.append(f"energy reached {max(energies):.6g} J > energy_max = {expect['energy_max']}")
+    if "energy_min" in expect and energies and min(energies) < expect["energy_min"]:
+        failures.append(f"energy fell to {min(energies):.6g} J < energy_min = {expect['energy_min']}")
+    return failures
+
+
+def _load_previous_frames(out: Path, upto: int) -> list[dict]:
+    try:
+        previous = json.loads((out / "report.json").read_text()).get("frames", [])
+    except (FileNotFoundError, json.JSONDecodeError):
+        return []
+    return [f for f in previous if f["frame"] < upto]
+
+
+def bake(
+    scene: Path | None,
+    out: Path,
+    *,
+    resume: bool = False,
+    force: bool = False,
+    integrator: str | None = None,
+    substeps: int | None = None,
+    frames: int | None = None,
+    threads: int | None = None,
+    quiet: bool = False,
+) -> int:
+    """Runs a bake; returns the process exit code (0 done, 1 failed, 130 interrupted)."""
+    started = time.perf_counter()
+    if resume:
+        writer = _ressort.BakeWriter.resume(out)
+        manifest = json.loads((out / "manifest.json").read_text())
+        scene = Path(manifest["scene"]["path"]) if manifest["scene"]["path"] else None
+    else:
+        assert scene is not None
+        writer = _ressort.BakeWriter.create(scene, out, force, integrator, substeps, frames, threads)
+    start_frame = writer.frames_complete
+    series = _load_previous_frames(out, start_frame) if resume else []
+    if not series or series[-1]["frame"] != start_frame - 1:
+        series.append(writer.last_report())
+    for warning in writer.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    progress = Progress(total=writer.frames_planned - 1, quiet=quiet)
+    status, failure, code = "complete", None, 0
+    try:
+        while not writer.complete:
+            report = writer.step()
+            series.append(report)
+            progress.update(report["frame"], report["time"], int(writer.totals()["steps_accepted"]))
+    except KeyboardInterrupt:
+        writer.finish("interrupted")
+        status, code = "interrupted", 130
+        print(
+            f"\ninterrupted: {writer.frames_complete} frames kept in {out}; continue with: ressort run --resume {out}",
+            file=sys.stderr,
+        )
+    except StepError as error:
+        status, failure, code = "failed", str(error), 1
+        print(f"\nressort: error: {error}", file=sys.stderr)
+        print(f"{writer.frames_complete} good frames kept in {out}", file=sys.stderr)
+    wall = time.perf_counter() - started
+    totals = writer.totals()
+    energies = [f["energy"] for f in series if f["energy"] is not None]
+    drift = (max(energies) - min(energies)) / max(abs(energies[0]), 1e-300) if len(energies) > 1 else 0.0
+    expect = read_expect(scene) if scene is not None and scene.exists() else {}
+    failures = check_expectations(expect, series, writer.frames_complete) if status == "complete" else []
+    report = {
+        "status": status,
+        "failure": failure,
+        "wall_time_s": wall,
+        "frames_complete": writer.frames_complete,
+        "frames_planned": writer.frames_planned,
+        "integrator": writer.integrator,
+        **totals,
+        "energy_relative_spread": drift,
+        "warnings": list(writer.warnings),
+        "expect": expect,
+        "expect_failures": failures,
+        "frames": series,
+    }
+    (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
+    if not quiet or failures:
+        print(
+            f"{status}: {writer.frames_complete - 1} frames in {wall:.2f} s — {totals['steps_accepted']} steps, "
+            f"{totals['steps_rejected']} rejected, {totals['cg_iterations']} CG iterations, "
+            f"energy spread {drift:.3g} (relative); report in {out / 'report.json'}",
+            file=sys.stderr,
+        )
+    for line in failures:
+        print(f"expect failed: {line}", file=sys.stderr)
+    if failures and code == 0:
+        code = 1
+    return code
+
+
+def check(scene: Path) -> int:
+    """``ressort check``: validation report; 0 when valid, 1 otherwise."""
+    ok, messages, warnings = _ressort.check_scene(str(scene))
+    for line in messages:
+        print(line)
+    for line in warnings:
+        print(f"warning: {line}")
+    if ok:
+        print(f"{scene}: valid")
+        return 0
+    print(f"{scene}: {len(messages)} problem{'s' if len(messages) != 1 else ''}")
+    return 1
+
+
+__all__ = ["RessortError", "bake", "check", "check_expectations", "read_expect"]
