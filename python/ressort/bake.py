@@ -28,7 +28,7 @@ class Bake:
         except (json.JSONDecodeError, UnicodeDecodeError) as error:
             raise BakeError(f"{manifest_path}: not valid JSON ({error})") from None
         if not isinstance(self.manifest, dict) or self.manifest.get("format") != "ressort-bake":
-            raise BakeError(f"{manifest_path}: not a ressort bake manifest (no \"format\": \"ressort-bake\")")
+            raise BakeError(f'{manifest_path}: not a ressort bake manifest (no "format": "ressort-bake")')
         version = self.manifest.get("format_version")
         if version != BAKE_FORMAT_VERSION:
             raise BakeError(

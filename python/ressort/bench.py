@@ -18,6 +18,8 @@ from pathlib import Path
 import numpy as np
 
 import ressort
+from ressort import _ressort
+from ressort.lattice import grid_net
 
 CHAIN_POINTS = 100
 CHAIN_MASS = 0.01  # kg each
@@ -114,20 +116,119 @@ def bench_rk45_chain(repeats: int = 7) -> ChainBenchmark:
     )
 
 
-def main(name: str, out: Path | None, repeats: int) -> int:
-    if name != "rk45-chain":
-        raise ressort.ParameterError(f"unknown benchmark {name!r}; valid: rk45-chain")
-    result = bench_rk45_chain(repeats)
-    print(
-        f"rk45-chain (100 masses, 600 unknowns, t in [0, 2] s, rtol {RTOL:g}, atol {ATOL:g})\n"
-        f"  ressort rk45      median {result.ressort_median_s * 1e3:9.3f} ms   nfev {result.ressort_nfev:6d}   "
-        f"max error {result.ressort_max_error_m:.2e} m\n"
-        f"  scipy solve_ivp   median {result.scipy_median_s * 1e3:9.3f} ms   nfev {result.scipy_nfev:6d}   "
-        f"max error {result.scipy_max_error_m:.2e} m\n"
-        f"  speed-up {result.speedup:.1f}x   ({result.machine})"
+def grid_scene(n: int = 100, frames: int = 60, integrator: str = "symplectic_euler", substeps: int = 40) -> dict:
+    """An n×n spring net (structural and shear springs) pinned at two corners, as a scene dict."""
+    x, springs = grid_net(n, 1.0 / (n - 1))
+    return {
+        "format": 1,
+        "settings": {"duration": frames / 60, "fps": 60, "integrator": integrator, "substeps": substeps},
+        "spring_network": [
+            {
+                "name": "net",
+                "positions": x.tolist(),
+                "springs": springs.tolist(),
+                "mass": 2.0 / (n * n),
+                "stiffness": 100.0,
+                "damping": 0.01,
+                "pins": [0, n - 1],
+            }
+        ],
+    }
+
+
+@dataclass
+class BakeCostBenchmark:
+    points: int
+    springs: int
+    frames: int
+    integrator: str
+    substeps: int
+    step_only_median_s: float
+    bake_median_s: float
+    writing_fraction: float
+    startup_median_s: float
+    machine: str
+
+
+def bench_bake_cost(repeats: int = 3, n: int = 100, frames: int = 60) -> BakeCostBenchmark:
+    """Cost of writing frames: the same 10,000-point net stepped in memory and baked to disk."""
+    import subprocess
+    import sys
+    import tempfile
+
+    scene = grid_scene(n, frames)
+    step_times, bake_times, startup_times = [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        scene_file = Path(tmp) / "net.json"
+        scene_file.write_text(json.dumps(scene))
+        for k in range(repeats):
+            # The same frames computed in memory, and computed and written; creation is not timed.
+            world = ressort.World.from_file(scene_file)
+            start = time.perf_counter()
+            for _ in range(world.frame_count):
+                world.step_frame()
+            step_times.append(time.perf_counter() - start)
+            writer = _ressort.BakeWriter.create(scene_file, Path(tmp) / f"bake{k}")
+            start = time.perf_counter()
+            while not writer.complete:
+                writer.step()
+            bake_times.append(time.perf_counter() - start)
+        small = Path(tmp) / "small.toml"
+        small.write_text(
+            'format = 1\n[settings]\nduration = 0.05\n[[particles]]\nname = "p"\npositions = [[0.0, 1.0, 0.0]]\n'
+            "mass = 1.0\n"
+        )
+        for k in range(max(repeats, 5)):
+            start = time.perf_counter()
+            subprocess.run(
+                [sys.executable, "-m", "ressort.cli", "run", str(small), "-o", str(Path(tmp) / f"s{k}"), "--quiet"],
+                check=True,
+            )
+            startup_times.append(time.perf_counter() - start)
+    step, baked = statistics.median(step_times), statistics.median(bake_times)
+    return BakeCostBenchmark(
+        points=n * n,
+        springs=len(scene["spring_network"][0]["springs"]),
+        frames=frames,
+        integrator=scene["settings"]["integrator"],
+        substeps=scene["settings"]["substeps"],
+        step_only_median_s=step,
+        bake_median_s=baked,
+        writing_fraction=max(0.0, (baked - step) / baked),
+        startup_median_s=statistics.median(startup_times),
+        machine=f"{platform.machine()} {os.cpu_count()} cores",
     )
+
+
+def main(name: str, out: Path | None, repeats: int) -> int:
+    if name == "rk45-chain":
+        result = bench_rk45_chain(repeats)
+        print(
+            f"rk45-chain (100 masses, 600 unknowns, t in [0, 2] s, rtol {RTOL:g}, atol {ATOL:g})\n"
+            f"  ressort rk45      median {result.ressort_median_s * 1e3:9.3f} ms   nfev {result.ressort_nfev:6d}   "
+            f"max error {result.ressort_max_error_m:.2e} m\n"
+            f"  scipy solve_ivp   median {result.scipy_median_s * 1e3:9.3f} ms   nfev {result.scipy_nfev:6d}   "
+            f"max error {result.scipy_max_error_m:.2e} m\n"
+            f"  speed-up {result.speedup:.1f}x   ({result.machine})"
+        )
+    elif name == "bake-cost":
+        result = bench_bake_cost(repeats)
+        print(
+            f"bake-cost ({result.points} points, {result.springs} springs, {result.frames} frames, "
+            f"{result.integrator} × {result.substeps} substeps)\n"
+            f"  stepping only     median {result.step_only_median_s:.3f} s\n"
+            f"  stepping+writing  median {result.bake_median_s:.3f} s   writing = {100 * result.writing_fraction:.1f}% "
+            f"of the run\n"
+            f"  startup of `ressort run` on a one-particle scene: median {result.startup_median_s * 1e3:.0f} ms   "
+            f"({result.machine})"
+        )
+    else:
+        raise ressort.ParameterError(f"unknown benchmark {name!r}; valid: {', '.join(BENCHMARKS)}")
     if out is not None:
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps({"benchmark": "rk45-chain", **asdict(result)}, indent=2) + "\n")
+        out.write_text(json.dumps({"benchmark": name, **asdict(result)}, indent=2) + "\n")
         print(f"  written to {out}")
     return 0
+
+
+BENCHMARKS = ("rk45-chain", "bake-cost")

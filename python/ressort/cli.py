@@ -122,7 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(run=_demo)
 
     bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
-    bench.add_argument("name", choices=["rk45-chain"], help="which benchmark")
+    bench.add_argument("name", choices=["rk45-chain", "bake-cost"], help="which benchmark")
     bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file")
     bench.add_argument("--repeat", type=int, default=7, help="timed repetitions (median reported)")
     bench.set_defaults(run=_bench)

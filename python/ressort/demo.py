@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
+from ressort.lattice import grid_net
 
 NET_SIZE = 12  # points per side
 NET_SPACING = 0.05  # m
@@ -14,16 +14,7 @@ NET_SPACING = 0.05  # m
 def net_scene_toml() -> str:
     """The demo scene as TOML text."""
     n = NET_SIZE
-    idx = np.arange(n * n).reshape(n, n)
-    x = np.column_stack([np.tile(np.arange(n), n) * NET_SPACING, np.ones(n * n), np.repeat(np.arange(n), n) * NET_SPACING])
-    pairs = np.concatenate(
-        [
-            np.stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()], 1),
-            np.stack([idx[:-1, :].ravel(), idx[1:, :].ravel()], 1),
-            np.stack([idx[:-1, :-1].ravel(), idx[1:, 1:].ravel()], 1),
-            np.stack([idx[:-1, 1:].ravel(), idx[1:, :-1].ravel()], 1),
-        ]
-    )
+    x, pairs = grid_net(n, NET_SPACING)
     positions = ", ".join(f"[{a:.3f}, {b:.3f}, {c:.3f}]" for a, b, c in x)
     springs = ", ".join(f"[{i}, {j}]" for i, j in pairs)
     balls = ", ".join(f"[{0.8 + 0.1 * k:.2f}, {0.6 + 0.15 * k:.2f}, {0.1 * k:.2f}]" for k in range(5))

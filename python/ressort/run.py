@@ -39,8 +39,9 @@ class Progress:
         width = 30
         bar = "#" * int(width * done) + "-" * (width - int(width * done))
         line = (
-            f"[{bar}] frame {frame}/{self.total}  t = {sim_time:.3f} s  {rate:,.0f} steps/s  "
-            f"ETA {eta:.1f} s" if math.isfinite(eta) else f"frame {frame}/{self.total}"
+            f"[{bar}] frame {frame}/{self.total}  t = {sim_time:.3f} s  {rate:,.0f} steps/s  ETA {eta:.1f} s"
+            if math.isfinite(eta)
+            else f"frame {frame}/{self.total}"
         )
         if tty:
             print("\r" + line, end="", file=self.stream, flush=True)

@@ -32,6 +32,6 @@ pub use math::Real;
 pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};
 pub use simulation::{Simulation, SimulationCheckpoint, SimulationError};
 pub use stability::StabilityAdvice;
-pub use state::{NonFiniteAt, State, StateDot};
+pub use state::{flat, NonFiniteAt, State, StateDot};
 pub use system::{Energy, System};
 pub use world::{FrameReport, FrameSettings, ObjectKind, World, WorldObject, WorldStepError};

@@ -214,20 +214,21 @@ impl Simulation {
                 self.stats.merge(&report);
                 self.check().map(|()| report)
             }
-            Err(e) => Err(self.with_advice(e)),
+            Err(e) => Err(e),
         };
-        if outcome.is_err() {
+        // On failure go back to the last good state and give advice from the stiffness there.
+        outcome.map_err(|e| {
             std::mem::swap(&mut self.state, &mut self.last_good);
             self.integrator.reset();
-        }
-        outcome
+            self.with_advice(e)
+        })
     }
 
     /// The phase that catches blow-ups: non-finite values, or energy far above anything the system
     /// could have gained.
     fn check(&self) -> Result<(), StepError> {
         if let Some(at) = self.state.find_non_finite() {
-            return Err(self.with_advice(StepError::NonFinite { time: self.state.time, at, advice: None }));
+            return Err(StepError::NonFinite { time: self.state.time, at, advice: None });
         }
         if let (true, Some((initial_energy, limit))) = (self.check_energy, self.energy_limit) {
             if let Some(e) = self.system.energy(&self.state) {
@@ -239,9 +240,7 @@ impl Simulation {
                             speed(a).total_cmp(&speed(b))
                         })
                         .unwrap_or(0);
-                    let err =
-                        StepError::Unstable { time: self.state.time, energy, initial_energy, particle, advice: None };
-                    return Err(self.with_advice(err));
+                    return Err(StepError::Unstable { time: self.state.time, energy, initial_energy, particle, advice: None });
                 }
             }
         }
@@ -286,8 +285,11 @@ impl Simulation {
         self.system.as_mechanical().map(|m| StabilityAdvice::of(m, &self.initial_state))
     }
 
+    /// Advice from the stiffness of the current state (after a failure: the last good state, where
+    /// stretched springs may be stiffer than at the start).
     fn with_advice(&self, error: StepError) -> StepError {
-        match self.stability_advice() {
+        let advice = self.system.as_mechanical().map(|m| StabilityAdvice::of(m, &self.state));
+        match advice {
             Some(advice) => error.with_advice(advice.advise(self.kind, self.dt)),
             None => error.with_advice(format!("try a smaller step than dt = {} s or implicit_euler", self.dt)),
         }

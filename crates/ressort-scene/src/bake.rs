@@ -175,20 +175,32 @@ fn checkpoint_name(index: usize) -> String {
     format!("checkpoints/{index:06}.ckpt")
 }
 
+/// Little-endian bytes of a slice of numbers (a plain cast on little-endian machines).
+fn le_bytes<T: bytemuck::Pod>(values: &[T], to_le: impl Fn(T) -> T) -> Vec<u8> {
+    if cfg!(target_endian = "little") {
+        bytemuck::cast_slice(values).to_vec()
+    } else {
+        let swapped: Vec<T> = values.iter().map(|v| to_le(*v)).collect();
+        bytemuck::cast_slice(&swapped).to_vec()
+    }
+}
+
 fn f32_bytes(points: &[glam::DVec3]) -> Vec<u8> {
-    points.iter().flat_map(|p| p.to_array()).flat_map(|c| (c as f32).to_le_bytes()).collect()
+    let values: Vec<f32> = ressort_core::flat(points).iter().map(|&c| c as f32).collect();
+    le_bytes(&values, |v| f32::from_bits(v.to_bits().to_le()))
 }
 
 fn encode_checkpoint(frame: usize, c: &SimulationCheckpoint) -> Vec<u8> {
     let s = &c.stats;
     let counts = [s.steps_accepted, s.steps_rejected, s.function_evaluations, s.cg_iterations];
     let mut values: Vec<f64> = vec![frame as f64, c.state.time, c.state.particle_count() as f64];
-    values.extend(c.state.particle_x.iter().chain(&c.state.particle_v).flat_map(|p| p.to_array()));
+    values.extend_from_slice(ressort_core::flat(&c.state.particle_x));
+    values.extend_from_slice(ressort_core::flat(&c.state.particle_v));
     values.extend(counts.iter().map(|&n| n as f64));
     values.extend([s.cg_relative_residual, s.last_dt, c.integrator.len() as f64]);
     values.extend_from_slice(&c.integrator);
     let mut bytes = CHECKPOINT_MAGIC.to_vec();
-    bytes.extend(values.iter().flat_map(|v| v.to_le_bytes()));
+    bytes.extend(le_bytes(&values, |v| f64::from_bits(v.to_bits().to_le())));
     bytes.extend(sha256_hex(&bytes).as_bytes());
     bytes
 }

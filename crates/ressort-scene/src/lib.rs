@@ -12,7 +12,9 @@ pub mod bake;
 mod build;
 mod desc;
 mod error;
+mod json_locate;
 mod parse;
+mod spans;
 mod validate;
 
 pub use build::{build_world, run_settings, Overrides, RunSettings};

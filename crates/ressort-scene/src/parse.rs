@@ -1,9 +1,27 @@
 //! Reading a scene file: syntax and types (serde), then the validator; positions of errors in the file.
+//!
+//! ```text
+//! text ──► span tree (TOML: the parser's spanned document; JSON: json_locate) ── path ⇄ line:column
+//!   │
+//!   ├──► fixed-length lists (positions [x, y, z], springs [i, j]) checked on the tree: every one at once
+//!   ├──► serde → SceneDesc; on failure each top-level section and each [[item]] is read again on its own,
+//!   │     so one error per item is reported, not just the first of the file
+//!   └──► validate(SceneDesc): every range and consistency problem, by path
+//! ```
+//! Serde's messages are rewritten to the style of the validator (`unknown field "stifness"; valid: name,
+//! positions, …`), the same for both encodings.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::de::{DeArray, DeTable, DeValue};
+use toml::Spanned;
 
 use crate::desc::SceneDesc;
 use crate::error::{SceneError, SceneIssue};
+use crate::json_locate::locate_json;
+use crate::spans::{path_pattern, Hit, LineIndex, NodeKind, SpanTree};
 
 /// The two encodings of a scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,24 +57,419 @@ pub fn load_scene_file(path: &Path) -> Result<ValidScene, SceneError> {
     Ok(scene)
 }
 
-/// Parses and validates scene text.
+/// Parses and validates scene text. On failure the error holds every problem found, in file order.
 pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<ValidScene, SceneError> {
-    let desc: SceneDesc = match format {
-        SceneFormat::Toml => toml::from_str(text).map_err(|e| SceneError {
-            file: file.into(),
-            issues: vec![SceneIssue { path: String::new(), message: e.message().to_string(), line: None, column: None }],
-        })?,
-        SceneFormat::Json => serde_json::from_str(text).map_err(|e| SceneError {
-            file: file.into(),
-            issues: vec![SceneIssue { path: String::new(), message: e.to_string(), line: Some(e.line()), column: Some(e.column()) }],
-        })?,
+    let Read { tree, result } = match format {
+        SceneFormat::Toml => read_toml(text),
+        SceneFormat::Json => read_json(text),
     };
-    let warnings = crate::validate::validate(&desc).map_err(|issues| SceneError { file: file.into(), issues })?;
-    Ok(ValidScene { desc, file: file.into(), base_dir: PathBuf::new(), source_hash: sha256_hex(text.as_bytes()), warnings })
+    let lines = LineIndex::new(text);
+    let mut issues = shape_issues(&tree);
+    let shape_paths: Vec<String> = issues.iter().map(|i| i.path.clone()).collect();
+    match result {
+        Ok(desc) => match crate::validate::validate(&desc) {
+            Ok(mut warnings) if issues.is_empty() => {
+                for w in &mut warnings {
+                    place(w, &tree, &lines);
+                }
+                return Ok(ValidScene {
+                    desc,
+                    file: file.into(),
+                    base_dir: PathBuf::new(),
+                    source_hash: sha256_hex(text.as_bytes()),
+                    warnings,
+                });
+            }
+            Ok(_) => {}
+            Err(errors) => issues.extend(errors),
+        },
+        Err(raws) => {
+            for raw in raws {
+                let issue = raw.into_issue(&tree, &lines, text);
+                let covered = shape_paths.iter().any(|p| {
+                    issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with('['))
+                });
+                if !covered {
+                    issues.push(issue);
+                }
+            }
+        }
+    }
+    for issue in &mut issues {
+        place(issue, &tree, &lines);
+    }
+    // File order; whole-file problems last. The sort is stable: issues at one place keep their order.
+    issues.sort_by_key(|i| (i.line.is_none(), i.line, i.column));
+    Err(SceneError { file: file.into(), issues })
 }
 
 /// Lower-case hex SHA-256.
 pub fn sha256_hex(bytes: &[u8]) -> String {
     use sha2::Digest;
     sha2::Sha256::digest(bytes).iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Gives an issue known by its path the line and column of that path (or of its nearest written ancestor).
+fn place(issue: &mut SceneIssue, tree: &SpanTree, lines: &LineIndex<'_>) {
+    if issue.line.is_none() {
+        if let Some(offset) = tree.offset_of(&issue.path) {
+            let (line, column) = lines.line_column(offset);
+            issue.line = Some(line);
+            issue.column = Some(column);
+        }
+    }
+}
+
+/// The span tree of a file, and its description or the errors of the parser and the deserializer.
+struct Read {
+    tree: SpanTree,
+    result: Result<SceneDesc, Vec<RawError>>,
+}
+
+/// An error of the parser or the deserializer: a message and a byte offset, no path yet.
+#[derive(Debug, PartialEq)]
+struct RawError {
+    offset: Option<usize>,
+    message: String,
+    /// The span text of a TOML duplicate key, to name it.
+    key: Option<String>,
+}
+
+impl RawError {
+    fn toml(e: &toml::de::Error, text: &str) -> Self {
+        let span = e.span();
+        let key = span.as_ref().and_then(|s| text.get(s.clone())).map(str::to_string);
+        RawError { offset: span.map(|s| s.start), message: e.message().to_string(), key }.placed()
+    }
+
+    /// A missing `format` has no place in the file.
+    fn placed(mut self) -> Self {
+        if self.message == "missing field `format`" {
+            self.offset = None;
+        }
+        self
+    }
+
+    fn json(e: &serde_json::Error, lines: &LineIndex<'_>) -> Self {
+        let offset = (e.line() > 0).then(|| lines.offset(e.line(), e.column()));
+        // serde_json appends " at line L column C" to its Display; the bare message is wanted.
+        let full = e.to_string();
+        let message = match full.rfind(" at line ") {
+            Some(i) if e.line() > 0 => full[..i].to_string(),
+            _ => full,
+        };
+        RawError { offset, message, key: None }.placed()
+    }
+
+    fn into_issue(self, tree: &SpanTree, lines: &LineIndex<'_>, text: &str) -> SceneIssue {
+        let Some(offset) = self.offset else {
+            return SceneIssue { path: String::new(), message: tidy(&self.message), line: None, column: None };
+        };
+        let offset = lines.floor(offset);
+        let (id, hit) = tree.node_at(offset);
+        let node = &tree.nodes[id];
+        let (path_id, at) = match hit {
+            Hit::Key => (id, offset_of_key(tree, id, offset)),
+            Hit::Value => (id, node.span.start),
+            Hit::Near => {
+                let own = node.header || lines.same_line(node.span.start, offset);
+                (if own { id } else { node.parent.unwrap_or(0) }, offset)
+            }
+        };
+        let mut message = tidy(&self.message);
+        if message == "duplicate key" {
+            if let Some(key) = self.key.filter(|k| !k.is_empty() && !k.contains('\n')) {
+                message = format!("duplicate key {:?}", key.trim_matches(['"', '\'']));
+            }
+        }
+        let (line, column) = lines.line_column(at.min(text.len()));
+        SceneIssue { path: tree.nodes[path_id].path.clone(), message, line: Some(line), column: Some(column) }
+    }
+}
+
+/// Start of the key under `offset` in table `table`.
+fn offset_of_key(tree: &SpanTree, table: usize, offset: usize) -> usize {
+    tree.nodes
+        .iter()
+        .filter(|n| n.parent == Some(table))
+        .filter_map(|n| n.key.clone())
+        .find(|k| k.start <= offset && offset < k.end)
+        .map_or(offset, |k| k.start)
+}
+
+fn dedup(raws: &mut Vec<RawError>) {
+    let mut seen: Vec<(Option<usize>, String)> = Vec::new();
+    raws.retain(|r| {
+        let id = (r.offset, r.message.clone());
+        let new = !seen.contains(&id);
+        seen.push(id);
+        new
+    });
+}
+
+/// Errors of a section read alone that are not its own.
+fn foreign(section: &str, message: &str) -> bool {
+    section != "format" && message == "missing field `format`"
+}
+
+fn read_toml(text: &str) -> Read {
+    let (root, syntax) = DeTable::parse_recoverable(text);
+    let tree = SpanTree::from_toml(&root, text);
+    if !syntax.is_empty() {
+        let mut raws: Vec<RawError> = syntax.iter().map(|e| RawError::toml(e, text)).collect();
+        dedup(&mut raws);
+        return Read { tree, result: Err(raws) };
+    }
+    let whole = match SceneDesc::deserialize(toml::de::Deserializer::from(root.clone())) {
+        Ok(desc) => return Read { tree, result: Ok(desc) },
+        Err(e) => RawError::toml(&e, text),
+    };
+    let mut raws = vec![whole];
+    for (section, doc) in toml_sections(&root) {
+        if let Err(e) = SceneDesc::deserialize(toml::de::Deserializer::from(doc)) {
+            if !foreign(&section, e.message()) {
+                raws.push(RawError::toml(&e, text));
+            }
+        }
+    }
+    dedup(&mut raws);
+    raws.sort_by_key(|r| r.offset);
+    Read { tree, result: Err(raws) }
+}
+
+/// One document per top-level key (`format` alone, then each other key with `format` left out), and one
+/// per item of an array of tables: each is deserialized on its own so each reports its first error.
+fn toml_sections<'i>(root: &Spanned<DeTable<'i>>) -> Vec<(String, Spanned<DeTable<'i>>)> {
+    let span = root.span();
+    let mut docs = Vec::new();
+    let mut format_only = DeTable::new();
+    if let Some((k, v)) = root.get_ref().get_key_value("format") {
+        format_only.insert(k.clone(), v.clone());
+    }
+    docs.push(("format".to_string(), Spanned::new(span.clone(), format_only)));
+    for (key, value) in root.get_ref().iter() {
+        let name = key.get_ref().to_string();
+        if name == "format" {
+            continue;
+        }
+        match value.get_ref() {
+            DeValue::Array(items) if items.len() > 1 && items.iter().all(|i| i.get_ref().is_table()) => {
+                for item in items.iter() {
+                    let mut one = DeArray::new();
+                    one.push(item.clone());
+                    let mut doc = DeTable::new();
+                    doc.insert(key.clone(), Spanned::new(value.span(), DeValue::Array(one)));
+                    docs.push((name.clone(), Spanned::new(span.clone(), doc)));
+                }
+            }
+            _ => {
+                let mut doc = DeTable::new();
+                doc.insert(key.clone(), value.clone());
+                docs.push((name, Spanned::new(span.clone(), doc)));
+            }
+        }
+    }
+    docs
+}
+
+fn read_json(text: &str) -> Read {
+    let (tree, stop) = locate_json(text);
+    let lines = LineIndex::new(text);
+    let whole = match serde_json::from_str::<SceneDesc>(text) {
+        Ok(desc) => return Read { tree, result: Ok(desc) },
+        Err(e) => RawError::json(&e, &lines),
+    };
+    let mut raws = vec![whole];
+    if stop.is_none() && tree.nodes[0].kind == NodeKind::Table {
+        for (section, prefix, body, suffix) in json_sections(&tree, text) {
+            let doc = format!("{prefix}{}{suffix}", &text[body.clone()]);
+            if let Err(e) = serde_json::from_str::<SceneDesc>(&doc) {
+                let mut raw = RawError::json(&e, &LineIndex::new(&doc));
+                if foreign(&section, &raw.message) {
+                    continue;
+                }
+                // Back to offsets of the file: the body was copied from `body`.
+                raw.offset = raw.offset.map(|o| {
+                    let inner = o.saturating_sub(prefix.len()).min(body.len().saturating_sub(1));
+                    body.start + inner
+                });
+                raws.push(raw);
+            }
+        }
+    }
+    dedup(&mut raws);
+    raws.sort_by_key(|r| r.offset);
+    Read { tree, result: Err(raws) }
+}
+
+/// The JSON counterpart of [`toml_sections`]: (section, text before, span of the copied value, text after).
+fn json_sections(tree: &SpanTree, text: &str) -> Vec<(String, String, Range<usize>, &'static str)> {
+    let children = |id: usize| tree.nodes.iter().enumerate().filter(move |(_, n)| n.parent == Some(id));
+    let mut docs = Vec::new();
+    let mut has_format = false;
+    for (id, node) in children(0) {
+        let Some(key) = node.key.clone() else { continue };
+        let key_text = &text[key];
+        if node.path == "format" {
+            has_format = true;
+            docs.push(("format".to_string(), format!("{{{key_text}:"), node.span.clone(), "}"));
+            continue;
+        }
+        let items: Vec<&crate::spans::SpanNode> = children(id).map(|(_, n)| n).collect();
+        if node.kind == NodeKind::Array && items.len() > 1 && items.iter().all(|n| n.kind == NodeKind::Table) {
+            for item in items {
+                docs.push((node.path.clone(), format!("{{{key_text}:["), item.span.clone(), "]}"));
+            }
+        } else {
+            docs.push((node.path.clone(), format!("{{{key_text}:"), node.span.clone(), "}"));
+        }
+    }
+    if !has_format {
+        docs.push(("format".to_string(), "{".to_string(), 0..0, "}"));
+    }
+    docs
+}
+
+/// Lists of fixed length, checked on the file itself: serde reports only the first short list, and the
+/// TOML deserializer silently drops the extra numbers of a long one.
+const FIXED_LENGTH: &[(&str, usize, &str)] = &[
+    ("settings.gravity", 3, "numbers [x, y, z]"),
+    ("particles[].positions[]", 3, "numbers [x, y, z]"),
+    ("particles[].velocities[]", 3, "numbers [x, y, z]"),
+    ("spring_network[].positions[]", 3, "numbers [x, y, z]"),
+    ("spring_network[].velocities[]", 3, "numbers [x, y, z]"),
+    ("spring_network[].springs[]", 2, "point indices [i, j]"),
+    ("collider[].shape.plane.normal", 3, "numbers [x, y, z]"),
+    ("force[].wind.velocity", 3, "numbers [x, y, z]"),
+];
+
+fn shape_issues(tree: &SpanTree) -> Vec<SceneIssue> {
+    let mut issues = Vec::new();
+    for node in tree.nodes.iter().filter(|n| n.kind == NodeKind::Array) {
+        let pattern = path_pattern(&node.path);
+        if let Some(&(_, n, what)) = FIXED_LENGTH.iter().find(|(p, _, _)| *p == pattern) {
+            if node.children != n {
+                let found = match node.children {
+                    0 => "an empty list".to_string(),
+                    1 => "a list of 1 item".to_string(),
+                    k => format!("a list of {k} items"),
+                };
+                issues.push(SceneIssue {
+                    path: node.path.clone(),
+                    message: format!("{found} is not valid; expected {n} {what}"),
+                    line: None,
+                    column: None,
+                });
+            }
+        }
+    }
+    issues
+}
+
+/// The items between backticks: "expected one of `a`, `b`" → [a, b].
+fn backticked(s: &str) -> Vec<&str> {
+    s.split('`').skip(1).step_by(2).collect()
+}
+
+/// Serde's name of what it expected, in the words of a scene file.
+fn expected(s: &str) -> String {
+    match s {
+        "f64" | "f32" => "a number".into(),
+        "i64" | "i32" | "u64" | "u32" | "usize" => "an integer".into(),
+        "a sequence" => "a list".into(),
+        "enum ShapeDesc" => "a shape table, e.g. { plane = { normal = [0, 1, 0] } }".into(),
+        _ if s.starts_with("struct ") => "a table".into(),
+        _ if s.starts_with("an array of length ") => format!("a list of {}", &s["an array of length ".len()..]),
+        _ => s.into(),
+    }
+}
+
+/// Serde's description of a value it got.
+fn found(s: &str) -> String {
+    let ticked = |prefix: &str| s.strip_prefix(prefix).and_then(|r| r.strip_prefix('`')).and_then(|r| r.split_once('`'));
+    if let Some((v, rest)) = ticked("integer ") {
+        return if rest.contains("i128") { format!("the integer {v} (out of range)") } else { format!("the integer {v}") };
+    }
+    if let Some((v, _)) = ticked("floating point ") {
+        return format!("the number {v}");
+    }
+    if let Some((v, _)) = ticked("boolean ") {
+        return v.to_string();
+    }
+    match s {
+        "sequence" => "a list".into(),
+        "map" => "a table".into(),
+        "unit value" | "null" => "null".into(),
+        _ if s.starts_with("string ") => format!("the {s}"),
+        _ => s.into(),
+    }
+}
+
+/// Serde's messages in the words of the validator.
+fn tidy(message: &str) -> String {
+    if let Some(rest) = message.strip_prefix("unknown field `") {
+        if let Some((name, tail)) = rest.split_once('`') {
+            let valid = backticked(tail);
+            return if valid.is_empty() {
+                format!("unknown field {name:?}; this table takes no fields")
+            } else {
+                format!("unknown field {name:?}; valid: {}", valid.join(", "))
+            };
+        }
+    }
+    if let Some(rest) = message.strip_prefix("unknown variant `") {
+        if let Some((name, tail)) = rest.split_once('`') {
+            return format!("unknown kind {name:?}; valid: {}", backticked(tail).join(", "));
+        }
+    }
+    for (prefix, words) in [("missing field `", "missing field"), ("duplicate field `", "duplicate key")] {
+        if let Some(rest) = message.strip_prefix(prefix) {
+            if let Some((name, _)) = rest.split_once('`') {
+                return format!("{words} {name:?}");
+            }
+        }
+    }
+    for prefix in ["invalid type: ", "invalid value: "] {
+        if let Some(rest) = message.strip_prefix(prefix) {
+            if let Some((got, want)) = rest.rsplit_once(", expected ") {
+                return format!("expected {}, found {}", expected(want), found(got));
+            }
+        }
+    }
+    if let Some(rest) = message.strip_prefix("invalid length ") {
+        if let Some((n, want)) = rest.split_once(", expected ") {
+            return format!("expected {}, found {n} items", expected(want));
+        }
+    }
+    message.to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn serde_messages_are_rewritten() {
+        assert_eq!(
+            tidy("unknown field `stifness`, expected one of `name`, `positions`, `mass`"),
+            "unknown field \"stifness\"; valid: name, positions, mass"
+        );
+        assert_eq!(tidy("unknown field `y`, expected `x`"), "unknown field \"y\"; valid: x");
+        assert_eq!(tidy("unknown field `y`, there are no fields"), "unknown field \"y\"; this table takes no fields");
+        assert_eq!(
+            tidy("unknown variant `cube`, expected one of `plane`, `sphere`"),
+            "unknown kind \"cube\"; valid: plane, sphere"
+        );
+        assert_eq!(tidy("missing field `mass`"), "missing field \"mass\"");
+        assert_eq!(tidy("invalid type: string \"a\", expected f64"), "expected a number, found the string \"a\"");
+        assert_eq!(tidy("invalid type: floating point `1.5`, expected i64"), "expected an integer, found the number 1.5");
+        assert_eq!(
+            tidy("invalid type: integer `99999999999999999999` as i128, expected i64"),
+            "expected an integer, found the integer 99999999999999999999 (out of range)"
+        );
+        assert_eq!(tidy("invalid type: map, expected a sequence"), "expected a list, found a table");
+        assert_eq!(tidy("invalid type: integer `3`, expected struct SettingsDesc"), "expected a table, found the integer 3");
+        assert_eq!(tidy("invalid length 2, expected an array of length 3"), "expected a list of 3, found 2 items");
+        assert_eq!(tidy("expected newline, `#`"), "expected newline, `#`");
+    }
 }

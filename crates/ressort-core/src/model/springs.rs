@@ -325,13 +325,25 @@ impl ForceModel for Springs {
         }
     }
 
+    /// `Σ ½ k (l − L)²`, summed per chunk of 1024 springs then across chunks in order (parallel for large
+    /// sets, and the same bits at any thread count).
     fn potential_energy(&self, _ctx: &ForceContext, state: &State) -> Real {
-        (0..self.spring_count())
-            .map(|s| {
-                let [i, j] = self.spring_ends[s];
-                let stretch = (state.particle_x[j] - state.particle_x[i]).length() - self.spring_rest_length[s];
-                0.5 * self.spring_stiffness[s] * stretch * stretch
-            })
-            .sum()
+        const CHUNK: usize = 1024;
+        let chunk_energy = |first: usize| -> Real {
+            (first..(first + CHUNK).min(self.spring_count()))
+                .map(|s| {
+                    let [i, j] = self.spring_ends[s];
+                    let stretch = (state.particle_x[j] - state.particle_x[i]).length() - self.spring_rest_length[s];
+                    0.5 * self.spring_stiffness[s] * stretch * stretch
+                })
+                .sum()
+        };
+        let starts = (0..self.spring_count()).step_by(CHUNK);
+        if self.spring_count() < PARALLEL_MIN_SPRINGS {
+            starts.map(chunk_energy).sum()
+        } else {
+            let partial: Vec<Real> = starts.collect::<Vec<_>>().into_par_iter().map(chunk_energy).collect();
+            partial.iter().sum()
+        }
     }
 }

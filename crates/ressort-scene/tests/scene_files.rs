@@ -1,0 +1,272 @@
+//! Scene files: every malformed scene of `scenes/bad/` fails with its expected message and place, the scenes
+//! of `scenes/good/` load, all problems of a file are reported together, and TOML and JSON agree.
+//!
+//! A bad TOML scene states its expectation on its first line, a JSON one in a sidecar `NAME.json.expect`:
+//! `# expect: SUBSTRING` (an issue's `file:line:column: path: message` line contains SUBSTRING and has a line
+//! and column) or `# expect (whole file): SUBSTRING` (a problem with no place in the file).
+
+use std::path::{Path, PathBuf};
+
+use ressort_scene::{load_scene_file, load_scene_str, SceneError, SceneFormat, ShapeDesc};
+
+fn scenes(kind: &str) -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes").join(kind);
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// (substring, whether the problem has a place in the file).
+fn expectation(path: &Path) -> (String, bool) {
+    let source = if path.extension().is_some_and(|e| e == "json") {
+        let mut sidecar = path.as_os_str().to_owned();
+        sidecar.push(".expect");
+        std::fs::read_to_string(&sidecar).unwrap_or_else(|e| panic!("{}: {e}", Path::new(&sidecar).display()))
+    } else {
+        std::fs::read_to_string(path).unwrap()
+    };
+    let first = source.lines().next().unwrap_or_default();
+    if let Some(s) = first.strip_prefix("# expect (whole file): ") {
+        (s.trim_end().to_string(), false)
+    } else if let Some(s) = first.strip_prefix("# expect: ") {
+        (s.trim_end().to_string(), true)
+    } else {
+        panic!("{}: the first line must be `# expect: …` or `# expect (whole file): …`", path.display())
+    }
+}
+
+/// `file:LINE:COLUMN: ` at the start of an issue line.
+fn has_place(line: &str, file: &str) -> bool {
+    let Some(rest) = line.strip_prefix(file).and_then(|r| r.strip_prefix(':')) else { return false };
+    let mut parts = rest.splitn(3, ':');
+    let is_number = |s: Option<&str>| s.is_some_and(|s| !s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()));
+    is_number(parts.next()) && is_number(parts.next())
+}
+
+#[test]
+fn every_bad_scene_fails_with_its_message_and_place() {
+    let files = scenes("bad");
+    assert!(files.len() >= 45, "only {} bad scenes", files.len());
+    let json = files.iter().filter(|p| p.extension().is_some_and(|e| e == "json")).count();
+    assert!(json >= 5, "only {json} JSON bad scenes");
+    let mut failures = Vec::new();
+    for path in &files {
+        let (expected, placed) = expectation(path);
+        let result = std::panic::catch_unwind(|| load_scene_file(path));
+        let err = match result {
+            Err(_) => {
+                failures.push(format!("{}: panicked", path.display()));
+                continue;
+            }
+            Ok(Ok(_)) => {
+                failures.push(format!("{}: loaded, but should fail with {expected:?}", path.display()));
+                continue;
+            }
+            Ok(Err(err)) => err,
+        };
+        assert!(!err.issues.is_empty());
+        assert!(err.issues.iter().all(|i| !i.message.is_empty()));
+        let shown = err.to_string();
+        assert_eq!(shown.lines().count(), err.issues.len(), "one line per issue:\n{shown}");
+        match shown.lines().find(|l| l.contains(&expected)) {
+            None => failures.push(format!("{}: expected {expected:?} in\n{shown}", path.display())),
+            Some(line) if placed && !has_place(line, &err.file) => {
+                failures.push(format!("{}: no line and column in {line:?}", path.display()))
+            }
+            Some(_) => {}
+        }
+    }
+    assert!(failures.is_empty(), "{} of {} bad scenes:\n{}", failures.len(), files.len(), failures.join("\n\n"));
+}
+
+#[test]
+fn good_scenes_load() {
+    let files = scenes("good");
+    assert!(files.len() >= 3);
+    for path in &files {
+        let scene = load_scene_file(path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(scene.warnings.is_empty(), "{}: {:?}", path.display(), scene.warnings);
+        assert_eq!(scene.source_hash.len(), 64);
+        assert_eq!(scene.base_dir, path.parent().unwrap());
+        let desc = &scene.desc;
+        assert!(!desc.particles.is_empty() || !desc.spring_network.is_empty());
+        let frames = desc.expect.as_ref().and_then(|e| e.frames).expect("good scenes state their frame count");
+        assert_eq!(frames as f64, (desc.settings.duration * desc.settings.fps).round());
+    }
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good");
+    let chain = load_scene_file(&dir.join("pinned_chain.toml")).unwrap().desc;
+    assert_eq!(chain.spring_network[0].springs.len(), 5);
+    assert_eq!(chain.spring_network[0].pins, vec![0]);
+    assert!(matches!(&chain.collider[0].shape, ShapeDesc::Plane(p) if p.normal == [0.0, 1.0, 0.0]));
+    let spring = load_scene_file(&dir.join("spring_1d.json")).unwrap().desc;
+    assert_eq!(spring.settings.integrator, "rk4");
+    assert_eq!(spring.spring_network[0].positions[1], [1.2, 0.0, 0.0]);
+}
+
+fn toml_err(text: &str) -> SceneError {
+    load_scene_str(text, "scene.toml", SceneFormat::Toml).expect_err("should fail")
+}
+
+fn json_err(text: &str) -> SceneError {
+    load_scene_str(text, "scene.json", SceneFormat::Json).expect_err("should fail")
+}
+
+#[test]
+fn three_problems_are_reported_together_in_file_order() {
+    let text = r#"format = 1
+
+[settings]
+integrator = "rk5"
+
+[[spring_network]]
+name = "chain"
+positions = [[0, 0, 0], [0, -0.1, 0], [0, -0.2, 0]]
+mass = 0.01
+springs = [[0, 1], [1, 2]]
+stiffness = [100.0, -3.0]
+pins = [0, 3]
+"#;
+    let err = toml_err(text);
+    let got: Vec<(&str, Option<usize>, Option<usize>)> =
+        err.issues.iter().map(|i| (i.path.as_str(), i.line, i.column)).collect();
+    assert_eq!(
+        got,
+        [
+            ("settings.integrator", Some(4), Some(14)),
+            ("spring_network[0].stiffness[1]", Some(11), Some(21)),
+            ("spring_network[0].pins[1]", Some(12), Some(12)),
+        ],
+        "{err}"
+    );
+    let shown = err.to_string();
+    assert!(shown.starts_with("scene.toml:4:14: settings.integrator: unknown integrator \"rk5\"; valid: "), "{shown}");
+    assert!(shown.contains("scene.toml:11:21: spring_network[0].stiffness[1]: -3.0 is not valid"), "{shown}");
+    assert!(shown.contains("scene.toml:12:12: spring_network[0].pins[1]: pin 3 is out of range"), "{shown}");
+}
+
+#[test]
+fn type_errors_of_different_objects_are_reported_together() {
+    let text = r#"format = 1
+
+[settings]
+substeps = 1.5
+
+[[particles]]
+name = "a"
+positions = [[0, 0, 0]]
+mass = "heavy"
+
+[[particles]]
+name = "b"
+positions = [[0, 0, 0], [1, 2]]
+mas = 1.0
+"#;
+    let err = toml_err(text);
+    let got: Vec<(&str, Option<usize>)> = err.issues.iter().map(|i| (i.path.as_str(), i.line)).collect();
+    assert_eq!(
+        got,
+        [("settings.substeps", Some(4)), ("particles[0].mass", Some(9)), ("particles[1].positions[1]", Some(13)), ("particles[1]", Some(14))],
+        "{err}"
+    );
+    assert!(err.issues[3].message.starts_with("unknown field \"mas\"; valid: name, positions, velocities, mass"));
+    let json = r#"{"format": 1, "settings": {"substeps": 1.5},
+  "particles": [{"name": "a", "positions": [[0, 0, 0]], "mass": "heavy"},
+                {"name": "b", "positions": [[0, 0, 0], [1, 2]], "mas": 1.0}]}"#;
+    let jerr = json_err(json);
+    let jgot: Vec<(&str, &str)> = jerr.issues.iter().map(|i| (i.path.as_str(), i.message.as_str())).collect();
+    let tgot: Vec<(&str, &str)> = err.issues.iter().map(|i| (i.path.as_str(), i.message.as_str())).collect();
+    assert_eq!(jgot, tgot, "{jerr}");
+}
+
+/// The same problem in both encodings gives the same paths and messages.
+#[test]
+fn toml_and_json_agree() {
+    let cases: &[(&str, &str)] = &[
+        (
+            "[[particles]]\nname = \"p\"\npositions = [[0, 0, 0], [1, 2]]\nmass = -1",
+            r#"{"particles": [{"name": "p", "positions": [[0, 0, 0], [1, 2]], "mass": -1}]}"#,
+        ),
+        (
+            "[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]]\nmass = [1, 2]\nvelocities = [[0, 0, 0], [1, 1, 1]]",
+            r#"{"particles": [{"name": "p", "positions": [[0, 0, 0]], "mass": [1, 2], "velocities": [[0, 0, 0], [1, 1, 1]]}]}"#,
+        ),
+        (
+            "[settings]\nintegrator = \"leapfrog\"\nfps = 0\n[settings.adaptive]\ndt_min = 1\ndt_max = 0.5\n[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]]\nmass = 1",
+            r#"{"settings": {"integrator": "leapfrog", "fps": 0, "adaptive": {"dt_min": 1, "dt_max": 0.5}}, "particles": [{"name": "p", "positions": [[0, 0, 0]], "mass": 1}]}"#,
+        ),
+        (
+            "[[spring_network]]\nname = \"n\"\npositions = [[0, 0, 0], [0, 0, 0]]\nmass = 1\nsprings = [[0, 1], [1, 1], [0, 9]]\nstiffness = 1\npins = [1, 1]",
+            r#"{"spring_network": [{"name": "n", "positions": [[0, 0, 0], [0, 0, 0]], "mass": 1, "springs": [[0, 1], [1, 1], [0, 9]], "stiffness": 1, "pins": [1, 1]}]}"#,
+        ),
+        (
+            "[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]]\nmass = 1\nstifness = 2",
+            r#"{"particles": [{"name": "p", "positions": [[0, 0, 0]], "mass": 1, "stifness": 2}]}"#,
+        ),
+        (
+            "[[particles]]\nname = \"p\"\npositions = [[0, 0, \"x\"]]\nmass = 1",
+            r#"{"particles": [{"name": "p", "positions": [[0, 0, "x"]], "mass": 1}]}"#,
+        ),
+        (
+            "[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]]",
+            r#"{"particles": [{"name": "p", "positions": [[0, 0, 0]]}]}"#,
+        ),
+        (
+            "[[collider]]\nname = \"g\"\nshape = { sphere = { radius = 1 } }\nrestitution = 2\n[[force]]\nwind = { velocity = [0, 0, 0], turbulence = 1 }\nobjects = [\"g\"]",
+            r#"{"collider": [{"name": "g", "shape": {"sphere": {"radius": 1}}, "restitution": 2}], "force": [{"wind": {"velocity": [0, 0, 0], "turbulence": 1}, "objects": ["g"]}]}"#,
+        ),
+        ("format = 3\n[[cloth]]\nname = \"c\"", r#"{"format": 3, "cloth": [{"name": "c"}]}"#),
+    ];
+    for (toml, json) in cases {
+        let toml = if toml.starts_with("format") { toml.to_string() } else { format!("format = 1\n{toml}") };
+        let json = if json.contains("\"format\"") { json.to_string() } else { json.replacen('{', "{\"format\": 1, ", 1) };
+        let (t, j) = (toml_err(&toml), json_err(&json));
+        let key = |e: &SceneError| -> Vec<(String, String)> {
+            let mut v: Vec<_> = e.issues.iter().map(|i| (i.path.clone(), i.message.clone())).collect();
+            v.sort();
+            v
+        };
+        assert_eq!(key(&t), key(&j), "\nTOML:\n{t}\nJSON:\n{j}");
+        for issue in t.issues.iter().chain(&j.issues) {
+            assert!(issue.line.is_some() == !issue.path.is_empty(), "{issue:?}");
+        }
+    }
+}
+
+#[test]
+fn places_point_at_the_value_or_its_table() {
+    let text = "format = 1\n\n[settings]\nfps = 60\n\n[settings.adaptive]\ndt_min = 0.5\n\n[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]]\nmass = 1\n\n[expect]\nframes = 7\n";
+    let err = toml_err(text);
+    let got: Vec<(&str, Option<usize>, Option<usize>)> =
+        err.issues.iter().map(|i| (i.path.as_str(), i.line, i.column)).collect();
+    // dt_max is left at its default: the problem is shown at dt_min.
+    assert_eq!(got, [("settings.adaptive.dt_min", Some(7), Some(10)), ("expect.frames", Some(15), Some(10))], "{err}");
+    assert!(err.issues[1].message.contains("write frames = 60"), "{err}");
+
+    // A missing field is shown at the header of its table, an unknown one at its key.
+    let err = toml_err("format = 1\n[[particles]]\nname = \"p\"\nmass = 1\n\n[[particles]]\nname = \"q\"\npositions = [[0, 0, 0]]\nmass = 1\n  extra = 1\n");
+    let got: Vec<(&str, Option<usize>, Option<usize>)> =
+        err.issues.iter().map(|i| (i.path.as_str(), i.line, i.column)).collect();
+    assert_eq!(got, [("particles[0]", Some(2), Some(1)), ("particles[1]", Some(10), Some(3))], "{err}");
+
+    let err = json_err("{\n  \"format\": 1,\n  \"particles\": [\n    {\"name\": \"p\", \"positions\": [[0, 0, 0]], \"mass\": 1, \"extra\": 2}\n  ]\n}");
+    assert_eq!((err.issues[0].path.as_str(), err.issues[0].line, err.issues[0].column), ("particles[0]", Some(4), Some(55)), "{err}");
+
+    // Syntax errors have a place too.
+    let err = toml_err("format = 1\n[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]\nmass = 1\n");
+    assert!(err.issues.iter().all(|i| i.line.is_some()), "{err}");
+    let err = json_err("{\"format\": 1,\n \"particles\": [}\n");
+    assert_eq!(err.issues[0].line, Some(2), "{err}");
+}
+
+#[test]
+fn warnings_do_not_stop_a_scene() {
+    let text = "format = 1\n[[spring_network]]\nname = \"n\"\npositions = [[0, 0, 0]]\nmass = 1\nsprings = []\nstiffness = 1\n\n[[force]]\ndrag = { coefficient = 0.1 }\nobjects = []\n";
+    let scene = load_scene_str(text, "w.toml", SceneFormat::Toml).unwrap();
+    let got: Vec<(&str, Option<usize>)> = scene.warnings.iter().map(|w| (w.path.as_str(), w.line)).collect();
+    assert_eq!(got, [("spring_network[0].springs", Some(6)), ("force[0].objects", Some(11))]);
+    assert!(scene.warnings[0].message.contains("no springs"));
+}
