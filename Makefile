@@ -21,6 +21,7 @@ build: $(STAMP)
 
 ## demo: install everything and run the main job
 demo: build
+	ressort demo -o out/demo
 	ressort study integrators -o out/study
 
 ## test: install everything and run every check and test (what CI runs)
@@ -41,7 +42,8 @@ python-test: build
 ## bench: criterion kernels and whole-scene benchmarks against the numpy/scipy baselines
 bench: build
 	cargo bench -p ressort-core --bench integrators
-	ressort bench rk45-chain
+	ressort bench rk45-chain -o benchmarks/results/rk45_chain.json
+	ressort bench bake-cost -o benchmarks/results/bake_cost.json
 
 clean:
 	rm -rf target $(VENV) out

@@ -66,6 +66,13 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
     let lines = LineIndex::new(text);
     let mut issues = shape_issues(&tree);
     let shape_paths: Vec<String> = issues.iter().map(|i| i.path.clone()).collect();
+    // A list of the wrong length was read as if it were right (cut or padded with zeros) so that the rest
+    // of the file is still checked; problems inside it are the same problem.
+    let covered = |issue: &SceneIssue| {
+        shape_paths.iter().any(|p| {
+            issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with('['))
+        })
+    };
     match result {
         Ok(desc) => match crate::validate::validate(&desc) {
             Ok(mut warnings) if issues.is_empty() => {
@@ -81,18 +88,11 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
                 });
             }
             Ok(_) => {}
-            Err(errors) => issues.extend(errors),
+            Err(errors) => issues.extend(errors.into_iter().filter(|i| !covered(i))),
         },
         Err(raws) => {
-            for raw in raws {
-                let issue = raw.into_issue(&tree, &lines, text);
-                let covered = shape_paths.iter().any(|p| {
-                    issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with('['))
-                });
-                if !covered {
-                    issues.push(issue);
-                }
-            }
+            let raws = raws.into_iter().map(|raw| raw.into_issue(&tree, &lines, text));
+            issues.extend(raws.filter(|i| !covered(i)));
         }
     }
     for issue in &mut issues {
@@ -220,6 +220,10 @@ fn read_toml(text: &str) -> Read {
         dedup(&mut raws);
         return Read { tree, result: Err(raws) };
     }
+    let mut root = root;
+    for (key, value) in root.get_mut().iter_mut() {
+        repair_toml(value, key.get_ref());
+    }
     let whole = match SceneDesc::deserialize(toml::de::Deserializer::from(root.clone())) {
         Ok(desc) => return Read { tree, result: Ok(desc) },
         Err(e) => RawError::toml(&e, text),
@@ -235,6 +239,47 @@ fn read_toml(text: &str) -> Read {
     dedup(&mut raws);
     raws.sort_by_key(|r| r.offset);
     Read { tree, result: Err(raws) }
+}
+
+/// Cuts or pads (with zeros) the fixed-length lists of the wrong length, see [`FIXED_LENGTH`].
+fn repair_toml(value: &mut Spanned<DeValue<'_>>, path: &str) {
+    let span = value.span();
+    let fixed = match value.get_mut() {
+        DeValue::Table(table) => {
+            for (key, item) in table.iter_mut() {
+                repair_toml(item, &format!("{path}.{}", key.get_ref()));
+            }
+            None
+        }
+        DeValue::Array(items) => {
+            for (i, item) in items.iter_mut().enumerate() {
+                repair_toml(item, &format!("{path}[{i}]"));
+            }
+            match fixed_length(path) {
+                Some(n) if items.len() != n => {
+                    let mut fixed = DeArray::new();
+                    for item in items.iter().take(n) {
+                        fixed.push(item.clone());
+                    }
+                    for _ in items.len()..n {
+                        fixed.push(Spanned::new(span.clone(), toml_zero()));
+                    }
+                    Some(fixed)
+                }
+                _ => None,
+            }
+        }
+        _ => None,
+    };
+    if let Some(fixed) = fixed {
+        *value.get_mut() = DeValue::Array(fixed);
+    }
+}
+
+/// The TOML integer 0 (its type has no public constructor).
+fn toml_zero() -> DeValue<'static> {
+    let doc = DeTable::parse("zero = 0").expect("valid TOML");
+    doc.into_inner().get("zero").expect("the key just parsed").get_ref().clone()
 }
 
 /// One document per top-level key (`format` alone, then each other key with `format` left out), and one
@@ -274,15 +319,20 @@ fn toml_sections<'i>(root: &Spanned<DeTable<'i>>) -> Vec<(String, Spanned<DeTabl
 
 fn read_json(text: &str) -> Read {
     let (tree, stop) = locate_json(text);
-    let lines = LineIndex::new(text);
-    let whole = match serde_json::from_str::<SceneDesc>(text) {
+    // The fixed-length lists of the wrong length are cut or padded with zeros, see [`FIXED_LENGTH`]; the
+    // deserializer reads the repaired text, and its offsets are mapped back to the file.
+    let repaired = Repaired::new(text, &tree);
+    let (rtree, rtext) = if repaired.edited { (locate_json(&repaired.text).0, repaired.text.as_str()) } else { (tree.clone(), text) };
+    let lines = LineIndex::new(rtext);
+    let back = |raw: RawError| RawError { offset: raw.offset.map(|o| repaired.original(o)), ..raw };
+    let whole = match serde_json::from_str::<SceneDesc>(rtext) {
         Ok(desc) => return Read { tree, result: Ok(desc) },
-        Err(e) => RawError::json(&e, &lines),
+        Err(e) => back(RawError::json(&e, &lines)),
     };
     let mut raws = vec![whole];
-    if stop.is_none() && tree.nodes[0].kind == NodeKind::Table {
-        for (section, prefix, body, suffix) in json_sections(&tree, text) {
-            let doc = format!("{prefix}{}{suffix}", &text[body.clone()]);
+    if stop.is_none() && rtree.nodes[0].kind == NodeKind::Table {
+        for (section, prefix, body, suffix) in json_sections(&rtree, rtext) {
+            let doc = format!("{prefix}{}{suffix}", &rtext[body.clone()]);
             if let Err(e) = serde_json::from_str::<SceneDesc>(&doc) {
                 let mut raw = RawError::json(&e, &LineIndex::new(&doc));
                 if foreign(&section, &raw.message) {
@@ -293,13 +343,65 @@ fn read_json(text: &str) -> Read {
                     let inner = o.saturating_sub(prefix.len()).min(body.len().saturating_sub(1));
                     body.start + inner
                 });
-                raws.push(raw);
+                raws.push(back(raw));
             }
         }
     }
     dedup(&mut raws);
     raws.sort_by_key(|r| r.offset);
     Read { tree, result: Err(raws) }
+}
+
+/// JSON text with the fixed-length lists of the wrong length replaced, and the way back to the file.
+struct Repaired {
+    text: String,
+    edited: bool,
+    /// (start in `text`, start in the file, length in `text`, whether the piece was replaced).
+    pieces: Vec<(usize, usize, usize, bool)>,
+}
+
+impl Repaired {
+    fn new(text: &str, tree: &SpanTree) -> Self {
+        // Innermost lists are never inside another fixed-length list, so the edits do not overlap.
+        let mut edits: Vec<(Range<usize>, String)> = Vec::new();
+        for (id, node) in tree.nodes.iter().enumerate() {
+            let Some(n) = fixed_length(&node.path) else { continue };
+            if node.kind != NodeKind::Array || node.children == n {
+                continue;
+            }
+            let mut items: Vec<&str> =
+                tree.nodes.iter().filter(|c| c.parent == Some(id)).take(n).map(|c| &text[c.span.clone()]).collect();
+            items.resize(n, "0");
+            edits.push((node.span.clone(), format!("[{}]", items.join(", "))));
+        }
+        edits.sort_by_key(|(r, _)| r.start);
+        let mut out = String::with_capacity(text.len());
+        let mut pieces = Vec::new();
+        let mut at = 0;
+        for (range, replacement) in &edits {
+            if range.start < at {
+                continue;
+            }
+            pieces.push((out.len(), at, range.start - at, false));
+            out.push_str(&text[at..range.start]);
+            pieces.push((out.len(), range.start, replacement.len(), true));
+            out.push_str(replacement);
+            at = range.end;
+        }
+        pieces.push((out.len(), at, text.len() - at, false));
+        out.push_str(&text[at..]);
+        Self { text: out, edited: !edits.is_empty(), pieces }
+    }
+
+    /// The file offset of an offset in the repaired text (a replaced list maps to its start).
+    fn original(&self, offset: usize) -> usize {
+        let i = self.pieces.partition_point(|&(start, ..)| start <= offset).saturating_sub(1);
+        match self.pieces.get(i) {
+            Some(&(start, file, len, false)) => file + (offset - start).min(len),
+            Some(&(_, file, _, true)) => file,
+            None => offset,
+        }
+    }
 }
 
 /// The JSON counterpart of [`toml_sections`]: (section, text before, span of the copied value, text after).
@@ -342,6 +444,12 @@ const FIXED_LENGTH: &[(&str, usize, &str)] = &[
     ("collider[].shape.plane.normal", 3, "numbers [x, y, z]"),
     ("force[].wind.velocity", 3, "numbers [x, y, z]"),
 ];
+
+/// The length a list at `path` must have, if it is one of [`FIXED_LENGTH`].
+fn fixed_length(path: &str) -> Option<usize> {
+    let pattern = path_pattern(path);
+    FIXED_LENGTH.iter().find(|(p, _, _)| *p == pattern).map(|&(_, n, _)| n)
+}
 
 fn shape_issues(tree: &SpanTree) -> Vec<SceneIssue> {
     let mut issues = Vec::new();
