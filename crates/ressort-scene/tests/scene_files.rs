@@ -253,7 +253,7 @@ fn places_point_at_the_value_or_its_table() {
     assert_eq!(got, [("particles[0]", Some(2), Some(1)), ("particles[1]", Some(10), Some(3))], "{err}");
 
     let err = json_err("{\n  \"format\": 1,\n  \"particles\": [\n    {\"name\": \"p\", \"positions\": [[0, 0, 0]], \"mass\": 1, \"extra\": 2}\n  ]\n}");
-    assert_eq!((err.issues[0].path.as_str(), err.issues[0].line, err.issues[0].column), ("particles[0]", Some(4), Some(55)), "{err}");
+    assert_eq!((err.issues[0].path.as_str(), err.issues[0].line, err.issues[0].column), ("particles[0]", Some(4), Some(56)), "{err}");
 
     // Syntax errors have a place too.
     let err = toml_err("format = 1\n[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]\nmass = 1\n");
