@@ -138,10 +138,11 @@ impl System for MechanicalSystem {
     fn eval(&self, state: &State, rate: &mut StateDot) {
         self.total_forces(state, &mut rate.particle_dv);
         // A pinned point has inverse mass 0: no acceleration and no position rate.
-        for i in 0..self.particle_inv_mass.len() {
-            let inv_mass = self.particle_inv_mass[i];
-            rate.particle_dv[i] *= inv_mass;
-            rate.particle_dx[i] = if inv_mass == 0.0 { DVec3::ZERO } else { state.particle_v[i] };
+        let n = self.particle_inv_mass.len();
+        let (dv, dx, v) = (&mut rate.particle_dv[..n], &mut rate.particle_dx[..n], &state.particle_v[..n]);
+        for (i, &inv_mass) in self.particle_inv_mass.iter().enumerate() {
+            dv[i] *= inv_mass;
+            dx[i] = if inv_mass == 0.0 { DVec3::ZERO } else { v[i] };
         }
     }
 

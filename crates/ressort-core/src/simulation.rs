@@ -240,7 +240,13 @@ impl Simulation {
                             speed(a).total_cmp(&speed(b))
                         })
                         .unwrap_or(0);
-                    return Err(StepError::Unstable { time: self.state.time, energy, initial_energy, particle, advice: None });
+                    return Err(StepError::Unstable {
+                        time: self.state.time,
+                        energy,
+                        initial_energy,
+                        particle,
+                        advice: None,
+                    });
                 }
             }
         }

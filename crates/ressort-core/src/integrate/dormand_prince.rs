@@ -52,6 +52,8 @@ pub struct DormandPrince {
     /// Whether `k[0]` holds `F` at the current state (FSAL).
     first_stage_valid: bool,
     log: Vec<StepLogEntry>,
+    /// Scaled error of each unknown, reused between steps.
+    error_scratch: Vec<Real>,
 }
 
 impl DormandPrince {
@@ -64,6 +66,7 @@ impl DormandPrince {
             next_dt: None,
             first_stage_valid: false,
             log: Vec::new(),
+            error_scratch: Vec::new(),
         }
     }
 
@@ -119,33 +122,39 @@ impl DormandPrince {
         }
     }
 
-    /// `‖Δt Σ eᵢ kᵢ‖` in the weighted RMS norm with scale `atol + rtol · max(|u|, |u'|)`, in one pass.
-    fn error_norm(&self, h: Real, state: &State) -> Real {
+    /// `‖Δt Σ eᵢ kᵢ‖` in the weighted RMS norm with scale `atol + rtol · max(|u|, |u'|)`: one pass that
+    /// writes the scaled errors (vectorises: no reduction), then eight fixed partial sums added in order.
+    fn error_norm(&mut self, h: Real, state: &State) -> Real {
         let (atol, rtol) = (self.options.atol, self.options.rtol);
         let mut sum = 0.0;
         let mut count = 0usize;
-        let blocks = [(&state.particle_x, &self.trial.particle_x, 0), (&state.particle_v, &self.trial.particle_v, 1)];
-        for (u, u_new, block) in blocks {
-            let (u, u_new) = (flat(u), flat(u_new));
+        for block in 0..2 {
+            fn pick(s: &State, block: usize) -> &[Real] {
+                flat(if block == 0 { &s.particle_x } else { &s.particle_v })
+            }
+            let (u, u_new) = (pick(state, block), pick(&self.trial, block));
             let len = u.len();
-            let (u, u_new) = (&u[..len], &u_new[..len]);
+            let u_new = &u_new[..len];
             let k: [&[Real]; 7] = std::array::from_fn(|s| {
                 &flat(if block == 0 { &self.k[s].particle_dx } else { &self.k[s].particle_dv })[..len]
             });
             let [k0, _, k2, k3, k4, k5, k6] = k;
-            // Eight independent partial sums, added in a fixed order: vectorises, and stays deterministic.
+            self.error_scratch.resize(len, 0.0);
+            let ratio = &mut self.error_scratch[..len];
+            for j in 0..len {
+                let e = h * (E[0] * k0[j] + E[2] * k2[j] + E[3] * k3[j] + E[4] * k4[j] + E[5] * k5[j] + E[6] * k6[j]);
+                ratio[j] = e / (atol + rtol * u[j].abs().max(u_new[j].abs()));
+            }
             let mut partial = [0.0; 8];
-            let mut start = 0;
-            while start < len {
-                let lanes = 8.min(len - start);
-                for (lane, acc) in partial.iter_mut().enumerate().take(lanes) {
-                    let j = start + lane;
-                    let e =
-                        h * (E[0] * k0[j] + E[2] * k2[j] + E[3] * k3[j] + E[4] * k4[j] + E[5] * k5[j] + E[6] * k6[j]);
-                    let ratio = e / (atol + rtol * u[j].abs().max(u_new[j].abs()));
-                    *acc += ratio * ratio;
+            let chunks = ratio.chunks_exact(8);
+            let rest = chunks.remainder();
+            for chunk in chunks {
+                for (acc, r) in partial.iter_mut().zip(chunk) {
+                    *acc += r * r;
                 }
-                start += lanes;
+            }
+            for (acc, r) in partial.iter_mut().zip(rest) {
+                *acc += r * r;
             }
             sum += partial.iter().sum::<Real>();
             count += len;
