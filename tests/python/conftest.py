@@ -33,3 +33,104 @@ def make_chain():
 @pytest.fixture
 def make_grid():
     return grid
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# Scenes, bakes and the command line (test_scenes, test_cli, test_bake, test_kill_resume, test_scene_fuzz).
+
+import hashlib  # noqa: E402
+import json  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[2]
+SCENES_DIR = REPO / "scenes"
+BAD_SCENES_DIR = REPO / "crates" / "ressort-scene" / "tests" / "scenes" / "bad"
+
+
+def canonical_scenes() -> list[Path]:
+    """The scenes of scenes/*.toml, each with an [expect] block."""
+    return sorted(SCENES_DIR.glob("*.toml"))
+
+
+def run_cli(*args, timeout: float = 120, cwd: Path | None = None) -> subprocess.CompletedProcess:
+    """Runs ``python -m ressort.cli ARGS`` in a subprocess; whatever happens, no Python traceback is printed."""
+    result = subprocess.run(
+        [sys.executable, "-m", "ressort.cli", *map(str, args)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=cwd,
+        stdin=subprocess.DEVNULL,
+    )
+    assert "Traceback" not in result.stdout + result.stderr, result.stdout + result.stderr
+    return result
+
+
+def net_scene(
+    n: int,
+    integrator: str = "implicit_euler",
+    duration: float = 1.0,
+    fps: float = 60,
+    spacing: float = 0.05,
+    stiffness: float = 400.0,
+    mass: float = 0.002,
+    damping: float = 0.02,
+    **settings,
+) -> dict:
+    """A scene dict: an n × n net in the plane y = 1 (structural and shear springs), two corners pinned."""
+    idx = np.arange(n * n).reshape(n, n)
+    x = np.column_stack([np.tile(np.arange(n), n) * spacing, np.ones(n * n), np.repeat(np.arange(n), n) * spacing])
+    pairs = np.concatenate(
+        [
+            np.stack([idx[:, :-1].ravel(), idx[:, 1:].ravel()], 1),
+            np.stack([idx[:-1, :].ravel(), idx[1:, :].ravel()], 1),
+            np.stack([idx[:-1, :-1].ravel(), idx[1:, 1:].ravel()], 1),
+            np.stack([idx[:-1, 1:].ravel(), idx[1:, :-1].ravel()], 1),
+        ]
+    )
+    net = {
+        "name": "net",
+        "positions": x.tolist(),
+        "springs": pairs.tolist(),
+        "mass": mass,
+        "stiffness": stiffness,
+        "damping": damping,
+        "pins": [0, n - 1],
+    }
+    return {
+        "format": 1,
+        "settings": {"duration": duration, "fps": fps, "integrator": integrator, **settings},
+        "spring_network": [net],
+    }
+
+
+def write_json_scene(path: Path, scene: dict) -> Path:
+    path.write_text(json.dumps(scene))
+    return path
+
+
+def bake_files(out: Path) -> dict[str, bytes]:
+    """Every file of a bake but report.json (whose wall time differs between runs), by relative path."""
+    return {
+        p.relative_to(out).as_posix(): p.read_bytes()
+        for p in sorted(out.rglob("*"))
+        if p.is_file() and p.relative_to(out).as_posix() != "report.json"
+    }
+
+
+def read_manifest(out: Path) -> dict:
+    return json.loads((out / "manifest.json").read_text())
+
+
+def sha256_of(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.fixture(scope="session")
+def demo_bake(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
+    """``ressort demo -o DIR``, baked once per session."""
+    out = tmp_path_factory.mktemp("demo") / "demo"
+    result = run_cli("demo", "-o", out, "--quiet")
+    return out, result

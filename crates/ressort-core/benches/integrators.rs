@@ -1,7 +1,7 @@
 //! Whole-step kernels: the 100-mass chain under Dormand–Prince (the scipy comparison's Rust side), and one
 //! fixed step of each scheme on a 64×64 spring grid.
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use ressort_core::math::DVec3;
 use ressort_core::model::{Gravity, Springs};
 use ressort_core::{ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation, State};
@@ -54,10 +54,15 @@ fn bench(c: &mut Criterion) {
             sim.stats().function_evaluations
         })
     });
+    // One step from the initial state of a 64×64 grid (the set-up, not timed, builds a fresh simulation).
     for kind in IntegratorKind::ALL.into_iter().filter(|k| !k.is_adaptive()) {
-        let (system, state) = grid(64);
-        let mut sim = Simulation::new(Box::new(system), state, kind, &IntegratorOptions::default(), 1e-4, 1).unwrap();
-        c.bench_function(&format!("grid_64x64_one_step_{kind}"), |b| b.iter(|| sim.step().unwrap()));
+        let setup = || {
+            let (system, state) = grid(64);
+            Simulation::new(Box::new(system), state, kind, &IntegratorOptions::default(), 1e-4, 1).unwrap()
+        };
+        c.bench_function(&format!("grid_64x64_one_step_{kind}"), |b| {
+            b.iter_batched(setup, |mut sim| sim.step().unwrap(), BatchSize::LargeInput)
+        });
     }
 }
 

@@ -51,8 +51,11 @@ pub fn scene_error(error: &ressort_scene::SceneError) -> PyErr {
 /// A failed frame: `StepError` with `.frame`, `.substep`, `.object`, `.element`.
 pub fn world_step_error(error: &ressort_core::WorldStepError) -> PyErr {
     Python::attach(|py| {
-        let name =
-            if matches!(error.error, ressort_core::StepError::LinearSolve { .. }) { "ConvergenceError" } else { "StepError" };
+        let name = if matches!(error.error, ressort_core::StepError::LinearSolve { .. }) {
+            "ConvergenceError"
+        } else {
+            "StepError"
+        };
         let build = || -> PyResult<PyErr> {
             let instance = class(py, name)?.call1((error.to_string(),))?;
             instance.setattr("frame", error.frame)?;

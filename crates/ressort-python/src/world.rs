@@ -12,7 +12,12 @@ use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, Sce
 use crate::convert::points_to_numpy;
 use crate::errors::{bake_error, parameter_error, scene_error, world_step_error};
 
-fn overrides(integrator: Option<String>, substeps: Option<usize>, frames: Option<usize>, threads: Option<usize>) -> Overrides {
+fn overrides(
+    integrator: Option<String>,
+    substeps: Option<usize>,
+    frames: Option<usize>,
+    threads: Option<usize>,
+) -> Overrides {
     Overrides { integrator, substeps, frames, threads }
 }
 
@@ -78,8 +83,11 @@ pub struct World {
 impl World {
     fn build(scene: ValidScene, source: Vec<u8>, path: Option<PathBuf>, overrides: Overrides) -> PyResult<Self> {
         let (world, settings) = build_world(&scene, &overrides).map_err(|e| scene_error(&e))?;
-        let warnings =
-            scene.warnings.iter().map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string()).collect();
+        let warnings = scene
+            .warnings
+            .iter()
+            .map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string())
+            .collect();
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 
@@ -130,7 +138,10 @@ impl World {
                     file: "<dict>".into(),
                     issues: vec![ressort_scene::SceneIssue {
                         path: String::new(),
-                        message: format!("the scene cannot be written as JSON: {} (NaN and infinity are not valid values)", e.value(py)),
+                        message: format!(
+                            "the scene cannot be written as JSON: {} (NaN and infinity are not valid values)",
+                            e.value(py)
+                        ),
                         line: None,
                         column: None,
                     }],
@@ -199,7 +210,8 @@ impl World {
     #[pyo3(signature = (out_dir, force=false))]
     fn bake<'py>(&self, py: Python<'py>, out_dir: PathBuf, force: bool) -> PyResult<Bound<'py, PyDict>> {
         let (scene, source, path, o) = (&self.scene, &self.source, self.path.as_deref(), &self.overrides);
-        let mut baker = py.detach(|| Baker::create(&out_dir, scene, source, path, o, force)).map_err(|e| bake_error(&e))?;
+        let mut baker =
+            py.detach(|| Baker::create(&out_dir, scene, source, path, o, force)).map_err(|e| bake_error(&e))?;
         while !baker.is_complete() {
             py.detach(|| baker.step().map(|_| ())).map_err(|e| bake_error(&e))?;
             py.check_signals()?;

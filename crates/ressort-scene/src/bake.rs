@@ -214,7 +214,8 @@ fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<(usize, SimulationChec
     if sha256_hex(body).as_bytes() != digest {
         return Err(corrupt("checkpoint fails its checksum"));
     }
-    let values: Vec<f64> = body[8..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
+    let values: Vec<f64> =
+        body[8..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
     let mut it = values.into_iter();
     let mut next = || it.next().ok_or_else(|| corrupt("checkpoint is truncated"));
     let frame = next()? as usize;
@@ -296,7 +297,9 @@ impl Baker {
             format_version: BAKE_FORMAT_VERSION,
             engine_version: env!("CARGO_PKG_VERSION").into(),
             scene: SceneEntry {
-                path: scene_path.map(|p| fs::canonicalize(p).unwrap_or(p.to_path_buf()).display().to_string()).unwrap_or_default(),
+                path: scene_path
+                    .map(|p| fs::canonicalize(p).unwrap_or(p.to_path_buf()).display().to_string())
+                    .unwrap_or_default(),
                 copy: copy.into(),
                 sha256: scene.source_hash.clone(),
             },
@@ -345,7 +348,8 @@ impl Baker {
         }
         let scene = load_scene_file(&scene_path).map_err(BakeError::Scene)?;
         let o = &manifest.overrides;
-        let overrides = Overrides { integrator: o.integrator.clone(), substeps: o.substeps, frames: o.frames, threads: None };
+        let overrides =
+            Overrides { integrator: o.integrator.clone(), substeps: o.substeps, frames: o.frames, threads: None };
         let settings = run_settings(&scene, &overrides).map_err(BakeError::Scene)?;
         if settings != manifest.settings {
             return Err(BakeError::Changed { what: "the run settings differ from the manifest's".into() });
@@ -354,7 +358,10 @@ impl Baker {
         let good = manifest.frames.iter().take_while(|f| frame_is_intact(dir, f)).count();
         manifest.frames.truncate(good);
         let Some(last) = manifest.frames.last().map(|f| f.index) else {
-            return Err(BakeError::NotABake { path: dir.to_path_buf(), reason: "no complete frame to resume from".into() });
+            return Err(BakeError::NotABake {
+                path: dir.to_path_buf(),
+                reason: "no complete frame to resume from".into(),
+            });
         };
         let checkpoint_path = dir.join(checkpoint_name(last));
         let bytes = fs::read(&checkpoint_path).map_err(io_error(&checkpoint_path))?;

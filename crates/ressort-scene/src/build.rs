@@ -5,12 +5,12 @@ use glam::DVec3;
 use ressort_core::collide::PlaneCollider;
 use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{
-    ForceModel, FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, ObjectKind, Simulation, State, World,
-    WorldObject,
+    ForceModel, FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, ObjectKind, Simulation, State,
+    World, WorldObject,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::desc::{ShapeDesc, SceneDesc};
+use crate::desc::{SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::parse::ValidScene;
 
@@ -234,6 +234,11 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
             _ => None,
         })
         .collect();
-    let world = World::new(simulation, assembly.objects, colliders, FrameSettings { fps: settings.fps, substeps: settings.substeps });
+    let world = World::new(
+        simulation,
+        assembly.objects,
+        colliders,
+        FrameSettings { fps: settings.fps, substeps: settings.substeps },
+    );
     Ok((world, settings))
 }

@@ -49,9 +49,18 @@ pub fn load_scene_file(path: &Path) -> Result<ValidScene, SceneError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| SceneError {
         file: file.clone(),
-        issues: vec![SceneIssue { path: String::new(), message: format!("cannot read the file: {e}"), line: None, column: None }],
+        issues: vec![SceneIssue {
+            path: String::new(),
+            message: format!("cannot read the file: {e}"),
+            line: None,
+            column: None,
+        }],
     })?;
-    let format = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) { SceneFormat::Json } else { SceneFormat::Toml };
+    let format = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json")) {
+        SceneFormat::Json
+    } else {
+        SceneFormat::Toml
+    };
     let mut scene = load_scene_str(&text, &file, format)?;
     scene.base_dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
     Ok(scene)
@@ -69,9 +78,9 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
     // A list of the wrong length was read as if it were right (cut or padded with zeros) so that the rest
     // of the file is still checked; problems inside it are the same problem.
     let covered = |issue: &SceneIssue| {
-        shape_paths.iter().any(|p| {
-            issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with('['))
-        })
+        shape_paths
+            .iter()
+            .any(|p| issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with('[')))
     };
     match result {
         Ok(desc) => match crate::validate::validate(&desc) {
@@ -133,13 +142,15 @@ struct RawError {
     message: String,
     /// The span text of a TOML duplicate key, to name it.
     key: Option<String>,
+    /// A syntax error is shown where the parser stopped; a type error at the start of the value.
+    syntax: bool,
 }
 
 impl RawError {
     fn toml(e: &toml::de::Error, text: &str) -> Self {
         let span = e.span();
         let key = span.as_ref().and_then(|s| text.get(s.clone())).map(str::to_string);
-        RawError { offset: span.map(|s| s.start), message: e.message().to_string(), key }.placed()
+        RawError { offset: span.map(|s| s.start), message: e.message().to_string(), key, syntax: false }.placed()
     }
 
     /// A missing `format` has no place in the file.
@@ -158,7 +169,8 @@ impl RawError {
             Some(i) if e.line() > 0 => full[..i].to_string(),
             _ => full,
         };
-        RawError { offset, message, key: None }.placed()
+        let syntax = matches!(e.classify(), serde_json::error::Category::Syntax | serde_json::error::Category::Eof);
+        RawError { offset, message, key: None, syntax }.placed()
     }
 
     fn into_issue(self, tree: &SpanTree, lines: &LineIndex<'_>, text: &str) -> SceneIssue {
@@ -170,6 +182,7 @@ impl RawError {
         let node = &tree.nodes[id];
         let (path_id, at) = match hit {
             Hit::Key => (id, offset_of_key(tree, id, offset)),
+            Hit::Value if self.syntax => (id, offset),
             Hit::Value => (id, node.span.start),
             Hit::Near => {
                 let own = node.header || lines.same_line(node.span.start, offset);
@@ -177,13 +190,22 @@ impl RawError {
             }
         };
         let mut message = tidy(&self.message);
+        let mut path = tree.nodes[path_id].path.clone();
+        let pattern = path_pattern(&path);
+        // serde_json reads `"shape": {}` as a syntax error; the JSON locator has read the file, so it is not.
+        if message == "expected value" && pattern == "collider[].shape" && tree.nodes[path_id].children == 0 {
+            message = SHAPE.into();
+        }
+        if message == SHAPE && pattern == "collider[]" {
+            path.push_str(".shape");
+        }
         if message == "duplicate key" {
             if let Some(key) = self.key.filter(|k| !k.is_empty() && !k.contains('\n')) {
                 message = format!("duplicate key {:?}", key.trim_matches(['"', '\'']));
             }
         }
         let (line, column) = lines.line_column(at.min(text.len()));
-        SceneIssue { path: tree.nodes[path_id].path.clone(), message, line: Some(line), column: Some(column) }
+        SceneIssue { path, message, line: Some(line), column: Some(column) }
     }
 }
 
@@ -216,9 +238,11 @@ fn read_toml(text: &str) -> Read {
     let (root, syntax) = DeTable::parse_recoverable(text);
     let tree = SpanTree::from_toml(&root, text);
     if !syntax.is_empty() {
-        let mut raws: Vec<RawError> = syntax.iter().map(|e| RawError::toml(e, text)).collect();
+        let mut raws: Vec<RawError> =
+            syntax.iter().map(|e| RawError { syntax: true, ..RawError::toml(e, text) }).collect();
         dedup(&mut raws);
-        return Read { tree, result: Err(raws) };
+        raws.sort_by_key(|r| r.offset);
+        return Read { tree, result: Err(first_per_table(raws, text)) };
     }
     let mut root = root;
     for (key, value) in root.get_mut().iter_mut() {
@@ -239,6 +263,26 @@ fn read_toml(text: &str) -> Read {
     dedup(&mut raws);
     raws.sort_by_key(|r| r.offset);
     Read { tree, result: Err(raws) }
+}
+
+/// The parser recovers from a syntax error, but what follows in the same table is often reported again in
+/// other words: keep the first error, then only errors after a later `[table]` header.
+fn first_per_table(raws: Vec<RawError>, text: &str) -> Vec<RawError> {
+    let mut kept: Vec<RawError> = Vec::new();
+    for raw in raws {
+        let fresh = match (kept.last().and_then(|k| k.offset), raw.offset) {
+            (None, _) => kept.is_empty(),
+            (Some(_), None) => false,
+            (Some(a), Some(b)) => {
+                let between = text.get(a.min(b)..b.max(a)).unwrap_or_default();
+                between.lines().skip(1).any(|l| l.trim_start().starts_with('['))
+            }
+        };
+        if fresh {
+            kept.push(raw);
+        }
+    }
+    kept
 }
 
 /// Cuts or pads (with zeros) the fixed-length lists of the wrong length, see [`FIXED_LENGTH`].
@@ -322,26 +366,32 @@ fn read_json(text: &str) -> Read {
     // The fixed-length lists of the wrong length are cut or padded with zeros, see [`FIXED_LENGTH`]; the
     // deserializer reads the repaired text, and its offsets are mapped back to the file.
     let repaired = Repaired::new(text, &tree);
-    let (rtree, rtext) = if repaired.edited { (locate_json(&repaired.text).0, repaired.text.as_str()) } else { (tree.clone(), text) };
+    let (rtree, rtext) =
+        if repaired.edited { (locate_json(&repaired.text).0, repaired.text.as_str()) } else { (tree.clone(), text) };
     let lines = LineIndex::new(rtext);
     let back = |raw: RawError| RawError { offset: raw.offset.map(|o| repaired.original(o)), ..raw };
     let whole = match serde_json::from_str::<SceneDesc>(rtext) {
         Ok(desc) => return Read { tree, result: Ok(desc) },
         Err(e) => back(RawError::json(&e, &lines)),
     };
+    if stop.is_none() && rtree.nodes[0].kind != NodeKind::Table {
+        let message = "a scene is a JSON object: { \"format\": 1, … }".to_string();
+        return Read { tree, result: Err(vec![RawError { offset: None, message, key: None, syntax: false }]) };
+    }
     let mut raws = vec![whole];
-    if stop.is_none() && rtree.nodes[0].kind == NodeKind::Table {
-        for (section, prefix, body, suffix) in json_sections(&rtree, rtext) {
+    if stop.is_none() {
+        for JsonSection { section, key, prefix, body, suffix } in json_sections(&rtree, rtext) {
             let doc = format!("{prefix}{}{suffix}", &rtext[body.clone()]);
             if let Err(e) = serde_json::from_str::<SceneDesc>(&doc) {
                 let mut raw = RawError::json(&e, &LineIndex::new(&doc));
                 if foreign(&section, &raw.message) {
                     continue;
                 }
-                // Back to offsets of the file: the body was copied from `body`.
-                raw.offset = raw.offset.map(|o| {
-                    let inner = o.saturating_sub(prefix.len()).min(body.len().saturating_sub(1));
-                    body.start + inner
+                // Back to offsets of the file: the prefix holds a copy of the key (after `{`), the body a copy
+                // of the value.
+                raw.offset = raw.offset.map(|o| match key.clone() {
+                    Some(key) if o < prefix.len() => key.start + o.saturating_sub(1).min(key.len().saturating_sub(1)),
+                    _ => body.start + o.saturating_sub(prefix.len()).min(body.len().saturating_sub(1)),
                 });
                 raws.push(back(raw));
             }
@@ -404,30 +454,39 @@ impl Repaired {
     }
 }
 
-/// The JSON counterpart of [`toml_sections`]: (section, text before, span of the copied value, text after).
-fn json_sections(tree: &SpanTree, text: &str) -> Vec<(String, String, Range<usize>, &'static str)> {
+/// A top-level value or one item of a top-level array, to be read alone as `prefix + body + suffix`.
+struct JsonSection {
+    section: String,
+    /// The key in the file (copied into `prefix` after its `{`).
+    key: Option<Range<usize>>,
+    prefix: String,
+    body: Range<usize>,
+    suffix: &'static str,
+}
+
+/// The JSON counterpart of [`toml_sections`].
+fn json_sections(tree: &SpanTree, text: &str) -> Vec<JsonSection> {
     let children = |id: usize| tree.nodes.iter().enumerate().filter(move |(_, n)| n.parent == Some(id));
     let mut docs = Vec::new();
     let mut has_format = false;
     for (id, node) in children(0) {
         let Some(key) = node.key.clone() else { continue };
-        let key_text = &text[key];
-        if node.path == "format" {
-            has_format = true;
-            docs.push(("format".to_string(), format!("{{{key_text}:"), node.span.clone(), "}"));
-            continue;
-        }
+        let key_text = &text[key.clone()];
+        let section = node.path.clone();
+        has_format |= section == "format";
         let items: Vec<&crate::spans::SpanNode> = children(id).map(|(_, n)| n).collect();
         if node.kind == NodeKind::Array && items.len() > 1 && items.iter().all(|n| n.kind == NodeKind::Table) {
             for item in items {
-                docs.push((node.path.clone(), format!("{{{key_text}:["), item.span.clone(), "]}"));
+                let (prefix, body) = (format!("{{{key_text}:["), item.span.clone());
+                docs.push(JsonSection { section: section.clone(), key: Some(key.clone()), prefix, body, suffix: "]}" });
             }
         } else {
-            docs.push((node.path.clone(), format!("{{{key_text}:"), node.span.clone(), "}"));
+            let (prefix, body) = (format!("{{{key_text}:"), node.span.clone());
+            docs.push(JsonSection { section, key: Some(key), prefix, body, suffix: "}" });
         }
     }
     if !has_format {
-        docs.push(("format".to_string(), "{".to_string(), 0..0, "}"));
+        docs.push(JsonSection { section: "format".into(), key: None, prefix: "{".into(), body: 0..0, suffix: "}" });
     }
     docs
 }
@@ -494,12 +553,17 @@ fn expected(s: &str) -> String {
 
 /// Serde's description of a value it got.
 fn found(s: &str) -> String {
-    let ticked = |prefix: &str| s.strip_prefix(prefix).and_then(|r| r.strip_prefix('`')).and_then(|r| r.split_once('`'));
+    let ticked =
+        |prefix: &str| s.strip_prefix(prefix).and_then(|r| r.strip_prefix('`')).and_then(|r| r.split_once('`'));
     if let Some((v, rest)) = ticked("integer ") {
-        return if rest.contains("i128") { format!("the integer {v} (out of range)") } else { format!("the integer {v}") };
+        return if rest.contains("i128") {
+            format!("the integer {v} (out of range)")
+        } else {
+            format!("the integer {v}")
+        };
     }
     if let Some((v, _)) = ticked("floating point ") {
-        return format!("the number {v}");
+        return format!("the number {}", if v == "NaN" { "nan" } else { v });
     }
     if let Some((v, _)) = ticked("boolean ") {
         return v.to_string();
@@ -513,8 +577,15 @@ fn found(s: &str) -> String {
     }
 }
 
+/// What a collider shape looks like (`ShapeDesc` is the only enum of the format).
+const SHAPE: &str = "expected a table with exactly one of plane, sphere, box, capsule, mesh, e.g. { plane = { normal \
+                     = [0, 1, 0] } }";
+
 /// Serde's messages in the words of the validator.
 fn tidy(message: &str) -> String {
+    if message.starts_with("wanted exactly 1 element") || message.ends_with("unit variant, expected newtype variant") {
+        return SHAPE.into();
+    }
     if let Some(rest) = message.strip_prefix("unknown field `") {
         if let Some((name, tail)) = rest.split_once('`') {
             let valid = backticked(tail);
@@ -570,13 +641,19 @@ mod tests {
         );
         assert_eq!(tidy("missing field `mass`"), "missing field \"mass\"");
         assert_eq!(tidy("invalid type: string \"a\", expected f64"), "expected a number, found the string \"a\"");
-        assert_eq!(tidy("invalid type: floating point `1.5`, expected i64"), "expected an integer, found the number 1.5");
+        assert_eq!(
+            tidy("invalid type: floating point `1.5`, expected i64"),
+            "expected an integer, found the number 1.5"
+        );
         assert_eq!(
             tidy("invalid type: integer `99999999999999999999` as i128, expected i64"),
             "expected an integer, found the integer 99999999999999999999 (out of range)"
         );
         assert_eq!(tidy("invalid type: map, expected a sequence"), "expected a list, found a table");
-        assert_eq!(tidy("invalid type: integer `3`, expected struct SettingsDesc"), "expected a table, found the integer 3");
+        assert_eq!(
+            tidy("invalid type: integer `3`, expected struct SettingsDesc"),
+            "expected a table, found the integer 3"
+        );
         assert_eq!(tidy("invalid length 2, expected an array of length 3"), "expected a list of 3, found 2 items");
         assert_eq!(tidy("expected newline, `#`"), "expected newline, `#`");
     }

@@ -125,8 +125,11 @@ impl SpanTree {
     /// The node at a byte offset: a key (the problem is in its table), else the innermost value that
     /// contains the offset, else the nearest value before it. Returns the node's index.
     pub fn node_at(&self, offset: usize) -> (usize, Hit) {
-        if let Some((i, _)) =
-            self.nodes.iter().enumerate().find(|(_, n)| n.key.as_ref().is_some_and(|k| k.start <= offset && offset < k.end))
+        if let Some((i, _)) = self
+            .nodes
+            .iter()
+            .enumerate()
+            .find(|(_, n)| n.key.as_ref().is_some_and(|k| k.start <= offset && offset < k.end))
         {
             return (self.nodes[i].parent.unwrap_or(0), Hit::Key);
         }
@@ -135,7 +138,9 @@ impl SpanTree {
             .iter()
             .enumerate()
             .skip(1)
-            .filter(|(_, n)| n.span.start <= offset && (offset < n.span.end || n.span.is_empty() && offset == n.span.start))
+            .filter(|(_, n)| {
+                n.span.start <= offset && (offset < n.span.end || n.span.is_empty() && offset == n.span.start)
+            })
             .min_by_key(|(_, n)| (n.span.len(), usize::MAX - n.depth));
         if let Some((i, _)) = inside {
             return (i, Hit::Value);
@@ -163,7 +168,8 @@ impl SpanTree {
 
     fn add_toml_table(&mut self, id: usize, table: &DeTable<'_>, text: &str) {
         for (key, value) in table.iter() {
-            let child = self.push(id, Segment::Key(key.get_ref()), kind_of(value.get_ref()), value.span(), Some(key.span()));
+            let child =
+                self.push(id, Segment::Key(key.get_ref()), kind_of(value.get_ref()), value.span(), Some(key.span()));
             self.add_toml_value(child, value, text);
         }
     }

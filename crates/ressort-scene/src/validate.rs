@@ -72,6 +72,15 @@ pub(crate) fn num(v: f64) -> String {
     }
 }
 
+/// `1 value`, `2 values`, `3 velocities`.
+fn plural(n: usize, word: &str) -> String {
+    match (n, word.strip_suffix('y')) {
+        (1, _) => format!("1 {word}"),
+        (_, Some(stem)) => format!("{n} {stem}ies"),
+        _ => format!("{n} {word}s"),
+    }
+}
+
 fn vec3(v: &[f64; 3]) -> String {
     format!("[{}, {}, {}]", num(v[0]), num(v[1]), num(v[2]))
 }
@@ -151,7 +160,7 @@ impl Checker {
     }
 
     /// A value for every item or one per item: list length and each value.
-    fn per_item(&mut self, path: &str, v: &PerItem, count: usize, items: &str, rule: Rule, what: &str) {
+    fn per_item(&mut self, path: &str, v: &PerItem, count: usize, item: &str, rule: Rule, what: &str) {
         match v {
             PerItem::One(x) => {
                 self.quantity(path, *x, rule, what);
@@ -161,9 +170,9 @@ impl Checker {
                     self.error(
                         path,
                         format!(
-                            "a list of {} values for {count} {items}; give one value per item, or a single number \
-                             for all",
-                            list.len()
+                            "a list of {} for {}; give one value per {item}, or a single number for all",
+                            plural(list.len(), "value"),
+                            plural(count, item)
                         ),
                     );
                 }
@@ -217,16 +226,12 @@ impl Checker {
         }
         let fixed: Vec<&str> = IntegratorKind::ALL.iter().filter(|k| !k.is_adaptive()).map(|k| k.name()).collect();
         match IntegratorKind::from_name(&a.base) {
-            Err(_) => self.error(
-                format!("{P}.base"),
-                format!("unknown integrator {:?}; valid: {}", a.base, fixed.join(", ")),
-            ),
+            Err(_) => {
+                self.error(format!("{P}.base"), format!("unknown integrator {:?}; valid: {}", a.base, fixed.join(", ")))
+            }
             Ok(kind) if kind.is_adaptive() => self.error(
                 format!("{P}.base"),
-                format!(
-                    "{kind} is adaptive; step_doubling wraps a fixed-step scheme (valid: {})",
-                    fixed.join(", ")
-                ),
+                format!("{kind} is adaptive; step_doubling wraps a fixed-step scheme (valid: {})", fixed.join(", ")),
             ),
             Ok(_) => {}
         }
@@ -307,10 +312,13 @@ impl Checker {
         positions: &[[f64; 3]],
         velocities: Option<&Vec<[f64; 3]>>,
         mass: &PerItem,
-        items: &str,
+        item: &str,
     ) -> bool {
         if positions.is_empty() {
-            self.error(format!("{path}.positions"), format!("the list is empty; give at least one position [x, y, z] [m]"));
+            self.error(
+                format!("{path}.positions"),
+                "the list is empty; give at least one position [x, y, z] [m]",
+            );
         }
         let mut finite = true;
         for (k, p) in positions.iter().enumerate() {
@@ -321,9 +329,9 @@ impl Checker {
                 self.error(
                     format!("{path}.velocities"),
                     format!(
-                        "{} velocities for {} positions; give one per position, or leave velocities out (zero)",
-                        velocities.len(),
-                        positions.len()
+                        "{} for {}; give one per position, or leave velocities out (zero)",
+                        plural(velocities.len(), "velocity"),
+                        plural(positions.len(), "position")
                     ),
                 );
             }
@@ -331,16 +339,16 @@ impl Checker {
                 self.finite3(&format!("{path}.velocities[{k}]"), v, "a velocity [m/s]");
             }
         }
-        self.per_item(&format!("{path}.mass"), mass, positions.len(), items, Rule::Positive, "a mass [kg]");
+        self.per_item(&format!("{path}.mass"), mass, positions.len(), item, Rule::Positive, "a mass [kg]");
         finite
     }
 
     fn particles(&mut self, path: &str, p: &ParticlesDesc) {
-        self.points(path, &p.positions, p.velocities.as_ref(), &p.mass, "particles");
+        self.points(path, &p.positions, p.velocities.as_ref(), &p.mass, "particle");
     }
 
     fn spring_network(&mut self, path: &str, n: &SpringNetworkDesc) {
-        let finite = self.points(path, &n.positions, n.velocities.as_ref(), &n.mass, "points");
+        let finite = self.points(path, &n.positions, n.velocities.as_ref(), &n.mass, "point");
         let count = n.positions.len();
         let index_ok = |i: i64| usize::try_from(i).is_ok_and(|i| i < count);
         let range = if count == 0 { "none (no positions)".to_string() } else { format!("0 to {}", count - 1) };
@@ -376,10 +384,9 @@ impl Checker {
                 }
             }
             match seen.get(&(a.min(b), a.max(b))) {
-                Some(first) => self.warn(
-                    &spath,
-                    format!("[{a}, {b}] repeats springs[{first}]: the two springs act together"),
-                ),
+                Some(first) => {
+                    self.warn(&spath, format!("[{a}, {b}] repeats springs[{first}]: the two springs act together"))
+                }
                 None => {
                     seen.insert((a.min(b), a.max(b)), k);
                 }
@@ -389,18 +396,32 @@ impl Checker {
             self.warn(format!("{path}.springs"), "no springs: the points move as free particles");
         }
         let springs = n.springs.len();
-        self.per_item(&format!("{path}.stiffness"), &n.stiffness, springs, "springs", Rule::NonNegative, "a stiffness [N/m]");
+        self.per_item(
+            &format!("{path}.stiffness"),
+            &n.stiffness,
+            springs,
+            "spring",
+            Rule::NonNegative,
+            "a stiffness [N/m]",
+        );
         if let Some(damping) = &n.damping {
-            self.per_item(&format!("{path}.damping"), damping, springs, "springs", Rule::NonNegative, "a damping [N·s/m]");
+            self.per_item(
+                &format!("{path}.damping"),
+                damping,
+                springs,
+                "spring",
+                Rule::NonNegative,
+                "a damping [N·s/m]",
+            );
         }
         if let Some(rest) = &n.rest_lengths {
             self.per_item(
                 &format!("{path}.rest_lengths"),
                 rest,
                 springs,
-                "springs",
+                "spring",
                 Rule::Positive,
-                "a rest length [m] (zero-length springs are not supported)",
+                "a rest length [m]",
             );
         }
         let mut pinned: HashMap<i64, usize> = HashMap::new();
@@ -489,10 +510,20 @@ impl Checker {
                     ),
                 );
             }
-            self.quantity(&format!("{path}.wind.coefficient"), wind.coefficient, Rule::NonNegative, "the coefficient [1/s]");
+            self.quantity(
+                &format!("{path}.wind.coefficient"),
+                wind.coefficient,
+                Rule::NonNegative,
+                "the coefficient [1/s]",
+            );
         }
         if let Some(drag) = &f.drag {
-            self.quantity(&format!("{path}.drag.coefficient"), drag.coefficient, Rule::NonNegative, "the coefficient [1/s]");
+            self.quantity(
+                &format!("{path}.drag.coefficient"),
+                drag.coefficient,
+                Rule::NonNegative,
+                "the coefficient [1/s]",
+            );
         }
         if f.attractor.is_some() {
             self.error(format!("{path}.attractor"), "not supported yet: attractor forces (come with particle systems)");

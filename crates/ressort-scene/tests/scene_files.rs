@@ -169,7 +169,12 @@ mas = 1.0
     let got: Vec<(&str, Option<usize>)> = err.issues.iter().map(|i| (i.path.as_str(), i.line)).collect();
     assert_eq!(
         got,
-        [("settings.substeps", Some(4)), ("particles[0].mass", Some(9)), ("particles[1].positions[1]", Some(13)), ("particles[1]", Some(14))],
+        [
+            ("settings.substeps", Some(4)),
+            ("particles[0].mass", Some(9)),
+            ("particles[1].positions[1]", Some(13)),
+            ("particles[1]", Some(14))
+        ],
         "{err}"
     );
     assert!(err.issues[3].message.starts_with("unknown field \"mas\"; valid: name, positions, velocities, mass"));
@@ -222,7 +227,8 @@ fn toml_and_json_agree() {
     ];
     for (toml, json) in cases {
         let toml = if toml.starts_with("format") { toml.to_string() } else { format!("format = 1\n{toml}") };
-        let json = if json.contains("\"format\"") { json.to_string() } else { json.replacen('{', "{\"format\": 1, ", 1) };
+        let json =
+            if json.contains("\"format\"") { json.to_string() } else { json.replacen('{', "{\"format\": 1, ", 1) };
         let (t, j) = (toml_err(&toml), json_err(&json));
         let key = |e: &SceneError| -> Vec<(String, String)> {
             let mut v: Vec<_> = e.issues.iter().map(|i| (i.path.clone(), i.message.clone())).collect();
@@ -231,7 +237,7 @@ fn toml_and_json_agree() {
         };
         assert_eq!(key(&t), key(&j), "\nTOML:\n{t}\nJSON:\n{j}");
         for issue in t.issues.iter().chain(&j.issues) {
-            assert!(issue.line.is_some() == !issue.path.is_empty(), "{issue:?}");
+            assert_eq!(issue.line.is_some(), !issue.path.is_empty(), "{issue:?}");
         }
     }
 }
@@ -253,7 +259,11 @@ fn places_point_at_the_value_or_its_table() {
     assert_eq!(got, [("particles[0]", Some(2), Some(1)), ("particles[1]", Some(10), Some(3))], "{err}");
 
     let err = json_err("{\n  \"format\": 1,\n  \"particles\": [\n    {\"name\": \"p\", \"positions\": [[0, 0, 0]], \"mass\": 1, \"extra\": 2}\n  ]\n}");
-    assert_eq!((err.issues[0].path.as_str(), err.issues[0].line, err.issues[0].column), ("particles[0]", Some(4), Some(56)), "{err}");
+    assert_eq!(
+        (err.issues[0].path.as_str(), err.issues[0].line, err.issues[0].column),
+        ("particles[0]", Some(4), Some(56)),
+        "{err}"
+    );
 
     // Syntax errors have a place too.
     let err = toml_err("format = 1\n[[particles]]\nname = \"p\"\npositions = [[0, 0, 0]\nmass = 1\n");
