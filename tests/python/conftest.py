@@ -130,7 +130,7 @@ def sha256_of(path: Path) -> str:
 
 @pytest.fixture(scope="session")
 def demo_bake(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
-    """``ressort demo -o DIR``, baked once per session."""
-    out = tmp_path_factory.mktemp("demo") / "demo"
+    """``ressort demo -o ROOT/out/demo``, baked once per session (the path docs/bake-format.md reads from ROOT)."""
+    out = tmp_path_factory.mktemp("demo") / "out" / "demo"
     result = run_cli("demo", "-o", out, "--quiet")
     return out, result

@@ -148,7 +148,14 @@ impl World {
                 }))
             }
         };
-        let scene = load_scene_str(&text, "<dict>.json", SceneFormat::Json).map_err(|e| scene_error(&e))?;
+        // Positions in the generated JSON mean nothing to the caller: the field path says where.
+        let scene = load_scene_str(&text, "<dict>", SceneFormat::Json).map_err(|mut e| {
+            for issue in &mut e.issues {
+                issue.line = None;
+                issue.column = None;
+            }
+            scene_error(&e)
+        })?;
         Self::build(scene, text.into_bytes(), None, overrides(integrator, substeps, frames, threads))
     }
 

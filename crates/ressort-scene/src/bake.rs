@@ -269,7 +269,8 @@ impl Baker {
             fs::create_dir_all(dir.join(sub)).map_err(io_error(dir))?;
         }
         let (world, settings) = build_world(scene, overrides).map_err(BakeError::Scene)?;
-        let copy = if scene.file.ends_with(".json") { "scene.json" } else { "scene.toml" };
+        let is_json = scene_source.iter().find(|b| !b.is_ascii_whitespace()) == Some(&b'{');
+        let copy = if is_json { "scene.json" } else { "scene.toml" };
         write_atomic(&dir.join(copy), scene_source)?;
         let mut objects = Vec::new();
         for (k, o) in world.objects().iter().enumerate() {

@@ -209,7 +209,7 @@ mod tests {
         let (tree, _) = locate_json(SCENE);
         let at = |needle: &str, plus: usize| {
             let (i, hit) = tree.node_at(SCENE.find(needle).unwrap() + plus);
-            (tree.nodes[i].path.clone(), hit)
+            (tree.path(i), hit)
         };
         assert_eq!(at("-1]", 1), ("spring_network[0].stiffness[1]".into(), Hit::Value));
         assert_eq!(at("-9.81", 0), ("settings.gravity[1]".into(), Hit::Value));

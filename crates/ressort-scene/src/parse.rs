@@ -21,7 +21,7 @@ use toml::Spanned;
 use crate::desc::SceneDesc;
 use crate::error::{SceneError, SceneIssue};
 use crate::json_locate::locate_json;
-use crate::spans::{path_pattern, Hit, LineIndex, NodeKind, SpanTree};
+use crate::spans::{Hit, LineIndex, Name, NodeKind, SpanTree};
 
 /// The two encodings of a scene.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -68,12 +68,13 @@ pub fn load_scene_file(path: &Path) -> Result<ValidScene, SceneError> {
 
 /// Parses and validates scene text. On failure the error holds every problem found, in file order.
 pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<ValidScene, SceneError> {
-    let Read { tree, result } = match format {
+    let Read { tree, result, complete } = match format {
         SceneFormat::Toml => read_toml(text),
         SceneFormat::Json => read_json(text),
     };
     let lines = LineIndex::new(text);
-    let mut issues = shape_issues(&tree);
+    // After a syntax error the tree holds what the parser could recover: its lists may be cut anywhere.
+    let mut issues = if complete { shape_issues(&tree) } else { Vec::new() };
     let shape_paths: Vec<String> = issues.iter().map(|i| i.path.clone()).collect();
     // A list of the wrong length was read as if it were right (cut or padded with zeros) so that the rest
     // of the file is still checked; problems inside it are the same problem.
@@ -133,6 +134,8 @@ fn place(issue: &mut SceneIssue, tree: &SpanTree, lines: &LineIndex<'_>) {
 struct Read {
     tree: SpanTree,
     result: Result<SceneDesc, Vec<RawError>>,
+    /// Whether the whole file was read into the tree (no syntax error).
+    complete: bool,
 }
 
 /// An error of the parser or the deserializer: a message and a byte offset, no path yet.
@@ -190,8 +193,8 @@ impl RawError {
             }
         };
         let mut message = tidy(&self.message);
-        let mut path = tree.nodes[path_id].path.clone();
-        let pattern = path_pattern(&path);
+        let mut path = tree.path(path_id);
+        let pattern = tree.pattern(path_id);
         // serde_json reads `"shape": {}` as a syntax error; the JSON locator has read the file, so it is not.
         if message == "expected value" && pattern == "collider[].shape" && tree.nodes[path_id].children == 0 {
             message = SHAPE.into();
@@ -234,7 +237,7 @@ fn foreign(section: &str, message: &str) -> bool {
     section != "format" && message == "missing field `format`"
 }
 
-fn read_toml(text: &str) -> Read {
+fn read_toml<'a>(text: &'a str) -> Read {
     let (root, syntax) = DeTable::parse_recoverable(text);
     let tree = SpanTree::from_toml(&root, text);
     if !syntax.is_empty() {
@@ -242,16 +245,25 @@ fn read_toml(text: &str) -> Read {
             syntax.iter().map(|e| RawError { syntax: true, ..RawError::toml(e, text) }).collect();
         dedup(&mut raws);
         raws.sort_by_key(|r| r.offset);
-        return Read { tree, result: Err(first_per_table(raws, text)) };
+        return Read { tree, result: Err(first_per_table(raws, text)), complete: false };
     }
-    let mut root = root;
-    for (key, value) in root.get_mut().iter_mut() {
-        repair_toml(value, key.get_ref());
-    }
-    let whole = match SceneDesc::deserialize(toml::de::Deserializer::from(root.clone())) {
-        Ok(desc) => return Read { tree, result: Ok(desc) },
+    // Lists of the wrong length are cut or padded, see [`FIXED_LENGTH`].
+    let needs_repair = !shape_issues(&tree).is_empty();
+    let prepare = |mut root: Spanned<DeTable<'a>>| -> Spanned<DeTable<'a>> {
+        if needs_repair {
+            for (key, value) in root.get_mut().iter_mut() {
+                repair_toml(value, key.get_ref());
+            }
+        }
+        root
+    };
+    let whole = match SceneDesc::deserialize(toml::de::Deserializer::from(prepare(root))) {
+        Ok(desc) => return Read { tree, result: Ok(desc), complete: true },
         Err(e) => RawError::toml(&e, text),
     };
+    // Parsed again rather than kept: the document is consumed by the deserializer, and copying it for a
+    // file that turns out valid would cost more than parsing one that does not.
+    let root = prepare(DeTable::parse_recoverable(text).0);
     let mut raws = vec![whole];
     for (section, doc) in toml_sections(&root) {
         if let Err(e) = SceneDesc::deserialize(toml::de::Deserializer::from(doc)) {
@@ -262,7 +274,7 @@ fn read_toml(text: &str) -> Read {
     }
     dedup(&mut raws);
     raws.sort_by_key(|r| r.offset);
-    Read { tree, result: Err(raws) }
+    Read { tree, result: Err(raws), complete: true }
 }
 
 /// The parser recovers from a syntax error, but what follows in the same table is often reported again in
@@ -286,20 +298,20 @@ fn first_per_table(raws: Vec<RawError>, text: &str) -> Vec<RawError> {
 }
 
 /// Cuts or pads (with zeros) the fixed-length lists of the wrong length, see [`FIXED_LENGTH`].
-fn repair_toml(value: &mut Spanned<DeValue<'_>>, path: &str) {
+fn repair_toml(value: &mut Spanned<DeValue<'_>>, pattern: &str) {
     let span = value.span();
     let fixed = match value.get_mut() {
         DeValue::Table(table) => {
             for (key, item) in table.iter_mut() {
-                repair_toml(item, &format!("{path}.{}", key.get_ref()));
+                repair_toml(item, &format!("{pattern}.{}", key.get_ref()));
             }
             None
         }
         DeValue::Array(items) => {
-            for (i, item) in items.iter_mut().enumerate() {
-                repair_toml(item, &format!("{path}[{i}]"));
+            for item in items.iter_mut() {
+                repair_toml(item, &format!("{pattern}[]"));
             }
-            match fixed_length(path) {
+            match fixed(pattern).map(|(n, _)| n) {
                 Some(n) if items.len() != n => {
                     let mut fixed = DeArray::new();
                     for item in items.iter().take(n) {
@@ -366,21 +378,25 @@ fn read_json(text: &str) -> Read {
     // The fixed-length lists of the wrong length are cut or padded with zeros, see [`FIXED_LENGTH`]; the
     // deserializer reads the repaired text, and its offsets are mapped back to the file.
     let repaired = Repaired::new(text, &tree);
-    let (rtree, rtext) =
-        if repaired.edited { (locate_json(&repaired.text).0, repaired.text.as_str()) } else { (tree.clone(), text) };
+    let edited_tree = repaired.edited.then(|| locate_json(&repaired.text).0);
+    let (rtree, rtext) = match &edited_tree {
+        Some(edited) => (edited, repaired.text.as_str()),
+        None => (&tree, text),
+    };
     let lines = LineIndex::new(rtext);
     let back = |raw: RawError| RawError { offset: raw.offset.map(|o| repaired.original(o)), ..raw };
     let whole = match serde_json::from_str::<SceneDesc>(rtext) {
-        Ok(desc) => return Read { tree, result: Ok(desc) },
+        Ok(desc) => return Read { tree, result: Ok(desc), complete: true },
         Err(e) => back(RawError::json(&e, &lines)),
     };
     if stop.is_none() && rtree.nodes[0].kind != NodeKind::Table {
         let message = "a scene is a JSON object: { \"format\": 1, … }".to_string();
-        return Read { tree, result: Err(vec![RawError { offset: None, message, key: None, syntax: false }]) };
+        let raw = RawError { offset: None, message, key: None, syntax: false };
+        return Read { tree, result: Err(vec![raw]), complete: true };
     }
     let mut raws = vec![whole];
     if stop.is_none() {
-        for JsonSection { section, key, prefix, body, suffix } in json_sections(&rtree, rtext) {
+        for JsonSection { section, key, prefix, body, suffix } in json_sections(rtree, rtext) {
             let doc = format!("{prefix}{}{suffix}", &rtext[body.clone()]);
             if let Err(e) = serde_json::from_str::<SceneDesc>(&doc) {
                 let mut raw = RawError::json(&e, &LineIndex::new(&doc));
@@ -399,7 +415,7 @@ fn read_json(text: &str) -> Read {
     }
     dedup(&mut raws);
     raws.sort_by_key(|r| r.offset);
-    Read { tree, result: Err(raws) }
+    Read { tree, result: Err(raws), complete: stop.is_none() }
 }
 
 /// JSON text with the fixed-length lists of the wrong length replaced, and the way back to the file.
@@ -415,7 +431,7 @@ impl Repaired {
         // Innermost lists are never inside another fixed-length list, so the edits do not overlap.
         let mut edits: Vec<(Range<usize>, String)> = Vec::new();
         for (id, node) in tree.nodes.iter().enumerate() {
-            let Some(n) = fixed_length(&node.path) else { continue };
+            let Some(n) = fixed_length(tree, id) else { continue };
             if node.kind != NodeKind::Array || node.children == n {
                 continue;
             }
@@ -472,7 +488,7 @@ fn json_sections(tree: &SpanTree, text: &str) -> Vec<JsonSection> {
     for (id, node) in children(0) {
         let Some(key) = node.key.clone() else { continue };
         let key_text = &text[key.clone()];
-        let section = node.path.clone();
+        let section = tree.path(id);
         has_format |= section == "format";
         let items: Vec<&crate::spans::SpanNode> = children(id).map(|(_, n)| n).collect();
         if node.kind == NodeKind::Array && items.len() > 1 && items.iter().all(|n| n.kind == NodeKind::Table) {
@@ -504,17 +520,43 @@ const FIXED_LENGTH: &[(&str, usize, &str)] = &[
     ("force[].wind.velocity", 3, "numbers [x, y, z]"),
 ];
 
-/// The length a list at `path` must have, if it is one of [`FIXED_LENGTH`].
-fn fixed_length(path: &str) -> Option<usize> {
-    let pattern = path_pattern(path);
-    FIXED_LENGTH.iter().find(|(p, _, _)| *p == pattern).map(|&(_, n, _)| n)
+/// The length of a list and what it holds, by path pattern (`particles[].positions[]`).
+fn fixed(pattern: &str) -> Option<(usize, &'static str)> {
+    FIXED_LENGTH.iter().find(|(p, _, _)| *p == pattern).map(|&(_, n, what)| (n, what))
+}
+
+/// The length node `id` must have, if it is one of [`FIXED_LENGTH`].
+fn fixed_length(tree: &SpanTree, id: usize) -> Option<usize> {
+    fixed_spec(tree, id).map(|(n, _)| n)
+}
+
+fn fixed_spec(tree: &SpanTree, id: usize) -> Option<(usize, &'static str)> {
+    let node = &tree.nodes[id];
+    // Cheap tests first: a large file has a node per number.
+    let last_key = |id: usize| match &tree.nodes[id].name {
+        Name::Key(k) => Some(&**k),
+        _ => None,
+    };
+    let candidate = node.kind == NodeKind::Array
+        && node.depth <= 4
+        && match node.name {
+            Name::Key(ref k) => matches!(&**k, "gravity" | "normal" | "velocity"),
+            Name::Index(_) => {
+                node.parent.and_then(last_key).is_some_and(|k| matches!(k, "positions" | "velocities" | "springs"))
+            }
+            Name::Document => false,
+        };
+    if candidate {
+        fixed(&tree.pattern(id))
+    } else {
+        None
+    }
 }
 
 fn shape_issues(tree: &SpanTree) -> Vec<SceneIssue> {
     let mut issues = Vec::new();
-    for node in tree.nodes.iter().filter(|n| n.kind == NodeKind::Array) {
-        let pattern = path_pattern(&node.path);
-        if let Some(&(_, n, what)) = FIXED_LENGTH.iter().find(|(p, _, _)| *p == pattern) {
+    for (id, node) in tree.nodes.iter().enumerate() {
+        if let Some((n, what)) = fixed_spec(tree, id) {
             if node.children != n {
                 let found = match node.children {
                     0 => "an empty list".to_string(),
@@ -522,7 +564,7 @@ fn shape_issues(tree: &SpanTree) -> Vec<SceneIssue> {
                     k => format!("a list of {k} items"),
                 };
                 issues.push(SceneIssue {
-                    path: node.path.clone(),
+                    path: tree.path(id),
                     message: format!("{found} is not valid; expected {n} {what}"),
                     line: None,
                     column: None,

@@ -5,6 +5,7 @@
 //!
 //! Paths are written like `spring_network[0].stiffness[3]`: keys joined by `.`, array items as `[index]`.
 
+use std::cell::OnceCell;
 use std::collections::HashMap;
 use std::ops::Range;
 
@@ -22,8 +23,8 @@ pub(crate) enum NodeKind {
 /// One key/value of the file.
 #[derive(Clone, Debug)]
 pub(crate) struct SpanNode {
-    /// Field path, `""` for the document.
-    pub path: String,
+    /// How the parent names it (the document has no name).
+    pub name: Name,
     pub parent: Option<usize>,
     pub kind: NodeKind,
     /// Byte span of the value. For a TOML table written with a header (`[settings]`, `[[particles]]`)
@@ -44,11 +45,20 @@ pub(crate) enum Segment<'a> {
     Index(usize),
 }
 
+/// A node's step of the path, as stored.
+#[derive(Clone, Debug)]
+pub(crate) enum Name {
+    Document,
+    Key(Box<str>),
+    Index(usize),
+}
+
 /// Every key and value of one file, in document order for JSON (TOML: tables before their entries).
+/// Paths are built only when asked for: a large file has hundreds of thousands of values.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct SpanTree {
     pub nodes: Vec<SpanNode>,
-    by_path: HashMap<String, usize>,
+    by_path: OnceCell<HashMap<String, usize>>,
 }
 
 /// How an offset was found in the tree.
@@ -67,7 +77,7 @@ impl SpanTree {
     pub fn new(len: usize, kind: NodeKind) -> Self {
         let mut tree = Self::default();
         tree.nodes.push(SpanNode {
-            path: String::new(),
+            name: Name::Document,
             parent: None,
             kind,
             span: 0..len,
@@ -76,7 +86,6 @@ impl SpanTree {
             children: 0,
             depth: 0,
         });
-        tree.by_path.insert(String::new(), 0);
         tree
     }
 
@@ -89,24 +98,66 @@ impl SpanTree {
         span: Range<usize>,
         key: Option<Range<usize>>,
     ) -> usize {
-        let parent_path = &self.nodes[parent].path;
-        let path = match segment {
-            Segment::Key(k) if parent_path.is_empty() => k.to_string(),
-            Segment::Key(k) => format!("{parent_path}.{k}"),
-            Segment::Index(i) => format!("{parent_path}[{i}]"),
+        let name = match segment {
+            Segment::Key(k) => Name::Key(k.into()),
+            Segment::Index(i) => Name::Index(i),
         };
         let depth = self.nodes[parent].depth + 1;
         self.nodes[parent].children += 1;
         let id = self.nodes.len();
-        // The first node of a path wins (a duplicate key is an error reported elsewhere).
-        self.by_path.entry(path.clone()).or_insert(id);
-        self.nodes.push(SpanNode { path, parent: Some(parent), kind, span, key, header: false, children: 0, depth });
+        self.nodes.push(SpanNode { name, parent: Some(parent), kind, span, key, header: false, children: 0, depth });
         id
+    }
+
+    /// The field path of a node (`""` for the document).
+    pub fn path(&self, id: usize) -> String {
+        self.write_path(id, false)
+    }
+
+    /// The path with its indices left out: `positions[3]` → `positions[]`.
+    pub fn pattern(&self, id: usize) -> String {
+        self.write_path(id, true)
+    }
+
+    fn write_path(&self, id: usize, pattern: bool) -> String {
+        let mut chain = Vec::with_capacity(self.nodes[id].depth);
+        let mut at = Some(id);
+        while let Some(i) = at {
+            chain.push(i);
+            at = self.nodes[i].parent;
+        }
+        let mut out = String::new();
+        for &i in chain.iter().rev() {
+            match &self.nodes[i].name {
+                Name::Document => {}
+                Name::Key(k) => {
+                    if !out.is_empty() {
+                        out.push('.');
+                    }
+                    out.push_str(k);
+                }
+                Name::Index(_) if pattern => out.push_str("[]"),
+                Name::Index(k) => {
+                    out.push('[');
+                    out.push_str(&k.to_string());
+                    out.push(']');
+                }
+            }
+        }
+        out
     }
 
     /// The node of exactly this path.
     pub fn find(&self, path: &str) -> Option<&SpanNode> {
-        self.by_path.get(path).map(|&i| &self.nodes[i])
+        let by_path = self.by_path.get_or_init(|| {
+            let mut map = HashMap::with_capacity(self.nodes.len());
+            for id in 0..self.nodes.len() {
+                // The first node of a path wins (a duplicate key is an error reported elsewhere).
+                map.entry(self.path(id)).or_insert(id);
+            }
+            map
+        });
+        by_path.get(path).map(|&i| &self.nodes[i])
     }
 
     /// Byte offset of the value at `path`, or of its nearest ancestor that is written in the file (a value
@@ -213,6 +264,7 @@ pub(crate) fn parent_path(path: &str) -> &str {
 }
 
 /// `positions[3]` and `springs[12]` become `positions[]`, `springs[]`: the shape of a path.
+#[cfg(test)]
 pub(crate) fn path_pattern(path: &str) -> String {
     let mut out = String::with_capacity(path.len());
     let mut in_index = false;
@@ -237,13 +289,24 @@ pub(crate) fn path_pattern(path: &str) -> String {
 pub(crate) struct LineIndex<'a> {
     text: &'a str,
     starts: Vec<usize>,
+    /// Whether each line is plain ASCII (its columns are byte counts; a scene with a hundred thousand
+    /// points may be one long line).
+    ascii: Vec<bool>,
 }
 
 impl<'a> LineIndex<'a> {
     pub fn new(text: &'a str) -> Self {
         let mut starts = vec![0];
-        starts.extend(text.bytes().enumerate().filter(|&(_, b)| b == b'\n').map(|(i, _)| i + 1));
-        Self { text, starts }
+        let mut ascii = vec![true];
+        for (i, b) in text.bytes().enumerate() {
+            if b == b'\n' {
+                starts.push(i + 1);
+                ascii.push(true);
+            } else if !b.is_ascii() {
+                *ascii.last_mut().expect("one line at least") = false;
+            }
+        }
+        Self { text, starts, ascii }
     }
 
     /// Largest char boundary ≤ `offset` (clamped to the text).
@@ -265,7 +328,8 @@ impl<'a> LineIndex<'a> {
         let offset = self.floor(offset);
         let line = self.starts.partition_point(|&s| s <= offset);
         let start = self.starts[line - 1];
-        (line, self.text[start..offset].chars().count() + 1)
+        let column = if self.ascii[line - 1] { offset - start } else { self.text[start..offset].chars().count() };
+        (line, column + 1)
     }
 
     pub fn same_line(&self, a: usize, b: usize) -> bool {
@@ -316,8 +380,9 @@ mod tests {
         assert_eq!(tree.offset_of("settings.fps"), Some(text.find("[settings]").unwrap()));
         assert_eq!(tree.offset_of("nothing.here"), None);
         let (i, hit) = tree.node_at(text.find("2]]").unwrap());
-        assert_eq!((tree.nodes[i].path.as_str(), hit), ("particles[0].positions[0][2]", Hit::Value));
+        assert_eq!((tree.path(i).as_str(), hit), ("particles[0].positions[0][2]", Hit::Value));
+        assert_eq!(tree.pattern(i), "particles[].positions[][]");
         let (i, hit) = tree.node_at(text.find("name").unwrap() + 1);
-        assert_eq!((tree.nodes[i].path.as_str(), hit), ("particles[0]", Hit::Key));
+        assert_eq!((tree.path(i).as_str(), hit), ("particles[0]", Hit::Key));
     }
 }

@@ -315,10 +315,7 @@ impl Checker {
         item: &str,
     ) -> bool {
         if positions.is_empty() {
-            self.error(
-                format!("{path}.positions"),
-                "the list is empty; give at least one position [x, y, z] [m]",
-            );
+            self.error(format!("{path}.positions"), "the list is empty; give at least one position [x, y, z] [m]");
         }
         let mut finite = true;
         for (k, p) in positions.iter().enumerate() {

@@ -1,0 +1,412 @@
+"""The ``ressort`` command line: check, run, demo — exit codes, messages, overrides, progress and reports.
+
+Every subprocess goes through ``conftest.run_cli``, which also asserts that no Python traceback is printed."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import BAD_SCENES_DIR, SCENES_DIR, canonical_scenes, read_manifest, run_cli
+
+import ressort
+from ressort import _ressort
+
+FREE_FALL = SCENES_DIR / "free_fall.toml"
+
+
+# --- ressort check ------------------------------------------------------------------------------------------
+
+
+def bad_scene_corpus() -> list[tuple[Path, str, bool]]:
+    """The validator's bad scenes: (file, expected substring, whether the problem has a line and column).
+
+    A TOML scene states its expectation on its first line, a JSON scene in a sidecar ``NAME.json.expect``:
+    ``# expect: SUBSTRING`` (an issue line ``file:line:column: path: message`` contains SUBSTRING) or
+    ``# expect (whole file): SUBSTRING`` (a problem with no place in the file)."""
+    corpus = []
+    for path in sorted(BAD_SCENES_DIR.glob("*")) if BAD_SCENES_DIR.is_dir() else []:
+        if path.suffix not in (".toml", ".json"):
+            continue
+        source = path.with_name(path.name + ".expect") if path.suffix == ".json" else path
+        first = source.read_text(errors="replace").splitlines()[:1] if source.exists() else []
+        line = first[0] if first else ""
+        if line.startswith("# expect (whole file): "):
+            corpus.append((path, line.removeprefix("# expect (whole file): ").rstrip(), False))
+        elif line.startswith("# expect: "):
+            corpus.append((path, line.removeprefix("# expect: ").rstrip(), True))
+        else:
+            corpus.append((path, f"<{source.name} has no first-line '# expect: ...'>", False))
+    return corpus
+
+
+def has_place(line: str, file: str) -> bool:
+    """``file:LINE:COLUMN: `` at the start of an issue line."""
+    parts = line.removeprefix(file).split(":", 3) if line.startswith(file + ":") else []
+    return len(parts) == 4 and parts[1].isdigit() and parts[2].isdigit()
+
+
+BAD_CORPUS = bad_scene_corpus()
+
+# Bad scenes of our own, beside the validator's corpus: (file name, text, expected substrings).
+OWN_BAD_SCENES = [
+    (
+        "unknown_integrator.toml",
+        'format = 1\n[settings]\nintegrator = "rk5"\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\n'
+        "mass = 1.0\n",
+        ['settings.integrator: unknown integrator "rk5"', "step_doubling", ":3:"],
+    ),
+    (
+        "typo.toml",
+        'format = 1\n[settings]\nfsp = 60\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\nmass = 1.0\n',
+        ['unknown field "fsp"', "fps"],
+    ),
+    (
+        "negative_mass.toml",
+        'format = 1\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\nmass = -1.0\n',
+        ["particles[0].mass", "-1.0 is not valid", "> 0"],
+    ),
+    (
+        "two_problems.toml",
+        'format = 1\n[settings]\nsubsteps = 0\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\n'
+        "mass = 0.0\n",
+        ["settings.substeps", "particles[0].mass"],
+    ),
+    (
+        "spring_out_of_range.toml",
+        'format = 1\n[[spring_network]]\nname = "c"\npositions = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]]\nmass = 1.0\n'
+        "springs = [[0, 2]]\nstiffness = 10.0\n",
+        ["spring_network[0].springs[0]", "out of range"],
+    ),
+    (
+        "unclosed.toml",
+        'format = 1\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]\n',
+        ["unclosed array", ":4:"],
+    ),
+    ("no_object.toml", "format = 1\n", ["no object"]),
+    (
+        "cloth.toml",
+        'format = 1\n[[cloth]]\nname = "sheet"\n',
+        ["not supported yet", "cloth"],
+    ),
+    (
+        "zero_mass.json",
+        '{"format": 1, "particles": [{"name": "a", "positions": [[0, 0, 0]], "mass": 0}]}',
+        ["particles[0].mass", "0.0 is not valid"],
+    ),
+    (
+        "unknown_collider_object.toml",
+        'format = 1\n[[particles]]\nname = "a"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n[[force]]\n'
+        'drag = { coefficient = 1.0 }\nobjects = ["b"]\n',
+        ["force[0].objects[0]", 'no object named "b"'],
+    ),
+    ("not_utf8.toml", "format = 1\n\udcff\n", ["cannot read the file"]),
+]
+
+
+@pytest.fixture
+def own_bad_scene(request, tmp_path) -> tuple[Path, list[str]]:
+    name, text, expected = request.param
+    path = tmp_path / name
+    path.write_bytes(text.encode("utf-8", errors="surrogateescape"))
+    return path, expected
+
+
+def test_the_validator_corpus_of_bad_scenes_is_present():
+    assert len(BAD_CORPUS) >= 45, f"only {len(BAD_CORPUS)} bad scenes in {BAD_SCENES_DIR}"
+    assert sum(p.suffix == ".json" for p, _, _ in BAD_CORPUS) >= 5
+
+
+@pytest.mark.parametrize(("path", "expected", "placed"), BAD_CORPUS, ids=[p.name for p, _, _ in BAD_CORPUS])
+def test_check_scene_rejects_every_bad_scene_of_the_corpus_with_its_message(path, expected, placed):
+    ok, messages, _warnings = _ressort.check_scene(str(path))
+    assert not ok, f"{path.name} passed validation, expected {expected!r}"
+    assert messages
+    line = next((m for m in messages if expected in m), None)
+    assert line is not None, f"{path.name}: {expected!r} not in:\n" + "\n".join(messages)
+    assert line.startswith(str(path))
+    if placed:
+        assert has_place(line, str(path)), f"{path.name}: no line and column in {line!r}"
+
+
+CLI_CORPUS = BAD_CORPUS[:: max(1, len(BAD_CORPUS) // 6)][:6]
+
+
+@pytest.mark.parametrize(("path", "expected", "placed"), CLI_CORPUS, ids=[p.name for p, _, _ in CLI_CORPUS])
+def test_cli_check_rejects_bad_scenes_of_the_corpus(path, expected, placed):
+    result = run_cli("check", path)
+    assert result.returncode == 1
+    assert expected in result.stdout, result.stdout + result.stderr
+    assert result.stdout.splitlines()[-1].startswith(f"{path}: ") and "problem" in result.stdout.splitlines()[-1]
+
+
+@pytest.mark.parametrize("own_bad_scene", OWN_BAD_SCENES, indirect=True, ids=[s[0] for s in OWN_BAD_SCENES])
+def test_check_scene_rejects_bad_scenes_with_file_line_and_field(own_bad_scene):
+    path, expected = own_bad_scene
+    ok, messages, warnings = _ressort.check_scene(str(path))
+    assert not ok and messages and warnings == []
+    text = "\n".join(messages)
+    assert all(line.startswith(str(path)) for line in messages), text
+    for substring in expected:
+        assert substring in text, text
+
+
+@pytest.mark.parametrize(
+    "own_bad_scene", OWN_BAD_SCENES[:4] + OWN_BAD_SCENES[-3:], indirect=True, ids=lambda s: s[0]
+)
+def test_cli_check_exits_1_with_the_message(own_bad_scene):
+    path, expected = own_bad_scene
+    ok, messages, _ = _ressort.check_scene(str(path))
+    result = run_cli("check", path)
+    assert result.returncode == 1
+    for substring in expected:
+        assert substring in result.stdout, result.stdout
+    count = len(messages)
+    assert result.stdout.splitlines()[-1] == f"{path}: {count} problem{'s' if count != 1 else ''}"
+
+
+@pytest.mark.parametrize("scene", canonical_scenes(), ids=lambda p: p.name)
+def test_cli_check_accepts_every_canonical_scene(scene):
+    result = run_cli("check", scene)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert f"{scene}: valid" in result.stdout
+    assert "warning" not in result.stdout
+
+
+def test_check_scene_reports_warnings_of_a_valid_scene(tmp_path):
+    path = tmp_path / "warn.toml"
+    path.write_text(
+        'format = 1\n[[spring_network]]\nname = "free"\npositions = [[0.0, 0.0, 0.0]]\nmass = 1.0\nsprings = []\n'
+        "stiffness = 1.0\n"
+    )
+    ok, messages, warnings = _ressort.check_scene(str(path))
+    assert ok and messages == []
+    assert any("no springs" in w for w in warnings)
+    result = run_cli("check", path)
+    assert result.returncode == 0 and "warning:" in result.stdout and "no springs" in result.stdout
+
+
+def test_cli_check_of_a_missing_file_exits_1(tmp_path):
+    result = run_cli("check", tmp_path / "nope.toml")
+    assert result.returncode == 1
+    assert "nope.toml" in result.stdout and "cannot read" in result.stdout
+
+
+# --- ressort run --------------------------------------------------------------------------------------------
+
+
+def test_run_refuses_an_existing_output_without_force(tmp_path):
+    out = tmp_path / "out"
+    assert run_cli("run", FREE_FALL, "-o", out, "--quiet").returncode == 0
+    before = read_manifest(out)
+    result = run_cli("run", FREE_FALL, "-o", out, "--quiet")
+    assert result.returncode == 1
+    assert "already exists" in result.stderr and "--force" in result.stderr
+    assert read_manifest(out) == before
+    assert run_cli("run", FREE_FALL, "-o", out, "--quiet", "--force").returncode == 0
+
+
+def test_run_force_refuses_to_delete_a_folder_that_is_not_a_bake(tmp_path):
+    out = tmp_path / "precious"
+    out.mkdir()
+    (out / "thesis.txt").write_text("do not delete")
+    result = run_cli("run", FREE_FALL, "-o", out, "--force")
+    assert result.returncode == 1
+    assert "manifest.json" in result.stderr
+    assert (out / "thesis.txt").read_text() == "do not delete"
+
+
+def test_run_overrides_apply_and_are_recorded_in_the_manifest(tmp_path):
+    out = tmp_path / "out"
+    args = ["--integrator", "rk4", "--substeps", "3", "--frames", "7", "--threads", "1"]
+    result = run_cli("run", FREE_FALL, "-o", out, "--quiet", *args)
+    # [expect] frames = 30 no longer holds with --frames 7: the run says so and exits 1
+    assert result.returncode == 1 and "expected 30 frames, the bake has 7" in result.stderr
+    manifest = read_manifest(out)
+    settings = manifest["settings"]
+    assert settings["integrator"] == "rk4"
+    assert settings["substeps"] == 3
+    assert settings["frame_count"] == 7
+    assert settings["dt"] == pytest.approx(1 / (30 * 3), rel=1e-15)
+    assert manifest["overrides"] == {"integrator": "rk4", "substeps": 3, "frames": 7}
+    assert manifest["frames_planned"] == 8 and manifest["frames_complete"] == 8
+    assert manifest["status"] == "complete"
+    report = json.loads((out / "report.json").read_text())
+    assert report["integrator"] == "rk4"
+    assert report["steps_accepted"] == 7 * 3
+
+
+def test_run_thread_count_is_accepted_and_changes_nothing(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert run_cli("run", FREE_FALL, "-o", a, "--quiet", "--threads", "1").returncode == 0
+    assert run_cli("run", FREE_FALL, "-o", b, "--quiet", "--threads", "2").returncode == 0
+    assert read_manifest(a) == read_manifest(b)
+
+
+def test_run_quiet_prints_nothing_on_success(tmp_path):
+    result = run_cli("run", FREE_FALL, "-o", tmp_path / "out", "--quiet")
+    assert result.returncode == 0
+    assert result.stdout == "" and result.stderr == ""
+
+
+def test_run_progress_off_a_terminal_is_plain_lines(tmp_path):
+    result = run_cli("run", FREE_FALL, "-o", tmp_path / "out")
+    assert result.returncode == 0
+    assert "\r" not in result.stderr and "\r" not in result.stdout
+    lines = result.stderr.splitlines()
+    assert any("frame 30/30" in line for line in lines), result.stderr
+    summary = lines[-1]
+    assert summary.startswith("complete: 30 frames") and "report.json" in summary
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
+def test_run_progress_on_a_terminal_updates_one_line(tmp_path):
+    leader, follower = os.openpty()
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "ressort.cli", "run", str(FREE_FALL), "-o", str(tmp_path / "out")],
+            stdin=subprocess.DEVNULL,
+            stdout=subprocess.PIPE,
+            stderr=follower,
+            timeout=60,
+        )
+        os.close(follower)
+        follower = -1
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(leader, 65536)
+            except OSError:
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        if follower >= 0:
+            os.close(follower)
+        os.close(leader)
+    text = b"".join(chunks).decode()
+    assert proc.returncode == 0
+    assert "\r[" in text and "frame 30/30" in text and "Traceback" not in text
+
+
+def test_run_report_has_the_run_figures(tmp_path):
+    out = tmp_path / "out"
+    assert run_cli("run", SCENES_DIR / "hanging_chain.toml", "-o", out, "--quiet").returncode == 0
+    report = json.loads((out / "report.json").read_text())
+    assert report["wall_time_s"] > 0
+    assert report["steps_accepted"] == 120 and report["steps_rejected"] == 0
+    assert report["cg_iterations"] > 0  # implicit Euler solves with CG
+    assert 0 <= report["energy_relative_spread"] < 1
+    assert report["warnings"] == []
+    assert report["status"] == "complete" and report["frames_complete"] == 121
+    assert len(report["frames"]) == 121
+    assert [f["frame"] for f in report["frames"]] == list(range(121))
+
+
+def test_run_of_a_bad_scene_exits_1_with_the_message_and_writes_nothing(tmp_path):
+    scene = tmp_path / "bad.toml"
+    scene.write_text('format = 1\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\nmass = -2.0\n')
+    result = run_cli("run", scene, "-o", tmp_path / "out")
+    assert result.returncode == 1
+    assert "particles[0].mass" in result.stderr and "-2.0 is not valid" in result.stderr
+    assert not (tmp_path / "out" / "manifest.json").exists()
+
+
+def test_run_of_a_missing_scene_exits_1(tmp_path):
+    result = run_cli("run", tmp_path / "nope.toml", "-o", tmp_path / "out")
+    assert result.returncode == 1
+    assert "nope.toml" in result.stderr and "cannot read" in result.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--substeps", "-1"], "--substeps: -1 is not valid: must be at least 1"),
+        (["--substeps", "0"], "--substeps: 0 is not valid"),
+        (["--substeps", "two"], "--substeps"),
+        (["--integrator", "rk5"], "--integrator: invalid choice: 'rk5'"),
+        (["--frames", "-3"], "--frames: -3 is not valid"),
+        (["--threads", "-1"], "--threads: -1 is not valid"),
+        (["--frames", "abc"], "--frames"),
+        (["--bogus"], "unrecognized arguments: --bogus"),
+    ],
+)
+def test_run_bad_arguments_exit_nonzero_with_a_clear_message(tmp_path, args, message):
+    result = run_cli("run", FREE_FALL, "-o", tmp_path / "out", *args)
+    assert result.returncode != 0
+    assert message in result.stderr, result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize("flag", ["--frames", "--substeps", "--threads"])
+def test_run_an_integer_too_large_for_the_engine_is_a_clear_error(tmp_path, flag):
+    result = run_cli("run", FREE_FALL, "-o", tmp_path / "out", flag, str(2**64))
+    assert result.returncode != 0
+    assert flag in result.stderr or "too large" in result.stderr, result.stderr
+
+
+def test_run_without_output_folder_says_how_to_call_it():
+    result = run_cli("run", FREE_FALL)
+    assert result.returncode == 1
+    assert "ressort run SCENE -o OUT" in result.stderr
+
+
+def test_run_without_anything_says_how_to_call_it():
+    result = run_cli("run")
+    assert result.returncode == 1
+    assert "ressort run SCENE -o OUT" in result.stderr and "--resume" in result.stderr
+
+
+def test_run_resume_with_a_scene_is_refused(tmp_path):
+    result = run_cli("run", FREE_FALL, "--resume", tmp_path)
+    assert result.returncode == 1
+    assert "give no SCENE and no -o" in result.stderr
+
+
+def test_run_resume_of_a_folder_that_is_not_a_bake_is_refused(tmp_path):
+    result = run_cli("run", "--resume", tmp_path / "nothing")
+    assert result.returncode == 1
+    assert "is not a ressort bake" in result.stderr
+
+
+def test_unknown_command_and_no_command_exit_2():
+    assert run_cli("bake").returncode == 2
+    result = run_cli()
+    assert result.returncode == 2 and "COMMAND" in result.stderr
+
+
+def test_version():
+    result = run_cli("--version")
+    assert result.returncode == 0 and result.stdout.strip() == f"ressort {ressort.__version__}"
+
+
+def test_the_console_script_is_the_same_command():
+    script = Path(sys.executable).with_name("ressort")
+    if not script.exists():
+        pytest.skip("no ressort console script next to the interpreter")
+    result = subprocess.run([str(script), "check", str(FREE_FALL)], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0 and "valid" in result.stdout
+
+
+# --- ressort demo -------------------------------------------------------------------------------------------
+
+
+def test_demo_bakes_and_says_how_to_look_at_it(demo_bake):
+    out, result = demo_bake
+    assert result.returncode == 0, result.stderr
+    assert f"demo baked into {out}" in result.stdout
+    assert f"ressort.open_bake({str(out)!r})" in result.stdout
+    assert "docs/bake-format.md" in result.stdout
+    bake = ressort.open_bake(out)
+    assert bake.status == "complete" and bake.verify() == []
+    assert set(bake.objects) == {"net", "balls"}
+    last = bake.positions("net", bake.frame_count - 1)
+    assert last.shape == (144, 3) and last.dtype == np.float32
+    report = json.loads((out / "report.json").read_text())
+    assert report["expect_failures"] == []
