@@ -76,18 +76,27 @@ def _demo(args: argparse.Namespace) -> int:
     return code
 
 
-def _positive(text: str) -> int:
-    value = int(text)
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} is not valid: must be at least 1")
-    return value
+def _bounded_int(low: int, high: int, meaning: str):
+    """An argparse type for an integer in [low, high], with a message that says what is valid."""
+
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+        if value < low:
+            raise argparse.ArgumentTypeError(f"{value} is not valid: must be at least {low} ({meaning})")
+        if value > high:
+            raise argparse.ArgumentTypeError(f"{value} is not valid: must be at most {high} ({meaning})")
+        return value
+
+    return parse
 
 
-def _non_negative(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"{value} is not valid: must be 0 (all cores) or more")
-    return value
+MAX_FRAMES = 100_000_000
+_substeps = _bounded_int(1, 1_000_000, "substeps per frame")
+_frames = _bounded_int(0, MAX_FRAMES, "frames after the initial one")
+_threads = _bounded_int(0, 1024, "worker threads, 0 = all cores")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -110,9 +119,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--resume", metavar="OUT", help="continue the interrupted bake in OUT")
     run.add_argument("--force", action="store_true", help="overwrite an existing bake folder")
     run.add_argument("--integrator", choices=ressort.INTEGRATORS, help="override [settings] integrator")
-    run.add_argument("--substeps", type=_positive, help="override [settings] substeps")
-    run.add_argument("--frames", type=_non_negative, help="bake this many frames instead of duration × fps")
-    run.add_argument("--threads", type=_non_negative, help="worker threads (0 = all cores; results never change)")
+    run.add_argument("--substeps", type=_substeps, help="override [settings] substeps")
+    run.add_argument("--frames", type=_frames, help="bake this many frames instead of duration × fps")
+    run.add_argument("--threads", type=_threads, help="worker threads (0 = all cores; results never change)")
     run.add_argument("--quiet", action="store_true", help="no progress line and no summary")
     run.set_defaults(run=_run)
 
@@ -124,7 +133,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
     bench.add_argument("name", choices=["rk45-chain", "bake-cost"], help="which benchmark")
     bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file")
-    bench.add_argument("--repeat", type=int, default=7, help="timed repetitions (median reported)")
+    bench.add_argument(
+        "--repeat", type=_bounded_int(1, 1000, "repetitions"), default=7, help="timed repetitions (median reported)"
+    )
     bench.set_defaults(run=_bench)
     return parser
 

@@ -135,7 +135,10 @@ def bake(
     wall = time.perf_counter() - started
     totals = writer.totals()
     energies = [f["energy"] for f in series if f["energy"] is not None]
-    drift = (max(energies) - min(energies)) / max(abs(energies[0]), 1e-300) if len(energies) > 1 else 0.0
+    # Spread of the total energy over the run, relative to the largest energy magnitude seen (so a run
+    # starting at E = 0 still gets a meaningful figure).
+    scale = max((abs(e) for e in energies), default=0.0)
+    drift = (max(energies) - min(energies)) / scale if len(energies) > 1 and scale > 0 else 0.0
     expect = read_expect(scene) if scene is not None and scene.exists() else {}
     failures = check_expectations(expect, series, writer.frames_complete) if status == "complete" else []
     report = {

@@ -73,8 +73,7 @@ OWN_BAD_SCENES = [
     ),
     (
         "two_problems.toml",
-        'format = 1\n[settings]\nsubsteps = 0\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\n'
-        "mass = 0.0\n",
+        'format = 1\n[settings]\nsubsteps = 0\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\nmass = 0.0\n',
         ["settings.substeps", "particles[0].mass"],
     ),
     (
@@ -100,7 +99,7 @@ OWN_BAD_SCENES = [
         ["particles[0].mass", "0.0 is not valid"],
     ),
     (
-        "unknown_collider_object.toml",
+        "force_unknown_object.toml",
         'format = 1\n[[particles]]\nname = "a"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n[[force]]\n'
         'drag = { coefficient = 1.0 }\nobjects = ["b"]\n',
         ["force[0].objects[0]", 'no object named "b"'],
@@ -156,12 +155,10 @@ def test_check_scene_rejects_bad_scenes_with_file_line_and_field(own_bad_scene):
         assert substring in text, text
 
 
-@pytest.mark.parametrize(
-    "own_bad_scene", OWN_BAD_SCENES[:4] + OWN_BAD_SCENES[-3:], indirect=True, ids=lambda s: s[0]
-)
+@pytest.mark.parametrize("own_bad_scene", OWN_BAD_SCENES[:4] + OWN_BAD_SCENES[-3:], indirect=True, ids=lambda s: s[0])
 def test_cli_check_exits_1_with_the_message(own_bad_scene):
     path, expected = own_bad_scene
-    ok, messages, _ = _ressort.check_scene(str(path))
+    _ok, messages, _ = _ressort.check_scene(str(path))
     result = run_cli("check", path)
     assert result.returncode == 1
     for substring in expected:

@@ -23,9 +23,9 @@ from conftest import bake_files, net_scene, read_manifest, run_cli, sha256_of, w
 TRIALS_PER_SCENE = 10
 SEED = 20240611
 SCENES = {
-    # 256 points, stiff springs: about 20 000 adaptive steps over 300 frames
+    # 256 points and 930 stiff springs: about 22 000 adaptive steps over 300 frames
     "rk45": net_scene(16, integrator="rk45", duration=5.0, stiffness=1600.0, adaptive={"rtol": 1e-6, "atol": 1e-9}),
-    # 900 points, 3 364 springs, two linear solves per frame
+    # 900 points and 3 422 springs: two linear solves (CG) per frame
     "implicit_euler": net_scene(30, integrator="implicit_euler", duration=5.0, substeps=2),
 }
 

@@ -59,7 +59,7 @@ SCALARS = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     SPECIAL_NUMBERS,
     st.text(max_size=8),
-    st.sampled_from(FIELDS + ["rk45", "implicit_euler", "newton", "cg", "plane", ""]),
+    st.sampled_from([*FIELDS, "rk45", "implicit_euler", "newton", "cg", "plane", ""]),
 )
 RAGGED = st.lists(st.lists(st.floats(-10, 10) | SPECIAL_NUMBERS, max_size=5), min_size=1, max_size=5)
 JUNK = st.one_of(
@@ -73,7 +73,9 @@ JUNK = st.one_of(
 # Made-up JSON-like values whose keys are mostly real field names.
 VALUES = st.recursive(
     SCALARS,
-    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.sampled_from(FIELDS) | st.text(max_size=4), inner, max_size=5),
+    lambda inner: (
+        st.lists(inner, max_size=4) | st.dictionaries(st.sampled_from(FIELDS) | st.text(max_size=4), inner, max_size=5)
+    ),
     max_leaves=25,
 )
 
@@ -212,7 +214,8 @@ def spliced_texts(draw):
     if draw(st.booleans()):
         return text[:cut]  # truncated
     end = draw(st.integers(cut, min(len(text), cut + 20)))
-    return text[:cut] + draw(st.text(max_size=10) | st.sampled_from(['"', "[", "]", "{", "=", "\n", "nan", "1e999"])) + text[end:]
+    insert = draw(st.text(max_size=10) | st.sampled_from(['"', "[", "]", "{", "=", "\n", "nan", "1e999"]))
+    return text[:cut] + insert + text[end:]
 
 
 @settings(FUZZ, max_examples=40)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import tomllib
 
@@ -124,7 +125,7 @@ def test_damped_chain_settles_into_its_static_shape(baked):
     # drag c = 3 /s: after 2 s the oscillation is down by at least e^(−3) in amplitude from ≤ 22 mm
     np.testing.assert_allclose(y_end, y_eq, atol=0.022 * np.exp(-3.0))
     energies = [f["energy"] for f in report["frames"]]
-    assert all(b <= a + 1e-9 for a, b in zip(energies, energies[1:], strict=False)), "drag must not add energy"
+    assert all(b <= a + 1e-9 for a, b in itertools.pairwise(energies)), "drag must not add energy"
 
 
 def test_hanging_chain_oscillates_about_its_static_shape(baked):

@@ -257,10 +257,12 @@ impl Baker {
             if !force {
                 return Err(BakeError::Exists { path: dir.to_path_buf() });
             }
-            if !dir.join("manifest.json").exists() {
+            if let Some(foreign) = first_foreign_entry(dir) {
                 return Err(BakeError::NotABake {
                     path: dir.to_path_buf(),
-                    reason: "it is not empty and has no manifest.json; refusing to delete it".into(),
+                    reason: format!(
+                        "it has no manifest.json and holds {foreign:?}, which no bake writes; refusing to delete it"
+                    ),
                 });
             }
             fs::remove_dir_all(dir).map_err(io_error(dir))?;
@@ -321,6 +323,9 @@ impl Baker {
         let last_report = world.report(StepReport::default());
         let mut baker = Self { dir: dir.to_path_buf(), manifest, world, last_report };
         baker.write_current_frame()?;
+        if baker.is_complete() {
+            baker.finish("complete", None)?;
+        }
         Ok(baker)
     }
 
@@ -459,6 +464,17 @@ impl Baker {
         }
         Ok(())
     }
+}
+
+/// The first entry of `dir` that a bake does not write, if any (`--force` deletes only bakes, including
+/// one killed before its first manifest).
+fn first_foreign_entry(dir: &Path) -> Option<String> {
+    const BAKE_ENTRIES: [&str; 7] =
+        ["manifest.json", "report.json", "scene.toml", "scene.json", "frames", "topology", "checkpoints"];
+    let entries = fs::read_dir(dir).ok()?;
+    entries.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).find(|name| {
+        !(BAKE_ENTRIES.contains(&name.as_str()) || (name.starts_with('.') && name.ends_with(".tmp")))
+    })
 }
 
 fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {

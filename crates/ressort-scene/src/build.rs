@@ -14,6 +14,9 @@ use crate::desc::{SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::parse::ValidScene;
 
+/// Most frames a bake may have (the validator holds `duration × fps` to it too).
+pub const MAX_FRAMES: usize = 100_000_000;
+
 /// Settings a run may override from the command line or Python.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Overrides {
@@ -61,7 +64,13 @@ pub fn run_settings(scene: &ValidScene, overrides: &Overrides) -> Result<RunSett
         Some(n) => n,
         None => s.substeps as usize,
     };
-    let frame_count = overrides.frames.unwrap_or((s.duration * s.fps).round() as usize);
+    let frame_count = match overrides.frames {
+        Some(n) if n > MAX_FRAMES => {
+            return Err(override_error(&scene.file, "--frames", format!("{n} is not valid; at most {MAX_FRAMES}")))
+        }
+        Some(n) => n,
+        None => (s.duration * s.fps).round().min(MAX_FRAMES as f64) as usize,
+    };
     Ok(RunSettings {
         fps: s.fps,
         frame_count,
@@ -221,12 +230,14 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         .iter()
         .filter_map(|c| match &c.shape {
             ShapeDesc::Plane(plane) => {
-                let normal = DVec3::from_array(plane.normal);
-                let length = normal.length();
+                // Scale by the largest component first so a huge (finite) normal does not overflow.
+                let raw = DVec3::from_array(plane.normal);
+                let scale = raw.abs().max_element();
+                let length = (raw / scale).length();
                 Some(PlaneCollider {
                     name: c.name.clone(),
-                    normal: normal / length,
-                    offset: plane.offset / length,
+                    normal: raw / scale / length,
+                    offset: plane.offset / scale / length,
                     friction: c.friction,
                     restitution: c.restitution,
                 })

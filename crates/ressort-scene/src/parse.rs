@@ -76,12 +76,18 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
     // After a syntax error the tree holds what the parser could recover: its lists may be cut anywhere.
     let mut issues = if complete { shape_issues(&tree) } else { Vec::new() };
     let shape_paths: Vec<String> = issues.iter().map(|i| i.path.clone()).collect();
+    let tables = if complete { table_issues(&tree, &lines) } else { Vec::new() };
+    let table_paths: Vec<String> = tables.iter().map(|i| i.path.clone()).collect();
+    issues.extend(tables);
     // A list of the wrong length was read as if it were right (cut or padded with zeros) so that the rest
-    // of the file is still checked; problems inside it are the same problem.
+    // of the file is still checked; problems inside it are the same problem. So are the problems of a table
+    // written as a list (serde reads it as the list of its fields) and of everything in it.
     let covered = |issue: &SceneIssue| {
-        shape_paths
-            .iter()
-            .any(|p| issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with('[')))
+        let under = |p: &String, more: &[char]| {
+            issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with(more))
+        };
+        shape_paths.iter().any(|p| under(p, &['[']))
+            || table_paths.iter().any(|p| p.is_empty() || under(p, &['[', '.']))
     };
     match result {
         Ok(desc) => match crate::validate::validate(&desc) {
@@ -571,6 +577,82 @@ fn shape_issues(tree: &SpanTree) -> Vec<SceneIssue> {
                 });
             }
         }
+    }
+    issues
+}
+
+/// Values that must be tables (JSON: objects) in the file, by path pattern, with an example of each.
+/// Serde's derived struct visitors also take a list of the fields in order, so without this check
+/// `particles = [["a", [[0, 0, 0]], [[0, 0, 0]], 1.0]]` would be read as a particle set.
+const TABLES: &[(&str, &str)] = &[
+    ("", "{ \"format\": 1, ... }"),
+    ("settings", "{ duration = 1.0, fps = 60, ... }"),
+    ("settings.adaptive", "{ rtol = 1e-4, atol = 1e-6, ... }"),
+    ("settings.implicit", "{ method = \"newton\", iterations = 1 }"),
+    ("settings.linear_solver", "{ kind = \"cg\", tolerance = 1e-6, ... }"),
+    ("output", "{ velocities = true }"),
+    ("expect", "{ frames = 60, ... }"),
+    ("particles[]", "{ name = \"ball\", ... }"),
+    ("spring_network[]", "{ name = \"chain\", ... }"),
+    ("collider[]", "{ name = \"ground\", ... }"),
+    ("collider[].shape", "{ plane = { normal = [0, 1, 0] } }"),
+    ("collider[].shape.plane", "{ normal = [0, 1, 0], offset = 0.0 }"),
+    ("force[]", "{ drag = { coefficient = 0.1 } }"),
+    ("force[].wind", "{ velocity = [2, 0, 0], ... }"),
+    ("force[].drag", "{ coefficient = 0.1 }"),
+];
+
+/// The example of node `id`, if it is one of [`TABLES`].
+fn table_spec(tree: &SpanTree, id: usize) -> Option<&'static str> {
+    let node = &tree.nodes[id];
+    // Cheap tests first: a large file has a node per number.
+    let candidate = node.depth <= 4
+        && match &node.name {
+            Name::Document => true,
+            Name::Key(k) => matches!(
+                &**k,
+                "settings"
+                    | "adaptive"
+                    | "implicit"
+                    | "linear_solver"
+                    | "output"
+                    | "expect"
+                    | "shape"
+                    | "plane"
+                    | "wind"
+                    | "drag"
+            ),
+            Name::Index(_) => node.depth == 2 && node.parent.is_some_and(|p| is_array_of_tables(&tree.nodes[p].name)),
+        };
+    if !candidate {
+        return None;
+    }
+    let pattern = tree.pattern(id);
+    TABLES.iter().find(|(p, _)| *p == pattern).map(|&(_, example)| example)
+}
+
+/// The top-level lists whose items are tables.
+fn is_array_of_tables(name: &Name) -> bool {
+    matches!(name, Name::Key(k) if matches!(&**k, "particles" | "spring_network" | "collider" | "force"))
+}
+
+/// Every table of [`TABLES`] written as a list, with its place (set here: the document has no path to look
+/// up).
+/// A table written as a number or a string is left to serde, which says what it found.
+fn table_issues(tree: &SpanTree, lines: &LineIndex<'_>) -> Vec<SceneIssue> {
+    let mut issues = Vec::new();
+    for (id, node) in tree.nodes.iter().enumerate() {
+        if node.kind != NodeKind::Array {
+            continue;
+        }
+        let Some(example) = table_spec(tree, id) else { continue };
+        let message = if id == 0 {
+            format!("a scene is a JSON object (e.g. {example}), found a list")
+        } else {
+            format!("expected a table (e.g. {example}), found a list")
+        };
+        let (line, column) = lines.line_column(node.span.start);
+        issues.push(SceneIssue { path: tree.path(id), message, line: Some(line), column: Some(column) });
     }
     issues
 }

@@ -61,6 +61,10 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     }
 }
 
+/// Most frames a bake may have: `round(duration × fps)` is held to it (the same bound as
+/// `build::MAX_FRAMES`, which caps `--frames`). Zero frames is allowed: a bake of the initial state only.
+const MAX_FRAMES: f64 = 100_000_000.0;
+
 /// A number as a scene file writes it (`nan`, `inf`, `1e-8`, `2.0`).
 pub(crate) fn num(v: f64) -> String {
     if v.is_nan() {
@@ -70,6 +74,11 @@ pub(crate) fn num(v: f64) -> String {
     } else {
         format!("{v:?}")
     }
+}
+
+/// The frames a bake of the scene has after the initial one (may be inf for huge settings).
+fn frame_count(s: &SettingsDesc) -> f64 {
+    (s.duration * s.fps).round()
 }
 
 /// `1 value`, `2 values`, `3 velocities`.
@@ -184,8 +193,16 @@ impl Checker {
     }
 
     fn settings(&mut self, s: &SettingsDesc) {
-        self.quantity("settings.duration", s.duration, Rule::Positive, "the duration [s]");
-        self.quantity("settings.fps", s.fps, Rule::Positive, "the frame rate [1/s]");
+        let duration = self.quantity("settings.duration", s.duration, Rule::Positive, "the duration [s]");
+        let fps = self.quantity("settings.fps", s.fps, Rule::Positive, "the frame rate [1/s]");
+        if duration && fps {
+            let n = frame_count(s);
+            if n > MAX_FRAMES {
+                // Integers as integers; a huge count (or an overflow to inf) as a scene file writes it.
+                let shown = if n < 1e16 { format!("{n}") } else { num(n) };
+                self.error("settings.duration", format!("duration × fps = {shown} frames; at most {MAX_FRAMES}"));
+            }
+        }
         if let Err(e) = IntegratorKind::from_name(&s.integrator) {
             self.error("settings.integrator", e.message);
         }
@@ -559,9 +576,10 @@ impl Checker {
     fn expect(&mut self, e: &ExpectDesc, s: &SettingsDesc) {
         if let Some(frames) = e.frames {
             if self.at_least("expect.frames", frames, 0, "the number of frames") {
+                // Timing problems are reported under settings.
                 let timing_ok = Rule::Positive.holds(s.duration) && Rule::Positive.holds(s.fps);
-                let n = (s.duration * s.fps).round();
-                if timing_ok && n.is_finite() && frames as f64 != n {
+                let n = frame_count(s);
+                if timing_ok && n <= MAX_FRAMES && frames as f64 != n {
                     self.error(
                         "expect.frames",
                         format!(

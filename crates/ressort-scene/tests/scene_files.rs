@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use ressort_scene::{load_scene_file, load_scene_str, SceneError, SceneFormat, ShapeDesc};
+use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ShapeDesc};
 
 fn scenes(kind: &str) -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes").join(kind);
@@ -279,4 +279,132 @@ fn warnings_do_not_stop_a_scene() {
     let got: Vec<(&str, Option<usize>)> = scene.warnings.iter().map(|w| (w.path.as_str(), w.line)).collect();
     assert_eq!(got, [("spring_network[0].springs", Some(6)), ("force[0].objects", Some(11))]);
     assert!(scene.warnings[0].message.contains("no springs"));
+}
+
+/// Serde's struct visitors also read a list of the fields in order; a scene must write every table as a table.
+#[test]
+fn tables_written_as_lists_are_all_reported_with_their_places() {
+    let toml = r#"format = 1
+settings = [1.0, 60.0]
+particles = [["a", [[0, 0, 0]], [[0, 0, 0]], -1], { name = "b", positions = [[0, 0, 0]], mass = -1 }]
+
+[[spring_network]]
+name = "n"
+positions = [[0, 0, 0], [1, 0, 0]]
+mass = 1
+springs = [[0, 1]]
+stiffness = 1
+pins = [5]
+
+[[collider]]
+name = "g"
+shape = { plane = [[0, 1, 0], 0.0] }
+
+[[force]]
+drag = [0.5]
+
+[[force]]
+wind = { velocity = [1, 0, 0] }
+
+[output]
+velocities = true
+"#;
+    let t = toml_err(toml);
+    let got: Vec<(&str, Option<usize>, Option<usize>)> =
+        t.issues.iter().map(|i| (i.path.as_str(), i.line, i.column)).collect();
+    assert_eq!(
+        got,
+        [
+            ("settings", Some(2), Some(12)),
+            ("particles[0]", Some(3), Some(14)),
+            ("particles[1].mass", Some(3), Some(97)),
+            ("spring_network[0].pins[0]", Some(11), Some(9)),
+            ("collider[0].shape.plane", Some(15), Some(19)),
+            ("force[0].drag", Some(18), Some(8)),
+        ],
+        "{t}"
+    );
+    for issue in &t.issues[..2] {
+        assert!(issue.message.starts_with("expected a table (e.g. {"), "{t}");
+        assert!(issue.message.ends_with("}), found a list"), "{t}");
+    }
+    let json = r#"{"format": 1, "settings": [1.0, 60.0],
+  "particles": [["a", [[0, 0, 0]], [[0, 0, 0]], -1], {"name": "b", "positions": [[0, 0, 0]], "mass": -1}],
+  "spring_network": [{"name": "n", "positions": [[0, 0, 0], [1, 0, 0]], "mass": 1, "springs": [[0, 1]],
+                      "stiffness": 1, "pins": [5]}],
+  "collider": [{"name": "g", "shape": {"plane": [[0, 1, 0], 0.0]}}],
+  "force": [{"drag": [0.5]}, {"wind": {"velocity": [1, 0, 0]}}],
+  "output": {"velocities": true}}"#;
+    let j = json_err(json);
+    let key = |e: &SceneError| -> Vec<(String, String)> {
+        e.issues.iter().map(|i| (i.path.clone(), i.message.clone())).collect()
+    };
+    assert_eq!(key(&t), key(&j), "\nTOML:\n{t}\nJSON:\n{j}");
+    assert!(j.issues.iter().all(|i| i.line.is_some() && i.column.is_some()), "{j}");
+
+    // The same tables written as tables load.
+    let fixed = toml
+        .replace("settings = [1.0, 60.0]", "settings = { duration = 1.0, fps = 60.0 }")
+        .replace("[\"a\", [[0, 0, 0]], [[0, 0, 0]], -1]", "{ name = \"a\", positions = [[0, 0, 0]], mass = 1 }")
+        .replace("mass = -1", "mass = 1")
+        .replace("pins = [5]", "pins = [1]")
+        .replace("plane = [[0, 1, 0], 0.0]", "plane = { normal = [0, 1, 0], offset = 0.0 }")
+        .replace("drag = [0.5]", "drag = { coefficient = 0.5 }");
+    load_scene_str(&fixed, "fixed.toml", SceneFormat::Toml).unwrap_or_else(|e| panic!("{e}\n{fixed}"));
+
+    // A whole JSON scene written as a list (format, settings, output, particles in order).
+    let err = json_err("\n  [1, {}, {}, [{\"name\": \"a\", \"positions\": [[0, 0, 0]], \"mass\": 1}]]");
+    let got: Vec<(&str, Option<usize>, Option<usize>)> =
+        err.issues.iter().map(|i| (i.path.as_str(), i.line, i.column)).collect();
+    assert_eq!(got, [("", Some(2), Some(3))], "{err}");
+    assert!(err.issues[0].message.starts_with("a scene is a JSON object (e.g. {"), "{err}");
+    // Every table at once, inside a scene written as a list too: one problem, the scene itself.
+    assert_eq!(json_err("[1, [], [], [[\"a\", [[0, 0, 0]], null, 1]], [], [], [[]]]").issues.len(), 1);
+    // A table written as a number is still serde's to report.
+    assert_eq!(toml_err("format = 1\nsettings = 3\n").issues[0].message, "expected a table, found the integer 3");
+}
+
+fn ball(settings: &str) -> String {
+    format!("format = 1\n[settings]\n{settings}\n[[particles]]\nname = \"a\"\npositions = [[0, 0, 0]]\nmass = 1\n")
+}
+
+#[test]
+fn the_frame_count_is_bounded() {
+    // round(duration × fps) up to 100 000 000 frames, and zero frames (only the initial state), are valid.
+    for ok in ["duration = 1e6\nfps = 100", "duration = 1000000.004\nfps = 100", "duration = 1e-6", "duration = 1e-300"]
+    {
+        load_scene_str(&ball(ok), "ok.toml", SceneFormat::Toml).unwrap_or_else(|e| panic!("{ok}: {e}"));
+    }
+    let cases = [
+        ("duration = 1000000.01\nfps = 100", "duration × fps = 100000001 frames; at most 100000000", 3),
+        ("duration = 1e300", "duration × fps = 6e301 frames; at most 100000000", 3),
+        ("fps = 1e300\nduration = 1e300", "duration × fps = inf frames; at most 100000000", 4),
+        ("fps = 1e9", "duration × fps = 1000000000 frames; at most 100000000", 2),
+    ];
+    for (settings, message, line) in cases {
+        let text = ball(settings) + "[expect]\nframes = 60\n";
+        let err = toml_err(&text);
+        let got: Vec<(&str, &str, Option<usize>)> =
+            err.issues.iter().map(|i| (i.path.as_str(), i.message.as_str(), i.line)).collect();
+        // expect.frames is not compared with a frame count that is out of bounds.
+        assert_eq!(got, [("settings.duration", message, Some(line))], "{err}");
+    }
+    // Invalid factors are reported alone.
+    let err = toml_err(&ball("duration = inf\nfps = 1e300"));
+    assert_eq!(err.issues.len(), 1, "{err}");
+}
+
+#[test]
+fn a_huge_plane_normal_is_normalised_without_overflow() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good/huge_plane_normal.toml");
+    let scene = load_scene_file(&path).unwrap_or_else(|e| panic!("{e}"));
+    assert!(matches!(&scene.desc.collider[0].shape, ShapeDesc::Plane(p) if p.normal == [0.0, 1e308, 0.0]));
+    let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(world.colliders()[0].normal.to_array(), [0.0, 1.0, 0.0]);
+    assert_eq!(world.colliders()[0].offset, 0.0);
+    let mut lowest = f64::INFINITY;
+    for _ in 0..settings.frame_count {
+        lowest = lowest.min(world.step_frame().unwrap_or_else(|e| panic!("{e:?}")).min_height);
+    }
+    assert!((-0.01..0.1).contains(&lowest), "the ball rests on the plane y = 0: lowest {lowest}");
 }
