@@ -472,9 +472,10 @@ fn first_foreign_entry(dir: &Path) -> Option<String> {
     const BAKE_ENTRIES: [&str; 7] =
         ["manifest.json", "report.json", "scene.toml", "scene.json", "frames", "topology", "checkpoints"];
     let entries = fs::read_dir(dir).ok()?;
-    entries.flatten().map(|e| e.file_name().to_string_lossy().into_owned()).find(|name| {
-        !(BAKE_ENTRIES.contains(&name.as_str()) || (name.starts_with('.') && name.ends_with(".tmp")))
-    })
+    entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .find(|name| !(BAKE_ENTRIES.contains(&name.as_str()) || (name.starts_with('.') && name.ends_with(".tmp"))))
 }
 
 fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {

@@ -61,9 +61,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     }
 }
 
-/// Most frames a bake may have: `round(duration × fps)` is held to it (the same bound as
-/// `build::MAX_FRAMES`, which caps `--frames`). Zero frames is allowed: a bake of the initial state only.
-const MAX_FRAMES: f64 = 100_000_000.0;
+/// Most frames a bake may have: `round(duration × fps)` is held to `build::MAX_FRAMES`, which also caps
+/// `--frames`. Zero frames is allowed: a bake of the initial state only.
+const MAX_FRAMES: f64 = crate::build::MAX_FRAMES as f64;
 
 /// A number as a scene file writes it (`nan`, `inf`, `1e-8`, `2.0`).
 pub(crate) fn num(v: f64) -> String {
