@@ -109,3 +109,16 @@ pub fn points_to_numpy<'py>(py: Python<'py>, points: &[DVec3]) -> Bound<'py, PyA
     let flat: Vec<f64> = points.iter().flat_map(|p| p.to_array()).collect();
     Array2::from_shape_vec((points.len(), 3), flat).expect("3 values per point").into_pyarray(py)
 }
+
+/// Step statistics as a dict: steps_accepted, steps_rejected, function_evaluations, cg_iterations,
+/// cg_relative_residual, last_dt.
+pub fn stats_dict<'py>(py: Python<'py>, s: &ressort_core::StepReport) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("steps_accepted", s.steps_accepted)?;
+    d.set_item("steps_rejected", s.steps_rejected)?;
+    d.set_item("function_evaluations", s.function_evaluations)?;
+    d.set_item("cg_iterations", s.cg_iterations)?;
+    d.set_item("cg_relative_residual", s.cg_relative_residual)?;
+    d.set_item("last_dt", s.last_dt)?;
+    Ok(d)
+}

@@ -8,7 +8,7 @@ use pyo3::types::{PyDict, PyTuple};
 use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, State, System};
 
-use crate::convert::{points_to_numpy, vec3};
+use crate::convert::{points_to_numpy, stats_dict, vec3};
 use crate::errors::{parameter_error, step_error};
 use crate::linear_system::LinearSystem;
 use crate::spring_network::SpringNetwork;
@@ -276,15 +276,7 @@ impl Simulation {
 
     /// Counters since the start.
     fn stats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.inner.stats();
-        let d = PyDict::new(py);
-        d.set_item("steps_accepted", s.steps_accepted)?;
-        d.set_item("steps_rejected", s.steps_rejected)?;
-        d.set_item("function_evaluations", s.function_evaluations)?;
-        d.set_item("cg_iterations", s.cg_iterations)?;
-        d.set_item("cg_relative_residual", s.cg_relative_residual)?;
-        d.set_item("last_dt", s.last_dt)?;
-        Ok(d)
+        stats_dict(py, self.inner.stats())
     }
 
     /// `{"kinetic", "potential", "total"}` [J], or None when the system defines no energy.

@@ -4,12 +4,12 @@ use std::path::PathBuf;
 
 use numpy::PyArray2;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::PyDict;
 use ressort_core::FrameReport;
 use ressort_scene::bake::{BakeError, Baker};
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ValidScene};
 
-use crate::convert::points_to_numpy;
+use crate::convert::{points_to_numpy, stats_dict};
 use crate::errors::{bake_error, parameter_error, scene_error, world_step_error};
 
 fn overrides(
@@ -42,13 +42,13 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     Ok(d)
 }
 
-fn warnings_list<'py>(py: Python<'py>, scene: &ValidScene) -> PyResult<Bound<'py, PyList>> {
-    let text: Vec<String> = scene
+/// The scene's warnings, one `file:line:column: path: message` line each.
+fn warning_lines(scene: &ValidScene) -> Vec<String> {
+    scene
         .warnings
         .iter()
         .map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string())
-        .collect();
-    PyList::new(py, text)
+        .collect()
 }
 
 fn load(path: &str) -> PyResult<ValidScene> {
@@ -57,13 +57,10 @@ fn load(path: &str) -> PyResult<ValidScene> {
 
 /// Validates a scene file: `(ok, messages, warnings)` without raising.
 #[pyfunction]
-pub fn check_scene(py: Python<'_>, path: &str) -> PyResult<(bool, Vec<String>, Py<PyList>)> {
+pub fn check_scene(path: &str) -> (bool, Vec<String>, Vec<String>) {
     match load_scene_file(std::path::Path::new(path)) {
-        Ok(scene) => Ok((true, Vec::new(), warnings_list(py, &scene)?.unbind())),
-        Err(e) => {
-            let lines = e.to_string().lines().map(str::to_owned).collect();
-            Ok((false, lines, PyList::empty(py).unbind()))
-        }
+        Ok(scene) => (true, Vec::new(), warning_lines(&scene)),
+        Err(e) => (false, e.to_string().lines().map(str::to_owned).collect(), Vec::new()),
     }
 }
 
@@ -264,7 +261,7 @@ impl BakeWriter {
     ) -> PyResult<Self> {
         let valid = load(&scene.display().to_string())?;
         let source = std::fs::read(&scene).map_err(|e| parameter_error(format!("{}: {e}", scene.display())))?;
-        let warnings = warnings_list(py, &valid)?.extract()?;
+        let warnings = warning_lines(&valid);
         let o = overrides(integrator, substeps, frames, threads);
         let baker = py
             .detach(|| Baker::create(&out, &valid, &source, Some(&scene), &o, force))
@@ -329,13 +326,6 @@ impl BakeWriter {
 
     /// Totals of the run so far (steps, rejections, evaluations, CG iterations).
     fn totals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = self.baker.world().simulation().stats();
-        let d = PyDict::new(py);
-        d.set_item("steps_accepted", s.steps_accepted)?;
-        d.set_item("steps_rejected", s.steps_rejected)?;
-        d.set_item("function_evaluations", s.function_evaluations)?;
-        d.set_item("cg_iterations", s.cg_iterations)?;
-        d.set_item("cg_relative_residual", s.cg_relative_residual)?;
-        Ok(d)
+        stats_dict(py, self.baker.world().simulation().stats())
     }
 }
