@@ -28,9 +28,9 @@ pub struct SceneDesc {
     pub force: Vec<ForceDesc>,
     #[serde(default)]
     pub expect: Option<ExpectDesc>,
-    /// Sections of later features, rejected with "not supported yet".
     #[serde(default)]
-    pub cloth: Option<IgnoredAny>,
+    pub cloth: Vec<ClothDesc>,
+    /// Sections of later features, rejected with "not supported yet".
     #[serde(default)]
     pub emitter: Option<IgnoredAny>,
     #[serde(default)]
@@ -236,6 +236,124 @@ pub struct SpringNetworkDesc {
     /// Points held in place.
     #[serde(default)]
     pub pins: Vec<i64>,
+}
+
+/// `[[cloth]]`: a sheet of point masses joined by the lecture's three spring families.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClothDesc {
+    pub name: String,
+    pub mesh: ClothMeshDesc,
+    /// [kg/m²], > 0: lumped onto the vertices by the area each one stands for.
+    pub areal_density: f64,
+    /// Structural springs (4 direct neighbours), the lecture's K1 [N/m], ≥ 0.
+    pub stretch_stiffness: f64,
+    /// Shear springs (the 4 diagonals), K2 [N/m], ≥ 0.
+    #[serde(default)]
+    pub shear_stiffness: f64,
+    /// Bending springs (neighbours at distance 2 along the grid), K3 [N/m], ≥ 0.
+    #[serde(default)]
+    pub bend_stiffness: f64,
+    /// Damping along every spring [N·s/m], ≥ 0.
+    #[serde(default)]
+    pub spring_damping: f64,
+    /// Air drag per unit area relative to the wind [N·s/m³]: `f = −air_drag · A (v − w)`, ≥ 0.
+    #[serde(default)]
+    pub air_drag: f64,
+    /// Vertices held in place: indices or `{ box = { min, max } }` regions.
+    #[serde(default)]
+    pub pins: Vec<PinDesc>,
+    /// Collision thickness [m], ≥ 0: vertices stay this far outside colliders.
+    #[serde(default)]
+    pub thickness: f64,
+    /// Coulomb friction of the cloth, ≥ 0, mixed with the collider's as `sqrt(μ_cloth · μ_collider)`.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Self-collision: comes later; must be false.
+    #[serde(default)]
+    pub self_collision: bool,
+}
+
+/// `mesh = { grid = { … } }` (or `{ file = … }`, which comes with mesh files).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ClothMeshDesc {
+    #[serde(default)]
+    pub grid: Option<GridDesc>,
+    /// OBJ meshes: not supported yet.
+    #[serde(default)]
+    pub file: Option<IgnoredAny>,
+    #[serde(default)]
+    pub scale: Option<IgnoredAny>,
+    #[serde(default)]
+    pub translate: Option<IgnoredAny>,
+    #[serde(default)]
+    pub rotate_deg: Option<IgnoredAny>,
+}
+
+/// A rectangular grid of `resolution[0] × resolution[1]` vertices. Vertex (i, j) has index `j·nx + i`;
+/// i runs along the first in-plane axis (x for normal y; y for normal x; x for normal z) and j along the
+/// second (z for normal y; z for normal x; y for normal z), from min to max. A normal off the axes takes
+/// the axes of its largest component, made orthogonal to it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridDesc {
+    /// [m] extent along the two in-plane axes, > 0.
+    pub size: [f64; 2],
+    /// Vertices along each in-plane axis, ≥ 2.
+    pub resolution: [i64; 2],
+    /// [m]
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// Plane normal, non-zero.
+    #[serde(default = "default_grid_normal")]
+    pub normal: [f64; 3],
+}
+
+fn default_grid_normal() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+/// A pin: a vertex index, or every vertex inside an axis-aligned box.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PinDesc {
+    Index(i64),
+    Box { min: [f64; 3], max: [f64; 3] },
+}
+
+impl<'de> Deserialize<'de> for PinDesc {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct BoxRegion {
+            min: [f64; 3],
+            max: [f64; 3],
+        }
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Region {
+            #[serde(rename = "box")]
+            region: BoxRegion,
+        }
+        struct PinVisitor;
+        impl<'de> Visitor<'de> for PinVisitor {
+            type Value = PinDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a vertex index, or a region { box = { min = [x, y, z], max = [x, y, z] } }")
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<PinDesc, E> {
+                Ok(PinDesc::Index(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<PinDesc, E> {
+                i64::try_from(v).map(PinDesc::Index).map_err(|_| E::custom(format!("vertex index {v} is too large")))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<PinDesc, A::Error> {
+                let region = Region::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                Ok(PinDesc::Box { min: region.region.min, max: region.region.max })
+            }
+        }
+        deserializer.deserialize_any(PinVisitor)
+    }
 }
 
 /// `[[collider]]`: a static obstacle.

@@ -40,7 +40,6 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
         c.expect(expect, &desc.settings);
     }
     let later = [
-        ("cloth", desc.cloth.is_some(), "the cloth issue"),
         ("emitter", desc.emitter.is_some(), "the particle-systems issue"),
         ("rigid_body", desc.rigid_body.is_some(), "the rigid-body issue"),
         ("soft_body", desc.soft_body.is_some(), "the soft-body issue"),
@@ -51,8 +50,8 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
         }
     }
     let has_later_objects = later.iter().any(|&(_, present, _)| present);
-    if desc.particles.is_empty() && desc.spring_network.is_empty() && !has_later_objects {
-        c.error("", "the scene has no object; add a [[particles]] or [[spring_network]]");
+    if desc.particles.is_empty() && desc.spring_network.is_empty() && desc.cloth.is_empty() && !has_later_objects {
+        c.error("", "the scene has no object; add a [[particles]], [[spring_network]] or [[cloth]]");
     }
     if c.errors.is_empty() {
         Ok(c.warnings)
