@@ -102,6 +102,13 @@ class Bake:
             return None
         return np.fromfile(self.path / topology["file"], dtype="<u4").reshape(-1, 2)
 
+    def triangles(self, name: str) -> np.ndarray | None:
+        """Surface triangles of ``name`` (cloth) as (triangles, 3) uint32 object-local indices, or None."""
+        topology = self._object(name).get("triangles")
+        if topology is None:
+            return None
+        return np.fromfile(self.path / topology["file"], dtype="<u4").reshape(-1, 3)
+
     def verify(self) -> list[int]:
         """Indices of frames whose files do not match their checksum."""
         bad = []

@@ -178,6 +178,11 @@ def check(scene: Path) -> int:
     for line in warnings:
         print(f"warning: {line}")
     if ok:
+        notes, stability_warnings = _ressort.scene_stability(str(scene))
+        for line in notes:
+            print(line)
+        for line in stability_warnings:
+            print(f"warning: {line}")
         print(f"{scene}: valid")
         return 0
     print(f"{scene}: {len(messages)} problem{'s' if len(messages) != 1 else ''}")

@@ -89,9 +89,14 @@ OWN_BAD_SCENES = [
     ),
     ("no_object.toml", "format = 1\n", ["no object"]),
     (
-        "cloth.toml",
-        'format = 1\n[[cloth]]\nname = "sheet"\n',
-        ["not supported yet", "cloth"],
+        "emitter.toml",
+        'format = 1\n[[emitter]]\nname = "fountain"\n',
+        ["not supported yet", "emitter"],
+    ),
+    (
+        "cloth_missing_mesh.toml",
+        'format = 1\n[[cloth]]\nname = "sheet"\nareal_density = 0.2\nstretch_stiffness = 10.0\n',
+        ["cloth[0]", "mesh"],
     ),
     (
         "zero_mass.json",

@@ -34,4 +34,4 @@ pub use simulation::{Simulation, SimulationCheckpoint, SimulationError};
 pub use stability::StabilityAdvice;
 pub use state::{flat, NonFiniteAt, State, StateDot};
 pub use system::{Energy, System};
-pub use world::{FrameReport, FrameSettings, ObjectKind, World, WorldObject, WorldStepError};
+pub use world::{ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldObject, WorldStepError};

@@ -1,8 +1,9 @@
 //! Stability advice: the largest stable step of each explicit scheme, from the system's stiffness.
 //!
 //! For `M ẍ = f`, near a state the motion is governed by `M⁻¹K` (`K = −∂f/∂x`) and `M⁻¹D`. Gershgorin's
-//! theorem bounds the largest eigenvalue: `ω²_max ≤ maxᵢ Σⱼ |(M⁻¹K)ᵢⱼ|` over scalar rows, so the steps
-//! derived from this bound are on the safe side. On the test equation `x'' = −ω² x` each scheme is stable
+//! theorem bounds the largest eigenvalue from above, `ω²_max ≤ maxᵢ Σⱼ |(M⁻¹K)ᵢⱼ|` over scalar rows, and
+//! power iteration on `M^{-1/2} K M^{-1/2}` estimates it from below; the advice uses the estimate with a
+//! margin, capped by the bound, so a predicted step is neither unsafe nor needlessly small. On the test equation `x'' = −ω² x` each scheme is stable
 //! while `ωΔt` stays inside its stability interval on the imaginary axis:
 //!
 //! | scheme           | undamped limit      | notes                                              |
@@ -15,38 +16,89 @@
 
 use crate::force_model::JacobianMode;
 use crate::integrate::IntegratorKind;
-use crate::math::Real;
+use crate::math::{DVec3, Real};
 use crate::mechanical_system::MechanicalSystem;
 use crate::state::State;
 
 /// Stiffness and damping bounds of a mechanical system at a state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StabilityAdvice {
-    /// Upper bound of the highest angular frequency [rad/s].
+    /// The highest angular frequency used for advice [rad/s]: the power-iteration estimate with a 12%
+    /// margin, never above the Gershgorin bound.
     pub omega_max: Real,
+    /// Gershgorin upper bound of the highest angular frequency [rad/s] (never below the true one).
+    pub omega_bound: Real,
+    /// Power-iteration estimate of the highest angular frequency [rad/s] (never above the true one).
+    pub omega_estimate: Real,
     /// Upper bound of the largest damping rate `λ_max(M⁻¹D)` [1/s].
     pub damping_rate_max: Real,
 }
 
+/// Power iterations for the estimate: enough for the spring networks and cloths of a scene check.
+const POWER_ITERATIONS: usize = 200;
+
+/// The estimate's margin on ω² (so ω gets √1.25 ≈ 1.12): power iteration approaches the largest
+/// eigenvalue from below, and stretched springs stiffen as a run goes on.
+const ESTIMATE_MARGIN: Real = 1.25;
+
 impl StabilityAdvice {
-    /// Bounds for `system` at `state` (free points only: pinned rows do not move).
+    /// Bounds for `system` at `state`, on the free degrees of freedom (pinned points do not move).
     pub fn of(system: &MechanicalSystem, state: &State) -> Self {
         let mut jac = system.new_jacobian(JacobianMode::Definite);
         system.assemble_jacobian(state, &mut jac);
         let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
         let pattern = system.pattern().clone();
+        let free = |i: usize| !system.is_pinned(i);
+        // Gershgorin: λ_max(M⁻¹K) ≤ maxᵢ Σⱼ |(M⁻¹K)ᵢⱼ| over the scalar rows and columns of free points.
         let row_bound = |m: &ressort_sparse::BlockMatrix| {
             let mut bound: Real = 0.0;
-            for i in (0..pattern.row_count()).filter(|&i| !system.is_pinned(i)) {
+            for i in (0..pattern.row_count()).filter(|&i| free(i)) {
                 for r in 0..3 {
-                    let sum: Real =
-                        pattern.row_slots(i).map(|s| (0..3).map(|c| m.at(s).col(c)[r].abs()).sum::<Real>()).sum();
+                    let sum: Real = pattern
+                        .row_slots(i)
+                        .filter(|&s| free(pattern.column_of(s)))
+                        .map(|s| (0..3).map(|c| m.at(s).col(c)[r].abs()).sum::<Real>())
+                        .sum();
                     bound = bound.max(sum / masses[i]);
                 }
             }
             bound
         };
-        Self { omega_max: row_bound(&jac.stiffness).sqrt(), damping_rate_max: row_bound(&jac.damping) }
+        let lambda_bound = row_bound(&jac.stiffness);
+        // Power iteration on the symmetric A = M^{-1/2} K M^{-1/2} restricted to the free points, from a fixed
+        // start vector (deterministic); the Rayleigh quotient xᵀAx / xᵀx estimates λ_max from below.
+        let n = pattern.row_count();
+        let scale: Vec<Real> = (0..n).map(|i| if free(i) { 1.0 / masses[i].sqrt() } else { 0.0 }).collect();
+        let mut x: Vec<DVec3> = (0..n)
+            .map(|i| {
+                let h = (i as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 11;
+                let s = |k: u64| ((h >> k) & 0xFF) as Real / 255.0 - 0.5;
+                DVec3::new(s(0), s(8), s(16)) * scale[i]
+            })
+            .collect();
+        let mut y = vec![DVec3::ZERO; n];
+        let mut lambda_estimate: Real = 0.0;
+        for _ in 0..POWER_ITERATIONS {
+            let norm = x.iter().map(|v| v.length_squared()).sum::<Real>().sqrt();
+            if norm == 0.0 || !norm.is_finite() {
+                break;
+            }
+            x.iter_mut().for_each(|v| *v /= norm);
+            let scaled: Vec<DVec3> = x.iter().zip(&scale).map(|(v, s)| *v * *s).collect();
+            ressort_sparse::LinearOperator::apply(&jac.stiffness, &scaled, &mut y);
+            for (yi, s) in y.iter_mut().zip(&scale) {
+                *yi *= *s;
+            }
+            lambda_estimate = x.iter().zip(&y).map(|(a, b)| a.dot(*b)).sum::<Real>().max(0.0);
+            std::mem::swap(&mut x, &mut y);
+        }
+        let lambda = (ESTIMATE_MARGIN * lambda_estimate).min(lambda_bound);
+        Self {
+            omega_max: lambda.sqrt(),
+            omega_bound: lambda_bound.sqrt(),
+            omega_estimate: lambda_estimate.sqrt(),
+            damping_rate_max: row_bound(&jac.damping),
+        }
     }
 
     /// Largest stable step for a fixed-step explicit scheme, when one exists for undamped motion.

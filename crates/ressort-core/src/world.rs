@@ -25,6 +25,8 @@ pub enum ObjectKind {
     Particles,
     /// Point masses joined by springs.
     SpringNetwork,
+    /// A sheet: a grid of point masses joined by structural, shear and bending springs.
+    Cloth,
 }
 
 impl ObjectKind {
@@ -33,6 +35,7 @@ impl ObjectKind {
         match self {
             Self::Particles => "particles",
             Self::SpringNetwork => "spring_network",
+            Self::Cloth => "cloth",
         }
     }
 }
@@ -49,6 +52,30 @@ pub struct WorldObject {
     pub springs: Vec<[usize; 2]>,
     /// Rest length of each spring [m].
     pub rest_lengths: Vec<Real>,
+    /// Surface triangles with object-local indices (cloth), for display and export.
+    pub triangles: Vec<[usize; 3]>,
+    /// Collision thickness [m]: the object's points stay this far outside colliders.
+    pub thickness: Real,
+    /// The object's own Coulomb coefficient, mixed with a collider's as `sqrt(μ_object · μ_collider)`;
+    /// `None`: the collider's alone.
+    pub friction: Option<Real>,
+}
+
+impl WorldObject {
+    /// An object of `kind` with no springs, triangles, thickness or friction of its own.
+    pub fn points(name: &str, kind: ObjectKind, first_particle: usize, particle_count: usize) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+            first_particle,
+            particle_count,
+            springs: Vec::new(),
+            rest_lengths: Vec::new(),
+            triangles: Vec::new(),
+            thickness: 0.0,
+            friction: None,
+        }
+    }
 }
 
 /// Frame timing.
@@ -106,8 +133,17 @@ pub struct World {
     objects: Vec<WorldObject>,
     colliders: Vec<PlaneCollider>,
     settings: FrameSettings,
-    pinned: Vec<bool>,
+    /// Per point: pinned, collision thickness and own friction (from its object).
+    contact: ContactProperties,
     frame: usize,
+}
+
+/// What collision response needs to know of each point.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ContactProperties {
+    pub pinned: Vec<bool>,
+    pub thickness: Vec<Real>,
+    pub friction: Vec<Option<Real>>,
 }
 
 impl World {
@@ -120,7 +156,14 @@ impl World {
     ) -> Self {
         let n = simulation.state().particle_count();
         let pinned = simulation.system().as_mechanical().map_or_else(|| vec![false; n], |m| m.pinned().to_vec());
-        Self { simulation, objects, colliders, settings, pinned, frame: 0 }
+        let mut contact = ContactProperties { pinned, thickness: vec![0.0; n], friction: vec![None; n] };
+        for o in &objects {
+            for i in o.first_particle..(o.first_particle + o.particle_count).min(n) {
+                contact.thickness[i] = o.thickness;
+                contact.friction[i] = o.friction;
+            }
+        }
+        Self { simulation, objects, colliders, settings, contact, frame: 0 }
     }
 
     /// Frames completed since the start (0 = only the initial state).
@@ -185,9 +228,9 @@ impl World {
     }
 
     fn project_collisions(&mut self) {
-        let (colliders, pinned) = (&self.colliders, &self.pinned);
+        let (colliders, contact) = (&self.colliders, &self.contact);
         self.simulation.modify_state(|state, _| {
-            colliders.iter().fold(false, |touched, collider| collider.project(state, pinned) | touched)
+            colliders.iter().fold(false, |touched, collider| collider.project(state, contact) | touched)
         });
     }
 

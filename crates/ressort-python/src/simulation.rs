@@ -302,6 +302,8 @@ impl Simulation {
         let Some(a) = self.inner.stability_advice() else { return Ok(None) };
         let d = PyDict::new(py);
         d.set_item("omega_max", a.omega_max)?;
+        d.set_item("omega_bound", a.omega_bound)?;
+        d.set_item("omega_estimate", a.omega_estimate)?;
         d.set_item("damping_rate_max", a.damping_rate_max)?;
         for kind in [IntegratorKind::SymplecticEuler, IntegratorKind::Rk4] {
             d.set_item(format!("max_dt_{}", kind.name()), a.max_stable_dt(kind))?;

@@ -64,6 +64,41 @@ pub fn check_scene(path: &str) -> (bool, Vec<String>, Vec<String>) {
     }
 }
 
+/// The stability advisor on a valid scene: `(notes, warnings)`. Notes give the highest frequency and the
+/// largest stable step of each explicit scheme; a warning says when the scene's own step exceeds the one
+/// of its integrator, and what would work.
+#[pyfunction]
+pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
+    let scene = load(path)?;
+    let (world, settings) = build_world(&scene, &Overrides::default()).map_err(|e| scene_error(&e))?;
+    let Some(advice) = world.simulation().stability_advice() else { return Ok((Vec::new(), Vec::new())) };
+    if advice.omega_max <= 0.0 {
+        return Ok((
+            vec!["stability: nothing stiff in the scene (no springs); every scheme is stable".into()],
+            Vec::new(),
+        ));
+    }
+    let kind = ressort_core::IntegratorKind::from_name(&settings.integrator).map_err(|e| parameter_error(e.message))?;
+    let mut notes = vec![format!(
+        "stability: highest frequency ≈ {:.4e} rad/s (bound {:.4e}); largest stable step: symplectic_euler {:.4e} s, \
+         rk4 {:.4e} s; explicit_euler and midpoint have none for undamped springs; implicit_euler is unconditional",
+        advice.omega_estimate,
+        advice.omega_bound,
+        advice.max_stable_dt(ressort_core::IntegratorKind::SymplecticEuler).unwrap_or(f64::INFINITY),
+        advice.max_stable_dt(ressort_core::IntegratorKind::Rk4).unwrap_or(f64::INFINITY),
+    )];
+    notes.push(format!("stability: the scene steps dt = {:.4e} s with {}", settings.dt, settings.integrator));
+    let mut warnings = Vec::new();
+    let unstable = match advice.max_stable_dt(kind) {
+        Some(limit) => settings.dt > limit,
+        None => matches!(kind, ressort_core::IntegratorKind::ExplicitEuler | ressort_core::IntegratorKind::Midpoint),
+    };
+    if unstable {
+        warnings.push(format!("stability: {}", advice.advise(kind, settings.dt)));
+    }
+    Ok((notes, warnings))
+}
+
 /// A scene loaded into the engine, stepped one frame at a time.
 #[pyclass(module = "ressort._ressort")]
 pub struct World {

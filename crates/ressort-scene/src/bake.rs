@@ -4,6 +4,7 @@
 //! OUT/manifest.json                  what the bake is and how far it got (see docs/bake-format.md)
 //! OUT/scene.toml | scene.json        copy of the scene source
 //! OUT/topology/<k>.springs.u32       spring end points of object k, uint32 pairs
+//! OUT/topology/<k>.triangles.u32     surface triangles of object k (cloth), uint32 triples
 //! OUT/frames/<frame>.pos.f32         float32 little-endian positions of every point, (points, 3)
 //! OUT/frames/<frame>.vel.f32         velocities, when [output] velocities = true
 //! OUT/checkpoints/<frame>.ckpt       exact f64 state and integrator values of that frame (last two kept)
@@ -107,6 +108,14 @@ pub struct SpringTopology {
     pub rest_lengths_file: String,
 }
 
+/// Surface triangles of an object (cloth).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TriangleTopology {
+    /// uint32 little-endian triples of object-local point indices, counter-clockwise seen from the normal.
+    pub file: String,
+    pub count: usize,
+}
+
 /// One object in the manifest.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ObjectEntry {
@@ -117,6 +126,8 @@ pub struct ObjectEntry {
     pub point_count: usize,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub springs: Option<SpringTopology>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub triangles: Option<TriangleTopology>,
 }
 
 /// Where the scene came from.
@@ -287,12 +298,21 @@ impl Baker {
                 write_atomic(&dir.join(&rest_lengths_file), &rest)?;
                 Some(SpringTopology { file, count: o.springs.len(), rest_lengths_file })
             };
+            let triangles = if o.triangles.is_empty() {
+                None
+            } else {
+                let file = format!("topology/{k}.triangles.u32");
+                let indices: Vec<u32> = o.triangles.iter().flatten().map(|&i| i as u32).collect();
+                write_atomic(&dir.join(&file), &le_bytes(&indices, u32::to_le))?;
+                Some(TriangleTopology { file, count: o.triangles.len() })
+            };
             objects.push(ObjectEntry {
                 name: o.name.clone(),
                 kind: o.kind.name().into(),
                 first_point: o.first_particle,
                 point_count: o.particle_count,
                 springs,
+                triangles,
             });
         }
         let manifest = Manifest {

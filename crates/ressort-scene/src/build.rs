@@ -10,8 +10,9 @@ use ressort_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::desc::{SceneDesc, ShapeDesc};
+use crate::desc::{ClothDesc, PinDesc, SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
+use crate::grid::grid_vertex_positions;
 use crate::parse::ValidScene;
 
 /// Most frames a bake may have (the validator holds `duration × fps` to it too).
@@ -123,14 +124,7 @@ impl Assembly {
         for p in &desc.particles {
             let n = p.positions.len();
             let first = a.add_points(&p.positions, p.velocities.as_ref(), p.mass.values(n));
-            a.objects.push(WorldObject {
-                name: p.name.clone(),
-                kind: ObjectKind::Particles,
-                first_particle: first,
-                particle_count: n,
-                springs: Vec::new(),
-                rest_lengths: Vec::new(),
-            });
+            a.objects.push(WorldObject::points(&p.name, ObjectKind::Particles, first, n));
         }
         for net in &desc.spring_network {
             let n = net.positions.len();
@@ -139,29 +133,109 @@ impl Assembly {
             let springs: Vec<[usize; 2]> = net.springs.iter().map(|&[i, j]| [i as usize, j as usize]).collect();
             let rest = match &net.rest_lengths {
                 Some(r) => r.values(m),
-                None => springs
-                    .iter()
-                    .map(|&[i, j]| (DVec3::from_array(net.positions[j]) - DVec3::from_array(net.positions[i])).length())
-                    .collect(),
+                None => initial_lengths(&net.positions, &springs),
             };
-            a.pins.extend(net.pins.iter().map(|&p| first + p as usize));
-            for &p in &net.pins {
-                a.v[first + p as usize] = DVec3::ZERO;
-            }
-            a.ends.extend(springs.iter().map(|&[i, j]| [first + i, first + j]));
-            a.rest.extend_from_slice(&rest);
-            a.stiffness.extend(net.stiffness.values(m));
-            a.damping.extend(net.damping.as_ref().map_or_else(|| vec![0.0; m], |d| d.values(m)));
-            a.objects.push(WorldObject {
-                name: net.name.clone(),
-                kind: ObjectKind::SpringNetwork,
-                first_particle: first,
-                particle_count: n,
-                springs,
-                rest_lengths: rest,
-            });
+            let pins: Vec<usize> = net.pins.iter().map(|&p| p as usize).collect();
+            let damping = net.damping.as_ref().map_or_else(|| vec![0.0; m], |d| d.values(m));
+            a.add_springs(first, &springs, &rest, net.stiffness.values(m), damping, &pins);
+            let mut object = WorldObject::points(&net.name, ObjectKind::SpringNetwork, first, n);
+            object.springs = springs;
+            object.rest_lengths = rest;
+            a.objects.push(object);
+        }
+        for cloth in &desc.cloth {
+            a.add_cloth(cloth);
         }
         a
+    }
+
+    /// Springs with object-local indices from `first`, and pins (whose velocities are zeroed).
+    fn add_springs(
+        &mut self,
+        first: usize,
+        springs: &[[usize; 2]],
+        rest: &[f64],
+        stiffness: Vec<f64>,
+        damping: Vec<f64>,
+        pins: &[usize],
+    ) {
+        self.ends.extend(springs.iter().map(|&[i, j]| [first + i, first + j]));
+        self.rest.extend_from_slice(rest);
+        self.stiffness.extend(stiffness);
+        self.damping.extend(damping);
+        for &p in pins {
+            self.pins.push(first + p);
+            self.v[first + p] = DVec3::ZERO;
+        }
+    }
+
+    /// A grid cloth (lecture §3): vertex masses from the areal density and the area each vertex stands for
+    /// (a full cell inside, half on an edge, a quarter at a corner), the three spring families — structural
+    /// (4 direct neighbours, K1), shear (4 diagonals, K2), bending (neighbours at distance 2, K3) — with rest
+    /// lengths from the flat grid, pins by index and by box, and two triangles per grid cell. A family of
+    /// stiffness 0 is left out.
+    fn add_cloth(&mut self, cloth: &ClothDesc) {
+        let Some(grid) = &cloth.mesh.grid else { return };
+        let (nx, ny) = (grid.resolution[0] as usize, grid.resolution[1] as usize);
+        let positions = grid_vertex_positions(grid);
+        let cell_area = grid.size[0] / (nx - 1) as f64 * grid.size[1] / (ny - 1) as f64;
+        let share = |k: usize, n: usize| if k == 0 || k == n - 1 { 0.5 } else { 1.0 };
+        let mass: Vec<f64> = (0..ny)
+            .flat_map(|j| (0..nx).map(move |i| (i, j)))
+            .map(|(i, j)| cloth.areal_density * cell_area * share(i, nx) * share(j, ny))
+            .collect();
+        let first = self.add_points(&positions, None, mass);
+        let index = |i: usize, j: usize| j * nx + i;
+        let mut springs = Vec::new();
+        let mut stiffness = Vec::new();
+        let mut family = |pairs: &mut dyn Iterator<Item = [usize; 2]>, k: f64| {
+            if k > 0.0 {
+                for pair in pairs {
+                    springs.push(pair);
+                    stiffness.push(k);
+                }
+            }
+        };
+        let cells = |di: usize, dj: usize| {
+            (0..ny.saturating_sub(dj)).flat_map(move |j| (0..nx.saturating_sub(di)).map(move |i| (i, j)))
+        };
+        family(&mut cells(1, 0).map(|(i, j)| [index(i, j), index(i + 1, j)]), cloth.stretch_stiffness);
+        family(&mut cells(0, 1).map(|(i, j)| [index(i, j), index(i, j + 1)]), cloth.stretch_stiffness);
+        family(&mut cells(1, 1).map(|(i, j)| [index(i, j), index(i + 1, j + 1)]), cloth.shear_stiffness);
+        family(&mut cells(1, 1).map(|(i, j)| [index(i + 1, j), index(i, j + 1)]), cloth.shear_stiffness);
+        family(&mut cells(2, 0).map(|(i, j)| [index(i, j), index(i + 2, j)]), cloth.bend_stiffness);
+        family(&mut cells(0, 2).map(|(i, j)| [index(i, j), index(i, j + 2)]), cloth.bend_stiffness);
+        let rest = initial_lengths(&positions, &springs);
+        let mut pins: Vec<usize> = Vec::new();
+        for pin in &cloth.pins {
+            match pin {
+                PinDesc::Index(i) => pins.push(*i as usize),
+                PinDesc::Box { min, max } => pins.extend(
+                    positions
+                        .iter()
+                        .enumerate()
+                        .filter(|(_, p)| (0..3).all(|c| min[c] <= p[c] && p[c] <= max[c]))
+                        .map(|(k, _)| k),
+                ),
+            }
+        }
+        pins.sort_unstable();
+        pins.dedup();
+        let damping = vec![cloth.spring_damping; springs.len()];
+        self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
+        let triangles = cells(1, 1)
+            .flat_map(|(i, j)| {
+                let (a, b, c, d) = (index(i, j), index(i + 1, j), index(i, j + 1), index(i + 1, j + 1));
+                [[a, b, d], [a, d, c]]
+            })
+            .collect();
+        let mut object = WorldObject::points(&cloth.name, ObjectKind::Cloth, first, nx * ny);
+        object.springs = springs;
+        object.rest_lengths = rest;
+        object.triangles = triangles;
+        object.thickness = cloth.thickness;
+        object.friction = Some(cloth.friction);
+        self.objects.push(object);
     }
 
     /// The point range of each named object, for forces limited to some objects.
@@ -178,6 +252,11 @@ impl Assembly {
     }
 }
 
+/// Distance between the ends of each spring at `positions`.
+fn initial_lengths(positions: &[[f64; 3]], springs: &[[usize; 2]]) -> Vec<f64> {
+    springs.iter().map(|&[i, j]| (DVec3::from_array(positions[j]) - DVec3::from_array(positions[i])).length()).collect()
+}
+
 /// Builds the world of a validated scene.
 pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, RunSettings), SceneError> {
     let settings = run_settings(scene, overrides)?;
@@ -190,6 +269,19 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let gravity = DVec3::from_array(settings.gravity);
     if gravity != DVec3::ZERO {
         models.push(Box::new(Gravity { acceleration: gravity }));
+    }
+    for cloth in desc.cloth.iter().filter(|c| c.air_drag > 0.0) {
+        // f = −air_drag · A (v − w) with A = m / ρ: a linear drag of coefficient air_drag / ρ [1/s] relative to
+        // the wind that blows on this cloth.
+        let object = assembly.objects.iter().find(|o| o.name == cloth.name).expect("every cloth is an object");
+        let wind = desc
+            .force
+            .iter()
+            .filter(|f| f.objects.as_ref().is_none_or(|names| names.contains(&cloth.name)))
+            .filter_map(|f| f.wind.as_ref())
+            .fold(DVec3::ZERO, |w, wind| w + DVec3::from_array(wind.velocity));
+        let particles = Some(object.first_particle..object.first_particle + object.particle_count);
+        models.push(Box::new(LinearDrag { coefficient: cloth.air_drag / cloth.areal_density, wind, particles }));
     }
     for force in &desc.force {
         let (coefficient, wind) = match (&force.drag, &force.wind) {

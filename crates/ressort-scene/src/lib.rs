@@ -12,6 +12,7 @@ pub mod bake;
 mod build;
 mod desc;
 mod error;
+pub mod grid;
 mod json_locate;
 mod parse;
 mod spans;

@@ -3,7 +3,8 @@
 //! ```text
 //! text ──► span tree (TOML: the parser's spanned document; JSON: json_locate) ── path ⇄ line:column
 //!   │
-//!   ├──► fixed-length lists (positions [x, y, z], springs [i, j]) checked on the tree: every one at once
+//!   ├──► fixed-length lists (positions [x, y, z], springs [i, j], grid sizes [u, v]) checked on the tree:
+//!   │     every one at once
 //!   ├──► serde → SceneDesc; on failure each top-level section and each [[item]] is read again on its own,
 //!   │     so one error per item is reported, not just the first of the file
 //!   └──► validate(SceneDesc): every range and consistency problem, by path
@@ -81,13 +82,30 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
     issues.extend(tables);
     // A list of the wrong length was read as if it were right (cut or padded with zeros) so that the rest
     // of the file is still checked; problems inside it are the same problem. So are the problems of a table
-    // written as a list (serde reads it as the list of its fields) and of everything in it.
+    // written as a list (serde reads it as the list of its fields) and of everything in it. A box pin is
+    // checked on its two corners together, and the pins of a cloth against its grid: if a corner or the grid
+    // was read repaired, so were those checks.
     let covered = |issue: &SceneIssue| {
         let under = |p: &String, more: &[char]| {
             issue.path.strip_prefix(p.as_str()).is_some_and(|rest| rest.is_empty() || rest.starts_with(more))
         };
+        let corner_repaired = || {
+            shape_paths.iter().any(|p| {
+                let region = p.strip_suffix(".min").or_else(|| p.strip_suffix(".max"));
+                region.is_some_and(|r| r.ends_with(".box") && r == issue.path)
+            })
+        };
+        let mesh_repaired = || {
+            let cloth = issue.path.find(".pins[").map_or("", |i| &issue.path[..i]);
+            shape_paths
+                .iter()
+                .chain(&table_paths)
+                .any(|p| p.strip_prefix(cloth).is_some_and(|rest| rest.starts_with(".mesh")))
+        };
         shape_paths.iter().any(|p| under(p, &['[']))
             || table_paths.iter().any(|p| p.is_empty() || under(p, &['[', '.']))
+            || corner_repaired()
+            || crate::validate::depends_on_grid(issue) && mesh_repaired()
     };
     match result {
         Ok(desc) => match crate::validate::validate(&desc) {
@@ -524,6 +542,12 @@ const FIXED_LENGTH: &[(&str, usize, &str)] = &[
     ("spring_network[].springs[]", 2, "point indices [i, j]"),
     ("collider[].shape.plane.normal", 3, "numbers [x, y, z]"),
     ("force[].wind.velocity", 3, "numbers [x, y, z]"),
+    ("cloth[].mesh.grid.size", 2, "numbers [size_u, size_v] (the extent along each in-plane axis)"),
+    ("cloth[].mesh.grid.resolution", 2, "integers [nx, ny] (the vertices along each in-plane axis)"),
+    ("cloth[].mesh.grid.center", 3, "numbers [x, y, z]"),
+    ("cloth[].mesh.grid.normal", 3, "numbers [x, y, z]"),
+    ("cloth[].pins[].box.min", 3, "numbers [x, y, z]"),
+    ("cloth[].pins[].box.max", 3, "numbers [x, y, z]"),
 ];
 
 /// The length of a list and what it holds, by path pattern (`particles[].positions[]`).
@@ -544,11 +568,21 @@ fn fixed_spec(tree: &SpanTree, id: usize) -> Option<(usize, &'static str)> {
         _ => None,
     };
     let candidate = node.kind == NodeKind::Array
-        && node.depth <= 4
         && match node.name {
-            Name::Key(ref k) => matches!(&**k, "gravity" | "normal" | "velocity"),
+            // The deepest: cloth[0].pins[0].box.min.
+            Name::Key(ref k) => {
+                node.depth <= 6
+                    && matches!(
+                        &**k,
+                        "gravity" | "normal" | "velocity" | "size" | "resolution" | "center" | "min" | "max"
+                    )
+            }
             Name::Index(_) => {
-                node.parent.and_then(last_key).is_some_and(|k| matches!(k, "positions" | "velocities" | "springs"))
+                node.depth <= 4
+                    && node
+                        .parent
+                        .and_then(last_key)
+                        .is_some_and(|k| matches!(k, "positions" | "velocities" | "springs"))
             }
             Name::Document => false,
         };
@@ -600,13 +634,18 @@ const TABLES: &[(&str, &str)] = &[
     ("force[]", "{ drag = { coefficient = 0.1 } }"),
     ("force[].wind", "{ velocity = [2, 0, 0], ... }"),
     ("force[].drag", "{ coefficient = 0.1 }"),
+    ("cloth[]", "{ name = \"sheet\", mesh = { grid = { ... } }, ... }"),
+    ("cloth[].mesh", "{ grid = { size = [1, 1], resolution = [10, 10] } }"),
+    ("cloth[].mesh.grid", "{ size = [1, 1], resolution = [10, 10], ... }"),
+    ("cloth[].pins[].box", "{ min = [x, y, z], max = [x, y, z] }"),
 ];
 
 /// The example of node `id`, if it is one of [`TABLES`].
 fn table_spec(tree: &SpanTree, id: usize) -> Option<&'static str> {
     let node = &tree.nodes[id];
     // Cheap tests first: a large file has a node per number.
-    let candidate = node.depth <= 4
+    // The deepest: cloth[0].pins[0].box.
+    let candidate = node.depth <= 5
         && match &node.name {
             Name::Document => true,
             Name::Key(k) => matches!(
@@ -621,6 +660,9 @@ fn table_spec(tree: &SpanTree, id: usize) -> Option<&'static str> {
                     | "plane"
                     | "wind"
                     | "drag"
+                    | "mesh"
+                    | "grid"
+                    | "box"
             ),
             Name::Index(_) => node.depth == 2 && node.parent.is_some_and(|p| is_array_of_tables(&tree.nodes[p].name)),
         };
@@ -633,7 +675,7 @@ fn table_spec(tree: &SpanTree, id: usize) -> Option<&'static str> {
 
 /// The top-level lists whose items are tables.
 fn is_array_of_tables(name: &Name) -> bool {
-    matches!(name, Name::Key(k) if matches!(&**k, "particles" | "spring_network" | "collider" | "force"))
+    matches!(name, Name::Key(k) if matches!(&**k, "particles" | "spring_network" | "collider" | "force" | "cloth"))
 }
 
 /// Every table of [`TABLES`] written as a list, with its place (set here: the document has no path to look

@@ -8,10 +8,11 @@ use std::collections::HashMap;
 use ressort_core::IntegratorKind;
 
 use crate::desc::{
-    AdaptiveDesc, ColliderDesc, ExpectDesc, ForceDesc, ImplicitDesc, LinearSolverDesc, ParticlesDesc, PerItem,
-    SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
+    AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, ExpectDesc, ForceDesc, GridDesc, ImplicitDesc,
+    LinearSolverDesc, ParticlesDesc, PerItem, PinDesc, SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
 };
 use crate::error::SceneIssue;
+use crate::grid::grid_vertex_positions;
 
 /// Every problem of `desc` (Err), or the warnings of a valid scene (Ok).
 pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
@@ -29,6 +30,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     }
     for (i, n) in desc.spring_network.iter().enumerate() {
         c.spring_network(&format!("spring_network[{i}]"), n);
+    }
+    for (i, cloth) in desc.cloth.iter().enumerate() {
+        c.cloth(&format!("cloth[{i}]"), cloth);
     }
     for (i, collider) in desc.collider.iter().enumerate() {
         c.collider(&format!("collider[{i}]"), collider);
@@ -63,6 +67,27 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
 /// Most frames a bake may have: `round(duration × fps)` is held to `build::MAX_FRAMES`, which also caps
 /// `--frames`. Zero frames is allowed: a bake of the initial state only.
 const MAX_FRAMES: f64 = crate::build::MAX_FRAMES as f64;
+
+/// Most vertices a grid cloth may have (`resolution[0] × resolution[1]`).
+pub(crate) const MAX_GRID_VERTICES: i64 = 4_000_000;
+
+/// What a cloth mesh read from a file gets (every key of it: file, scale, translate, rotate_deg).
+const MESH_FILES: &str = "not supported yet: cloth meshes from files (OBJ) come later; use mesh = { grid = { ... } }";
+
+/// The words that name the vertices of a grid in the issues that depend on it (see [`depends_on_grid`]).
+const GRID_VERTICES: &str = " vertices of the ";
+
+/// `the 64 vertices of the 8 × 8 grid`.
+fn grid_vertices(nx: i64, ny: i64) -> String {
+    format!("the {}{GRID_VERTICES}{nx} × {ny} grid", nx * ny)
+}
+
+/// Whether an issue of a cloth's pins follows from the cloth's grid (an index out of its range, a box that
+/// holds none of its vertices): the parser leaves these out when a list of the grid was read cut or padded,
+/// or a table of the mesh was written as a list, since the grid checked is then not the one written.
+pub(crate) fn depends_on_grid(issue: &SceneIssue) -> bool {
+    issue.path.starts_with("cloth[") && issue.path.contains(".pins[") && issue.message.contains(GRID_VERTICES)
+}
 
 /// A number as a scene file writes it (`nan`, `inf`, `1e-8`, `2.0`).
 pub(crate) fn num(v: f64) -> String {
@@ -121,6 +146,29 @@ impl Rule {
             Rule::NonNegative => "must be finite and >= 0",
         }
     }
+}
+
+/// What of a cloth's grid is valid.
+#[derive(Clone, Copy)]
+struct GridCheck {
+    /// `nx · ny`, if the resolution is valid.
+    vertices: Option<i64>,
+    /// Whether size, center and normal are valid.
+    geometry: bool,
+}
+
+/// The corners of the axis-aligned box around points.
+fn bounds(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    // -0.0 is shown as 0.0.
+    (lo.map(|c| c + 0.0), hi.map(|c| c + 0.0))
 }
 
 #[derive(Default)]
@@ -299,6 +347,7 @@ impl Checker {
     fn names(&mut self, desc: &SceneDesc) {
         let names = (desc.particles.iter().enumerate().map(|(i, p)| (format!("particles[{i}]"), &p.name)))
             .chain(desc.spring_network.iter().enumerate().map(|(i, n)| (format!("spring_network[{i}]"), &n.name)))
+            .chain(desc.cloth.iter().enumerate().map(|(i, c)| (format!("cloth[{i}]"), &c.name)))
             .chain(desc.collider.iter().enumerate().map(|(i, c)| (format!("collider[{i}]"), &c.name)));
         let mut seen: HashMap<&str, String> = HashMap::new();
         for (path, name) in names {
@@ -312,7 +361,7 @@ impl Checker {
                     format!("{path}.name"),
                     format!(
                         "duplicate name {name:?} (already used by {first}); names must be unique across particles, \
-                         spring networks and colliders"
+                         spring networks, cloths and colliders"
                     ),
                 );
             } else {
@@ -450,6 +499,169 @@ impl Checker {
         }
     }
 
+    fn cloth(&mut self, path: &str, c: &ClothDesc) {
+        let grid = self.cloth_mesh(&format!("{path}.mesh"), &c.mesh);
+        self.quantity(&format!("{path}.areal_density"), c.areal_density, Rule::Positive, "the areal density [kg/m²]");
+        let quantities = [
+            ("stretch_stiffness", c.stretch_stiffness, "a stiffness [N/m]"),
+            ("shear_stiffness", c.shear_stiffness, "a stiffness [N/m]"),
+            ("bend_stiffness", c.bend_stiffness, "a stiffness [N/m]"),
+            ("spring_damping", c.spring_damping, "a damping [N·s/m]"),
+            ("air_drag", c.air_drag, "the air drag [N·s/m³]"),
+            ("thickness", c.thickness, "the collision thickness [m]"),
+            ("friction", c.friction, "the friction coefficient"),
+        ];
+        for (key, v, what) in quantities {
+            self.quantity(&format!("{path}.{key}"), v, Rule::NonNegative, what);
+        }
+        if c.self_collision {
+            self.error(
+                format!("{path}.self_collision"),
+                "not supported yet: self_collision (comes later); valid: false",
+            );
+        }
+        self.cloth_pins(path, &c.pins, grid);
+    }
+
+    /// The mesh of a cloth; returns its grid with what of it is valid, if it has one.
+    fn cloth_mesh<'a>(&mut self, path: &str, m: &'a ClothMeshDesc) -> Option<(&'a GridDesc, GridCheck)> {
+        match (m.grid.is_some(), m.file.is_some()) {
+            (false, false) => self.error(
+                path,
+                "a cloth mesh needs one of grid or file, e.g. mesh = { grid = { size = [1.0, 1.0], resolution = \
+                 [10, 10] } }",
+            ),
+            (true, true) => {
+                self.error(path, "a cloth mesh holds exactly one of grid or file; found grid and file: keep one")
+            }
+            _ => {}
+        }
+        let file_keys = [
+            ("file", m.file.is_some()),
+            ("scale", m.scale.is_some()),
+            ("translate", m.translate.is_some()),
+            ("rotate_deg", m.rotate_deg.is_some()),
+        ];
+        for (key, present) in file_keys {
+            if present {
+                self.error(format!("{path}.{key}"), MESH_FILES);
+            }
+        }
+        let grid = m.grid.as_ref()?;
+        Some((grid, self.grid(&format!("{path}.grid"), grid)))
+    }
+
+    fn grid(&mut self, path: &str, g: &GridDesc) -> GridCheck {
+        let mut geometry = true;
+        for (k, &size) in g.size.iter().enumerate() {
+            geometry &= self.quantity(&format!("{path}.size[{k}]"), size, Rule::Positive, "a grid extent [m]");
+        }
+        let mut resolution = true;
+        for (k, &n) in g.resolution.iter().enumerate() {
+            resolution &=
+                self.at_least(&format!("{path}.resolution[{k}]"), n, 2, "the number of vertices along a grid axis");
+        }
+        let [nx, ny] = g.resolution;
+        let vertices = (resolution && (nx as i128) * (ny as i128) <= MAX_GRID_VERTICES as i128).then(|| nx * ny);
+        if resolution && vertices.is_none() {
+            self.error(
+                format!("{path}.resolution"),
+                format!(
+                    "[{nx}, {ny}] is not valid: {nx} × {ny} = {} vertices; a grid has at most {MAX_GRID_VERTICES}",
+                    nx as i128 * ny as i128
+                ),
+            );
+        }
+        geometry &= self.finite3(&format!("{path}.center"), &g.center, "the grid center [m]");
+        let npath = format!("{path}.normal");
+        if !self.finite3(&npath, &g.normal, "the normal") {
+            geometry = false;
+        } else if g.normal.iter().all(|&x| x == 0.0) {
+            geometry = false;
+            self.error(
+                &npath,
+                format!(
+                    "{} is not valid; the normal must not be zero (e.g. [0, 1, 0] for a horizontal cloth)",
+                    vec3(&g.normal)
+                ),
+            );
+        }
+        GridCheck { vertices, geometry }
+    }
+
+    /// Pins of a cloth: indices in the grid's range, each once; boxes with min <= max that hold a vertex.
+    fn cloth_pins(&mut self, path: &str, pins: &[PinDesc], grid: Option<(&GridDesc, GridCheck)>) {
+        let count = grid.and_then(|(g, check)| check.vertices.map(|n| (n, g.resolution)));
+        // Computed for the first box pin, if the whole grid is valid.
+        let mut positions: Option<Vec<[f64; 3]>> = None;
+        let mut pinned: HashMap<i64, usize> = HashMap::new();
+        for (k, pin) in pins.iter().enumerate() {
+            let ppath = format!("{path}.pins[{k}]");
+            match *pin {
+                PinDesc::Index(i) => {
+                    match count {
+                        Some((n, [nx, ny])) if !(0..n).contains(&i) => {
+                            let vertices = grid_vertices(nx, ny);
+                            self.error(&ppath, format!("pin {i} is out of range; valid: 0 to {} ({vertices})", n - 1));
+                            continue;
+                        }
+                        None if i < 0 => {
+                            self.error(&ppath, format!("pin {i} is out of range; valid: vertex indices >= 0"));
+                            continue;
+                        }
+                        _ => {}
+                    }
+                    match pinned.get(&i) {
+                        Some(first) => self.error(&ppath, format!("pin {i} is listed twice (also pins[{first}])")),
+                        None => {
+                            pinned.insert(i, k);
+                        }
+                    }
+                }
+                PinDesc::Box { min, max } => {
+                    let bpath = format!("{ppath}.box");
+                    let min_ok = self.finite3(&format!("{bpath}.min"), &min, "a corner of the box [m]");
+                    let max_ok = self.finite3(&format!("{bpath}.max"), &max, "a corner of the box [m]");
+                    if !(min_ok && max_ok) {
+                        continue;
+                    }
+                    if let Some(axis) = (0..3).find(|&a| min[a] > max[a]) {
+                        self.error(
+                            &bpath,
+                            format!(
+                                "min = {} and max = {} are not valid; min must be <= max in every coordinate ({}: {} \
+                                 > {})",
+                                vec3(&min),
+                                vec3(&max),
+                                ["x", "y", "z"][axis],
+                                num(min[axis]),
+                                num(max[axis])
+                            ),
+                        );
+                        continue;
+                    }
+                    let Some((grid, GridCheck { vertices: Some(_), geometry: true })) = grid else { continue };
+                    let positions = positions.get_or_insert_with(|| grid_vertex_positions(grid));
+                    let inside = |p: &[f64; 3]| (0..3).all(|a| min[a] <= p[a] && p[a] <= max[a]);
+                    if !positions.iter().any(inside) {
+                        let (lo, hi) = bounds(positions);
+                        self.error(
+                            &bpath,
+                            format!(
+                                "the box min = {}, max = {} holds none of {}; they lie within min = {}, max = {}",
+                                vec3(&min),
+                                vec3(&max),
+                                grid_vertices(grid.resolution[0], grid.resolution[1]),
+                                vec3(&lo),
+                                vec3(&hi)
+                            ),
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     fn collider(&mut self, path: &str, c: &ColliderDesc) {
         let shape = |name: &str| format!("not supported yet: collider shape `{name}` (comes with cloth); valid: plane");
         match &c.shape {
@@ -550,6 +762,7 @@ impl Checker {
                 .iter()
                 .map(|p| p.name.as_str())
                 .chain(desc.spring_network.iter().map(|n| n.name.as_str()))
+                .chain(desc.cloth.iter().map(|c| c.name.as_str()))
                 .collect();
             if objects.is_empty() {
                 self.warn(format!("{path}.objects"), "the list is empty: the force acts on no object");
@@ -562,7 +775,7 @@ impl Checker {
                 if desc.collider.iter().any(|c| &c.name == name) {
                     self.error(
                         opath,
-                        format!("{name:?} is a collider; forces act on particles and spring networks only"),
+                        format!("{name:?} is a collider; forces act on particles, spring networks and cloths only"),
                     );
                 } else {
                     let valid = if dynamic.is_empty() { "none".to_string() } else { dynamic.join(", ") };

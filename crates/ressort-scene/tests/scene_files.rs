@@ -7,7 +7,10 @@
 
 use std::path::{Path, PathBuf};
 
-use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ShapeDesc};
+use ressort_scene::grid::grid_vertex_positions;
+use ressort_scene::{
+    build_world, load_scene_file, load_scene_str, Overrides, PinDesc, SceneError, SceneFormat, ShapeDesc,
+};
 
 fn scenes(kind: &str) -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes").join(kind);
@@ -93,7 +96,7 @@ fn good_scenes_load() {
         assert_eq!(scene.source_hash.len(), 64);
         assert_eq!(scene.base_dir, path.parent().unwrap());
         let desc = &scene.desc;
-        assert!(!desc.particles.is_empty() || !desc.spring_network.is_empty());
+        assert!(!desc.particles.is_empty() || !desc.spring_network.is_empty() || !desc.cloth.is_empty());
         let frames = desc.expect.as_ref().and_then(|e| e.frames).expect("good scenes state their frame count");
         assert_eq!(frames as f64, (desc.settings.duration * desc.settings.fps).round());
     }
@@ -105,6 +108,166 @@ fn good_scenes_load() {
     let spring = load_scene_file(&dir.join("spring_1d.json")).unwrap().desc;
     assert_eq!(spring.settings.integrator, "rk4");
     assert_eq!(spring.spring_network[0].positions[1], [1.2, 0.0, 0.0]);
+
+    // Cloth: pinned by index at two corners, and by a box around the top row of a vertical grid.
+    let sheet = load_scene_file(&dir.join("cloth.toml")).unwrap().desc;
+    let grid = sheet.cloth[0].mesh.grid.as_ref().expect("a grid cloth");
+    assert_eq!((grid.resolution, grid.normal), ([8, 8], [0.0, 1.0, 0.0]));
+    assert_eq!(sheet.cloth[0].pins, [PinDesc::Index(0), PinDesc::Index(7)]);
+    let corners = grid_vertex_positions(grid);
+    assert_eq!((corners[0], corners[7]), ([-0.35, 1.0, -0.35], [0.35, 1.0, -0.35]));
+    let flag = load_scene_file(&dir.join("cloth_normal_y_pins.toml")).unwrap().desc;
+    assert_eq!(flag.force[0].objects.as_deref(), Some(&["flag".to_string()][..]));
+    let curtain = load_scene_file(&dir.join("cloth_normal_z_box.toml")).unwrap().desc;
+    let cloth = &curtain.cloth[0];
+    let grid = cloth.mesh.grid.as_ref().expect("a grid cloth");
+    let PinDesc::Box { min, max } = cloth.pins[0] else { panic!("a box pin: {:?}", cloth.pins) };
+    let held: Vec<usize> = grid_vertex_positions(grid)
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| (0..3).all(|a| min[a] <= p[a] && p[a] <= max[a]))
+        .map(|(k, _)| k)
+        .collect();
+    assert_eq!(held, (72..81).collect::<Vec<_>>(), "the top row j = 8 of the 9 × 9 grid");
+}
+
+#[test]
+fn cloth_problems_are_reported_together_in_file_order() {
+    let text = r#"format = 1
+
+[[particles]]
+name = "sheet"
+positions = [[0, 0, 0]]
+mass = 1
+
+[[cloth]]
+name = "sheet"
+mesh = { grid = { size = [1.0, 0.0], resolution = [4, 3], normal = [0, 0, 0] }, scale = 2.0 }
+areal_density = -0.1
+stretch_stiffness = 100.0
+shear_stiffness = nan
+bend_stiffness = -1
+spring_damping = inf
+air_drag = -2
+thickness = -0.5
+friction = -1
+self_collision = true
+pins = [0, 12, 0, -3, { box = { min = [0, 1, 0], max = [1, 0, 1] } }, { box = { min = [0, 0, 0], max = [nan, 0, 0] } }]
+
+[[cloth]]
+name = ""
+mesh = { grid = { size = [1.0, 1.0], resolution = [2000, 2001] } }
+areal_density = 0.1
+stretch_stiffness = 1.0
+pins = [4002000, 5, 5]
+
+[[force]]
+drag = { coefficient = 0.1 }
+objects = ["sheet", "ground"]
+
+[[collider]]
+name = "ground"
+shape = { plane = { normal = [0, 1, 0] } }
+"#;
+    let err = toml_err(text);
+    let got: Vec<(&str, Option<usize>)> = err.issues.iter().map(|i| (i.path.as_str(), i.line)).collect();
+    assert_eq!(
+        got,
+        [
+            ("cloth[0].name", Some(9)),
+            ("cloth[0].mesh.grid.size[1]", Some(10)),
+            ("cloth[0].mesh.grid.normal", Some(10)),
+            ("cloth[0].mesh.scale", Some(10)),
+            ("cloth[0].areal_density", Some(11)),
+            ("cloth[0].shear_stiffness", Some(13)),
+            ("cloth[0].bend_stiffness", Some(14)),
+            ("cloth[0].spring_damping", Some(15)),
+            ("cloth[0].air_drag", Some(16)),
+            ("cloth[0].thickness", Some(17)),
+            ("cloth[0].friction", Some(18)),
+            ("cloth[0].self_collision", Some(19)),
+            ("cloth[0].pins[1]", Some(20)),
+            ("cloth[0].pins[2]", Some(20)),
+            ("cloth[0].pins[3]", Some(20)),
+            ("cloth[0].pins[4].box", Some(20)),
+            ("cloth[0].pins[5].box.max", Some(20)),
+            ("cloth[1].name", Some(23)),
+            ("cloth[1].mesh.grid.resolution", Some(24)),
+            ("cloth[1].pins[2]", Some(27)),
+            ("force[0].objects[1]", Some(31)),
+        ],
+        "{err}"
+    );
+    let message = |path: &str| &err.issues.iter().find(|i| i.path == path).unwrap().message;
+    assert_eq!(
+        message("cloth[0].pins[1]"),
+        "pin 12 is out of range; valid: 0 to 11 (the 12 vertices of the 4 × 3 grid)"
+    );
+    assert_eq!(
+        message("cloth[0].pins[3]"),
+        "pin -3 is out of range; valid: 0 to 11 (the 12 vertices of the 4 × 3 grid)"
+    );
+    assert!(message("cloth[0].pins[4].box").ends_with("(y: 1.0 > 0.0)"), "{err}");
+    // An index of a grid with too many vertices is only checked for duplicates.
+    assert_eq!(message("cloth[1].pins[2]"), "pin 5 is listed twice (also pins[1])");
+    assert!(message("force[0].objects[1]").contains("forces act on particles, spring networks and cloths only"));
+    // The same problems in JSON (which has no nan or inf: other problems at the same paths).
+    let json = r#"{"format": 1, "particles": [{"name": "sheet", "positions": [[0, 0, 0]], "mass": 1}],
+  "cloth": [{"name": "sheet", "mesh": {"grid": {"size": [1.0, 0.0], "resolution": [4, 3], "normal": [0, 0, 0]},
+                                       "scale": 2.0},
+             "areal_density": -0.1, "stretch_stiffness": 100.0, "shear_stiffness": -5, "bend_stiffness": -1,
+             "spring_damping": -0.001, "air_drag": -2, "thickness": -0.5, "friction": -1, "self_collision": true,
+             "pins": [0, 12, 0, -3, {"box": {"min": [0, 1, 0], "max": [1, 0, 1]}},
+                      {"box": {"min": [0, 0, 0], "max": [1, 0]}}]},
+            {"name": "", "mesh": {"grid": {"size": [1.0, 1.0], "resolution": [2000, 2001]}}, "areal_density": 0.1,
+             "stretch_stiffness": 1.0, "pins": [4002000, 5, 5]}],
+  "force": [{"drag": {"coefficient": 0.1}, "objects": ["sheet", "ground"]}],
+  "collider": [{"name": "ground", "shape": {"plane": {"normal": [0, 1, 0]}}}]}"#;
+    let jerr = json_err(json);
+    let paths = |e: &SceneError| e.issues.iter().map(|i| i.path.clone()).collect::<Vec<_>>();
+    assert_eq!(paths(&jerr), paths(&err), "{jerr}");
+    assert!(jerr.issues.iter().all(|i| i.line.is_some()), "{jerr}");
+}
+
+/// The pins of a cloth are checked against its grid; a grid read repaired does not add problems of its own.
+#[test]
+fn pins_are_not_checked_against_a_repaired_grid() {
+    let scene = |grid: &str, pins: &str| {
+        format!(
+            "format = 1\n[[cloth]]\nname = \"c\"\nmesh = {{ grid = {grid} }}\nareal_density = 1\nstretch_stiffness = \
+             1\npins = {pins}\n"
+        )
+    };
+    let ok = "{ size = [1, 1], resolution = [4, 4] }";
+    let far = "[{ box = { min = [-1, -1, 0.9], max = [1, 1, 1] } }]";
+    let cases = [
+        // resolution [4, 4, 4] is read as [4, 4]: pin 20 may be in the grid meant.
+        (
+            "{ size = [1, 1], resolution = [4, 4, 4] }",
+            "[20, 3, 3]",
+            vec!["cloth[0].mesh.grid.resolution", "cloth[0].pins[2]"],
+        ),
+        // center [0, 0] is read as [0, 0, 0]: the box may hold a vertex of the grid meant.
+        ("{ size = [1, 1], resolution = [4, 4], center = [0, 0] }", far, vec!["cloth[0].mesh.grid.center"]),
+        ("[[1, 1], [4, 4]]", "[20]", vec!["cloth[0].mesh.grid"]),
+        // The same pins on a grid read as written.
+        (ok, "[20, 3, 3]", vec!["cloth[0].pins[0]", "cloth[0].pins[2]"]),
+        (ok, far, vec!["cloth[0].pins[0].box"]),
+        // max [1, 1] is read as [1, 1, 0]: below min in z, but not as written.
+        (ok, "[{ box = { min = [-1, -1, 0.5], max = [1, 1] } }]", vec!["cloth[0].pins[0].box.max"]),
+        (ok, "[{ box = { min = [-1, -1, 0.5], max = [1, 1, 0] } }]", vec!["cloth[0].pins[0].box"]),
+    ];
+    for (grid, pins, want) in cases {
+        let err = toml_err(&scene(grid, pins));
+        let got: Vec<&str> = err.issues.iter().map(|i| i.path.as_str()).collect();
+        assert_eq!(got, want, "{err}");
+    }
+    load_scene_str(
+        &scene(ok, "[0, 3, { box = { min = [-1, -1, 0.5], max = [1, 1, 1] } }]"),
+        "c.toml",
+        SceneFormat::Toml,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn toml_err(text: &str) -> SceneError {
@@ -224,6 +387,18 @@ fn toml_and_json_agree() {
             r#"{"collider": [{"name": "g", "shape": {"sphere": {"radius": 1}}, "restitution": 2}], "force": [{"wind": {"velocity": [0, 0, 0], "turbulence": 1}, "objects": ["g"]}]}"#,
         ),
         ("format = 3\n[[cloth]]\nname = \"c\"", r#"{"format": 3, "cloth": [{"name": "c"}]}"#),
+        (
+            "[[cloth]]\nname = \"c\"\nmesh = { grid = { size = [1, 1, 1], resolution = [3, 1] }, file = \"a.obj\" }\nareal_density = 0\nstretch_stiffness = 1\npins = [9, 9, { box = { min = [5, 5, 5], max = [6, 6] } }]",
+            r#"{"cloth": [{"name": "c", "mesh": {"grid": {"size": [1, 1, 1], "resolution": [3, 1]}, "file": "a.obj"}, "areal_density": 0, "stretch_stiffness": 1, "pins": [9, 9, {"box": {"min": [5, 5, 5], "max": [6, 6]}}]}]}"#,
+        ),
+        (
+            "[[cloth]]\nname = \"c\"\nmesh = { grid = { size = [1, 1], resolution = [3, 3], center = [0, 5, 0] } }\nareal_density = 1\nstretch_stiffness = 1\npins = [9, { box = { min = [0, 0, 0], max = [1, 1, 1] } }]\nself_collision = true",
+            r#"{"cloth": [{"name": "c", "mesh": {"grid": {"size": [1, 1], "resolution": [3, 3], "center": [0, 5, 0]}}, "areal_density": 1, "stretch_stiffness": 1, "pins": [9, {"box": {"min": [0, 0, 0], "max": [1, 1, 1]}}], "self_collision": true}]}"#,
+        ),
+        (
+            "[[cloth]]\nname = \"c\"\nmesh = { grid = [[1, 1], [3, 3]] }\nareal_density = 1\nstretch_stiffness = 1\npins = [{ box = [[0, 0, 0], [1, 1, 1]] }, 1.5]",
+            r#"{"cloth": [{"name": "c", "mesh": {"grid": [[1, 1], [3, 3]]}, "areal_density": 1, "stretch_stiffness": 1, "pins": [{"box": [[0, 0, 0], [1, 1, 1]]}, 1.5]}]}"#,
+        ),
     ];
     for (toml, json) in cases {
         let toml = if toml.starts_with("format") { toml.to_string() } else { format!("format = 1\n{toml}") };

@@ -3,6 +3,9 @@
 //! Applied after each integrator call (contacts are frozen during the call, which keeps the right-hand
 //! side smooth across Runge–Kutta stages). For a point that ended inside (`φ = n·x − offset < 0`):
 //!
+//! With a point's collision thickness `h`, `φ = n·x − offset − h`. Its friction is the collider's, or
+//! `sqrt(μ_point · μ_collider)` when the point's object has a coefficient of its own.
+//!
 //! ```text
 //! x ← x − φ n                                 projected onto the surface
 //! v_n = v·n < 0:  v ← v_t + (−e v_n) n        restitution e on the approaching normal velocity
@@ -13,6 +16,7 @@
 
 use crate::math::{DVec3, Real};
 use crate::state::State;
+use crate::world::ContactProperties;
 
 /// A plane collider.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,16 +33,19 @@ pub struct PlaneCollider {
 }
 
 impl PlaneCollider {
-    /// Pushes every free point that is inside back to the surface and applies the velocity response.
-    /// Returns whether any point was touched.
-    pub fn project(&self, state: &mut State, pinned: &[bool]) -> bool {
+    /// Pushes every free point that is inside (closer than its thickness) back to the surface and applies
+    /// the velocity response. Returns whether any point was touched.
+    pub fn project(&self, state: &mut State, contact: &ContactProperties) -> bool {
         let mut touched = false;
-        let (n, e, mu) = (self.normal, self.restitution, self.friction);
+        let (n, e) = (self.normal, self.restitution);
         for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
-            let phi = n.dot(*x) - self.offset;
-            if phi >= 0.0 || pinned.get(i).copied().unwrap_or(false) {
+            let thickness = contact.thickness.get(i).copied().unwrap_or(0.0);
+            let phi = n.dot(*x) - self.offset - thickness;
+            if phi >= 0.0 || contact.pinned.get(i).copied().unwrap_or(false) {
                 continue;
             }
+            let mu =
+                contact.friction.get(i).copied().flatten().map_or(self.friction, |own| (own * self.friction).sqrt());
             touched = true;
             *x -= phi * n;
             let vn = v.dot(n);
@@ -61,10 +68,14 @@ mod tests {
         PlaneCollider { name: "ground".into(), normal: DVec3::Y, offset: 0.0, friction, restitution }
     }
 
+    fn free(n: usize) -> ContactProperties {
+        ContactProperties { pinned: vec![false; n], thickness: vec![0.0; n], friction: vec![None; n] }
+    }
+
     #[test]
     fn a_point_inside_is_projected_and_bounces_with_restitution() {
         let mut s = State::new(vec![DVec3::new(0.0, -0.1, 0.0)], vec![DVec3::new(0.0, -2.0, 0.0)]);
-        assert!(ground(0.0, 0.5).project(&mut s, &[false]));
+        assert!(ground(0.0, 0.5).project(&mut s, &free(1)));
         assert_eq!(s.particle_x[0], DVec3::ZERO);
         assert_eq!(s.particle_v[0], DVec3::new(0.0, 1.0, 0.0));
     }
@@ -72,10 +83,10 @@ mod tests {
     #[test]
     fn friction_removes_at_most_mu_times_the_normal_impulse_and_sticks_below_it() {
         let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(3.0, -1.0, 0.0)]);
-        ground(0.5, 0.0).project(&mut s, &[false]);
+        ground(0.5, 0.0).project(&mut s, &free(1));
         assert!((s.particle_v[0] - DVec3::new(2.5, 0.0, 0.0)).length() < 1e-15);
         let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(0.3, -1.0, 0.0)]);
-        ground(0.5, 0.0).project(&mut s, &[false]);
+        ground(0.5, 0.0).project(&mut s, &free(1));
         assert_eq!(s.particle_v[0], DVec3::ZERO);
     }
 
@@ -83,7 +94,19 @@ mod tests {
     fn points_outside_and_pinned_points_are_left_alone() {
         let mut s = State::new(vec![DVec3::new(0.0, 0.1, 0.0), DVec3::new(0.0, -1.0, 0.0)], vec![DVec3::NEG_Y; 2]);
         let before = s.clone();
-        assert!(!ground(0.5, 0.5).project(&mut s, &[false, true]));
+        let mut contact = free(2);
+        contact.pinned[1] = true;
+        assert!(!ground(0.5, 0.5).project(&mut s, &contact));
         assert_eq!(s, before);
+    }
+
+    #[test]
+    fn thickness_keeps_points_off_the_surface_and_own_friction_is_mixed() {
+        let mut s = State::new(vec![DVec3::new(0.0, 0.001, 0.0)], vec![DVec3::new(1.0, -1.0, 0.0)]);
+        let contact = ContactProperties { pinned: vec![false], thickness: vec![0.002], friction: vec![Some(0.25)] };
+        assert!(ground(1.0, 0.0).project(&mut s, &contact));
+        assert_eq!(s.particle_x[0].y, 0.002);
+        // μ = sqrt(0.25 · 1.0) = 0.5: the tangential speed loses 0.5 · |v_n| = 0.5.
+        assert!((s.particle_v[0] - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
     }
 }

@@ -7,6 +7,7 @@ mod free_fall;
 mod jacobians;
 mod rk45;
 mod spring_energy;
+mod stability_advisor;
 mod step_doubling;
 mod stiff_chain;
 mod support;
