@@ -70,7 +70,7 @@ def _demo(args: argparse.Namespace) -> int:
             f"look at it from Python:\n"
             f"  import ressort\n"
             f"  bake = ressort.open_bake({str(out)!r})\n"
-            f"  bake.positions('net', bake.frame_count - 1)   # (144, 3) float32, metres\n"
+            f"  bake.positions('sheet', bake.frame_count - 1)   # (576, 3) float32, metres\n"
             f"or with numpy alone: see docs/bake-format.md"
         )
     return code

@@ -1,24 +1,11 @@
-"""``ressort demo``: a built-in scene — a net of point masses pinned at two corners, swinging under
-gravity, with a handful of balls bouncing on the ground beside it — baked and ready to look at."""
+"""``ressort demo``: a built-in scene — a cloth pinned at two corners swings down and drapes, while balls
+bounce on the ground below it — baked and ready to look at."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from ressort.lattice import grid_net
-
-NET_SIZE = 12  # points per side
-NET_SPACING = 0.05  # m
-
-
-def net_scene_toml() -> str:
-    """The demo scene as TOML text."""
-    n = NET_SIZE
-    x, pairs = grid_net(n, NET_SPACING)
-    positions = ", ".join(f"[{a:.3f}, {b:.3f}, {c:.3f}]" for a, b, c in x)
-    springs = ", ".join(f"[{i}, {j}]" for i, j in pairs)
-    balls = ", ".join(f"[{0.8 + 0.1 * k:.2f}, {0.6 + 0.15 * k:.2f}, {0.1 * k:.2f}]" for k in range(5))
-    return f"""# ressort demo: a net pinned at two corners swings down; balls bounce on the ground.
+DEMO_SCENE = """# ressort demo: a cloth pinned at two corners swings down; balls bounce on the ground beneath it.
 format = 1
 
 [settings]
@@ -27,38 +14,46 @@ fps = 60
 integrator = "implicit_euler"
 substeps = 2
 
-[[spring_network]]
-name = "net"
-positions = [{positions}]
-springs = [{springs}]
-mass = 0.002
-stiffness = 400.0
-damping = 0.02
-pins = [0, {n - 1}]
+[settings.linear_solver]
+tolerance = 1e-4
+max_iterations = 2000
+
+[[cloth]]
+name = "sheet"
+mesh = { grid = { size = [0.8, 0.8], resolution = [24, 24], center = [0.0, 1.2, 0.0] } }
+areal_density = 0.2
+stretch_stiffness = 800.0
+shear_stiffness = 100.0
+bend_stiffness = 5.0
+spring_damping = 0.01
+air_drag = 0.04
+pins = [0, 23]
+thickness = 0.005
 
 [[particles]]
 name = "balls"
-positions = [{balls}]
-velocities = [[-0.5, 0.0, 0.2], [-0.3, 1.0, 0.0], [0.0, 2.0, -0.2], [0.3, 0.5, 0.1], [0.5, 0.0, 0.0]]
+positions = [[-0.3, 0.3, 0.5], [-0.15, 0.45, 0.55], [0.0, 0.6, 0.6], [0.15, 0.75, 0.55], [0.3, 0.9, 0.5]]
+velocities = [[0.5, 0.0, -0.2], [0.3, 1.0, 0.0], [0.0, 2.0, -0.2], [-0.3, 0.5, -0.1], [-0.5, 0.0, 0.0]]
 mass = 0.1
 
 [[collider]]
 name = "ground"
-shape = {{ plane = {{ normal = [0.0, 1.0, 0.0], offset = 0.0 }} }}
+shape = { plane = { normal = [0.0, 1.0, 0.0], offset = 0.0 } }
 restitution = 0.6
 friction = 0.3
 
 [[force]]
-drag = {{ coefficient = 0.1 }}
+drag = { coefficient = 0.05 }
+objects = ["balls"]
 
 [expect]
 frames = 180
-min_height = -0.001
-max_stretch = 1.2
+min_height = -0.000001
+max_stretch = 1.15
 """
 
 
 def write_demo_scene(path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(net_scene_toml())
+    path.write_text(DEMO_SCENE)
     return path

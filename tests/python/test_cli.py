@@ -407,8 +407,9 @@ def test_demo_bakes_and_says_how_to_look_at_it(demo_bake):
     assert "docs/bake-format.md" in result.stdout
     bake = ressort.open_bake(out)
     assert bake.status == "complete" and bake.verify() == []
-    assert set(bake.objects) == {"net", "balls"}
-    last = bake.positions("net", bake.frame_count - 1)
-    assert last.shape == (144, 3) and last.dtype == np.float32
+    assert set(bake.objects) == {"sheet", "balls"}
+    last = bake.positions("sheet", bake.frame_count - 1)
+    assert last.shape == (576, 3) and last.dtype == np.float32
+    assert bake.triangles("sheet").shape == (2 * 23 * 23, 3)
     report = json.loads((out / "report.json").read_text())
     assert report["expect_failures"] == []
