@@ -89,8 +89,8 @@ def test_the_numpy_snippet_of_the_bake_format_document_works_as_written(demo_bak
     namespace: dict = {}
     exec(compile(snippet, "docs/bake-format.md", "exec"), namespace)
     bake = ressort.open_bake(out)
-    np.testing.assert_array_equal(namespace["net_points"], bake.positions("net", bake.frame_count - 1))
-    np.testing.assert_array_equal(namespace["springs"], bake.springs("net"))
+    np.testing.assert_array_equal(namespace["sheet_points"], bake.positions("sheet", bake.frame_count - 1))
+    np.testing.assert_array_equal(namespace["triangles"], bake.triangles("sheet"))
     assert namespace["points"].shape == (bake.point_count, 3)
 
 

@@ -1,6 +1,6 @@
 //! Errors of a step, each naming when and where it happened and what to try instead.
 
-use ressort_sparse::CgError;
+use ressort_sparse::{CgError, CholeskyError};
 
 use crate::math::Real;
 use crate::state::NonFiniteAt;
@@ -21,8 +21,10 @@ pub enum StepError {
     TooManyRejections { time: Real, dt: Real, rejections: usize },
     /// More internal steps than `max_steps` in one call.
     TooManySteps { time: Real, max_steps: usize },
-    /// Implicit Euler's linear solve failed.
+    /// Implicit Euler's iterative linear solve failed.
     LinearSolve { time: Real, source: CgError },
+    /// Implicit Euler's direct linear solve failed.
+    DirectSolve { time: Real, source: CholeskyError },
     /// `I − Δt A` is singular for the linear form.
     SingularSystem { time: Real, dt: Real },
     /// The integrator cannot run on this system.
@@ -39,6 +41,7 @@ impl StepError {
             | Self::TooManyRejections { time, .. }
             | Self::TooManySteps { time, .. }
             | Self::LinearSolve { time, .. }
+            | Self::DirectSolve { time, .. }
             | Self::SingularSystem { time, .. } => Some(time),
             Self::Unsupported { .. } => None,
         }
@@ -102,6 +105,7 @@ impl std::fmt::Display for StepError {
                  tolerances, or use implicit_euler for a stiff system"
             ),
             Self::LinearSolve { time, source } => write!(f, "implicit Euler at t = {time} s: {source}"),
+            Self::DirectSolve { time, source } => write!(f, "implicit Euler at t = {time} s: {source}"),
             Self::SingularSystem { time, dt } => {
                 write!(f, "implicit Euler at t = {time} s: I − Δt·A is singular for Δt = {dt} s")
             }

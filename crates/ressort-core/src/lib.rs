@@ -26,7 +26,9 @@ mod world;
 
 pub use error::StepError;
 pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
-pub use integrate::{build_integrator, Integrator, IntegratorKind, IntegratorOptions, StepLogEntry, StepReport};
+pub use integrate::{
+    build_integrator, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind, StepLogEntry, StepReport,
+};
 pub use linear_system::{LinearSystem, LinearSystemError};
 pub use math::Real;
 pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};

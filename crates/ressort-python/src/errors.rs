@@ -51,11 +51,11 @@ pub fn scene_error(error: &ressort_scene::SceneError) -> PyErr {
 /// A failed frame: `StepError` with `.frame`, `.substep`, `.object`, `.element`.
 pub fn world_step_error(error: &ressort_core::WorldStepError) -> PyErr {
     Python::attach(|py| {
-        let name = if matches!(error.error, ressort_core::StepError::LinearSolve { .. }) {
-            "ConvergenceError"
-        } else {
-            "StepError"
-        };
+        let solve_failed = matches!(
+            error.error,
+            ressort_core::StepError::LinearSolve { .. } | ressort_core::StepError::DirectSolve { .. }
+        );
+        let name = if solve_failed { "ConvergenceError" } else { "StepError" };
         let build = || -> PyResult<PyErr> {
             let instance = class(py, name)?.call1((error.to_string(),))?;
             instance.setattr("frame", error.frame)?;
@@ -86,7 +86,7 @@ pub fn parameter_error(message: impl Into<String>) -> PyErr {
 /// A step failed; a linear-solve failure is a `ConvergenceError`.
 pub fn step_error(error: ressort_core::StepError) -> PyErr {
     let class = match error {
-        ressort_core::StepError::LinearSolve { .. } => "ConvergenceError",
+        ressort_core::StepError::LinearSolve { .. } | ressort_core::StepError::DirectSolve { .. } => "ConvergenceError",
         _ => "StepError",
     };
     raise(class, error.to_string())

@@ -22,7 +22,7 @@ struct ObjectRange {
 
 /// Every keyword option an integrator accepts, for the error message.
 const OPTION_NAMES: &str = "rtol, atol, dt_min, dt_max, first_step, safety, min_factor, max_factor, max_rejections, \
-                            max_steps, adaptive, e_max, e_min, base, cg_tolerance, cg_max_iterations";
+                            max_steps, adaptive, e_max, e_min, base, linear_solver, cg_tolerance, cg_max_iterations";
 
 fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptions> {
     let mut o = IntegratorOptions::default();
@@ -57,6 +57,12 @@ fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptio
                 let name: String = value.extract().map_err(|_| parameter_error("base: expected an integrator name"))?;
                 o.base =
                     IntegratorKind::from_name(&name).map_err(|e| parameter_error(format!("base: {}", e.message)))?;
+            }
+            "linear_solver" => {
+                let name: String =
+                    value.extract().map_err(|_| parameter_error("linear_solver: expected \"cg\" or \"cholesky\""))?;
+                o.linear_solver =
+                    ressort_core::LinearSolverKind::from_name(&name).map_err(|e| parameter_error(e.to_string()))?;
             }
             "cg_tolerance" => o.cg_tolerance = real(&value)?,
             "cg_max_iterations" => o.cg_max_iterations = count(&value)?,

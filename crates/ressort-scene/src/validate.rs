@@ -328,16 +328,8 @@ impl Checker {
 
     fn linear_solver(&mut self, s: &LinearSolverDesc) {
         const P: &str = "settings.linear_solver";
-        match s.kind.as_str() {
-            "cg" => {}
-            "cholesky" => self.error(
-                format!("{P}.kind"),
-                "not supported yet: linear solver \"cholesky\" (comes with cloth); valid: cg",
-            ),
-            other => self.error(
-                format!("{P}.kind"),
-                format!("unknown linear solver {other:?}; valid: cg (cholesky comes with cloth)"),
-            ),
+        if let Err(e) = ressort_core::LinearSolverKind::from_name(&s.kind) {
+            self.error(format!("{P}.kind"), e.message);
         }
         self.quantity(&format!("{P}.tolerance"), s.tolerance, Rule::Positive, "the relative residual");
         self.at_least(&format!("{P}.max_iterations"), s.max_iterations, 1, "the iteration cap");

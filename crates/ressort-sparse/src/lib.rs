@@ -7,14 +7,17 @@
 //! * [`LinearOperator`] — anything that applies `y = A x` on block vectors; [`BlockMatrix`] is one.
 //! * [`solve_cg`] — preconditioned conjugate gradient with constraint filtering (Baraff & Witkin 1998,
 //!   §5.3), block-Jacobi preconditioner, and errors that say why it stopped.
+//! * [`BlockCholesky`] — sparse direct solve (faer), symbolic factorisation reused, same constraint filter.
 #![forbid(unsafe_code)]
 
 mod cg;
+mod cholesky;
 mod matrix;
 mod pattern;
 mod preconditioner;
 
 pub use cg::{solve_cg, CgError, CgParams, CgReport, CgWorkspace};
+pub use cholesky::{BlockCholesky, CholeskyError};
 pub use matrix::{BlockMatrix, LinearOperator};
 pub use pattern::BlockPattern;
 pub use preconditioner::{BlockJacobi, Filter};

@@ -78,6 +78,11 @@ impl Filter {
         self.projection[i] = Some(plane * previous);
     }
 
+    /// The projection `S_i` of row `i` (the identity for a free row).
+    pub fn projection(&self, i: usize) -> DMat3 {
+        self.projection[i].unwrap_or(DMat3::IDENTITY)
+    }
+
     /// Whether row `i` is constrained at all.
     pub fn is_constrained(&self, i: usize) -> bool {
         self.projection[i].is_some()

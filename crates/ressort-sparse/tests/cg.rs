@@ -164,3 +164,53 @@ fn non_finite_right_hand_side_is_reported() {
         solve_cg(&a, &b, &mut x, &pre, &Filter::free(4), CgParams::default(), &mut CgWorkspace::default()).unwrap_err();
     assert_eq!(err, CgError::NonFinite { iteration: 0 });
 }
+
+#[test]
+fn cholesky_matches_the_dense_solve_and_cg_with_the_same_filter() {
+    use ressort_sparse::BlockCholesky;
+    let mut rng = Rng(0xC0FFEE);
+    for trial in 0..10 {
+        let n = 6 + 4 * trial;
+        let a = random_spd(n, 3 * n, &mut rng);
+        let b: Vec<DVec3> = (0..n).map(|_| rng.vec()).collect();
+        let mut filter = Filter::free(n);
+        filter.fix(0);
+        filter.constrain_to_plane(n / 2, DVec3::new(0.0, 1.0, 0.0));
+        let mut chol = BlockCholesky::new(a.pattern()).unwrap();
+        chol.factor(&a, &filter).unwrap();
+        let mut x = vec![DVec3::ONE; n];
+        chol.solve(&b, &filter, &mut x).unwrap();
+        let mut pre = BlockJacobi::default();
+        pre.update(&a);
+        let mut y = vec![DVec3::ZERO; n];
+        let params = CgParams { tolerance: 1e-13, max_iterations: 10_000 };
+        solve_cg(&a, &b, &mut y, &pre, &filter, params, &mut CgWorkspace::default()).unwrap();
+        assert_eq!(x[0], DVec3::ZERO, "a fixed row gets exactly zero");
+        assert!(x[n / 2].y.abs() < 1e-14, "a plane-constrained row has no normal component");
+        let scale = y.iter().fold(0.0_f64, |m, v| m.max(v.abs().max_element()));
+        for i in 0..n {
+            assert!((x[i] - y[i]).abs().max_element() <= 1e-9 * scale, "trial {trial}, row {i}");
+        }
+        if trial == 0 {
+            // Unconstrained, it is the dense solve.
+            let free = Filter::free(n);
+            chol.factor(&a, &free).unwrap();
+            chol.solve(&b, &free, &mut x).unwrap();
+            let exact = dense_solve(a.to_dense(), b.iter().flat_map(|v| v.to_array()).collect());
+            for (k, e) in exact.iter().enumerate() {
+                assert!((x[k / 3][k % 3] - e).abs() < 1e-9 * (1.0 + e.abs()));
+            }
+        }
+    }
+}
+
+#[test]
+fn cholesky_reports_an_indefinite_matrix() {
+    use ressort_sparse::{BlockCholesky, CholeskyError};
+    let pattern = Arc::new(BlockPattern::from_pairs(2, [(0, 1)]));
+    let mut a = BlockMatrix::zeros(pattern.clone());
+    a.add_at(pattern.diagonal_slot(0), DMat3::IDENTITY);
+    a.add_at(pattern.diagonal_slot(1), -DMat3::IDENTITY);
+    let mut chol = BlockCholesky::new(&pattern).unwrap();
+    assert_eq!(chol.factor(&a, &Filter::free(2)), Err(CholeskyError::NotPositiveDefinite));
+}

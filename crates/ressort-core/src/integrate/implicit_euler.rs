@@ -10,14 +10,15 @@
 //!   ```
 //!
 //!   which is the lecture's `(I − Δt M⁻¹ ∂f/∂v − Δt² M⁻¹ ∂f/∂x) Δv = Δt M⁻¹ (f + Δt ∂f/∂x v)` multiplied
-//!   by `M`, so the matrix is symmetric. It is solved by PCG with a block-Jacobi preconditioner; pinned
-//!   points are removed by constraint filtering (their `Δv` is exactly zero), not by stiff penalties.
+//!   by `M`, so the matrix is symmetric. It is solved by PCG with a block-Jacobi preconditioner, or by a
+//!   sparse Cholesky factorisation (`linear_solver = cholesky`); pinned points are removed by constraint
+//!   filtering in both (their `Δv` is exactly zero), not by stiff penalties.
 //!   `K` and `D` are assembled in [`JacobianMode::Definite`] so the matrix stays SPD. The previous `Δv`
 //!   warm-starts CG.
 
-use ressort_sparse::{solve_cg, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter};
+use ressort_sparse::{solve_cg, BlockCholesky, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter};
 
-use super::{Integrator, StepReport};
+use super::{Integrator, LinearSolverKind, StepReport};
 use crate::dense::{DenseLu, DenseMatrix};
 use crate::error::StepError;
 use crate::force_model::{ForceJacobian, JacobianMode};
@@ -30,6 +31,7 @@ use crate::system::System;
 /// Backward Euler.
 pub struct ImplicitEuler {
     cg: CgParams,
+    solver: LinearSolverKind,
     mechanical: Option<MechanicalScratch>,
     linear: Option<(Real, DenseLu)>,
     /// A warm start restored from a checkpoint, used by the next mechanical step.
@@ -42,6 +44,7 @@ struct MechanicalScratch {
     preconditioner: BlockJacobi,
     filter: Filter,
     workspace: CgWorkspace,
+    cholesky: Option<BlockCholesky>,
     force: Vec<DVec3>,
     rhs: Vec<DVec3>,
     kv: Vec<DVec3>,
@@ -49,8 +52,8 @@ struct MechanicalScratch {
 }
 
 impl ImplicitEuler {
-    pub fn new(cg: CgParams) -> Self {
-        Self { cg, mechanical: None, linear: None, restored_warm_start: None }
+    pub fn new(cg: CgParams, solver: LinearSolverKind) -> Self {
+        Self { cg, solver, mechanical: None, linear: None, restored_warm_start: None }
     }
 
     fn step_linear(&mut self, system: &LinearSystem, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
@@ -91,6 +94,7 @@ impl ImplicitEuler {
                 preconditioner: BlockJacobi::default(),
                 filter,
                 workspace: CgWorkspace::default(),
+                cholesky: None,
                 force: vec![DVec3::ZERO; n],
                 rhs: vec![DVec3::ZERO; n],
                 kv: vec![DVec3::ZERO; n],
@@ -114,17 +118,36 @@ impl ImplicitEuler {
         for ((b, f), kv) in scratch.rhs.iter_mut().zip(&scratch.force).zip(&scratch.kv) {
             *b = dt * (*f - dt * *kv);
         }
-        scratch.preconditioner.update(&scratch.matrix);
-        let cg = solve_cg(
-            &scratch.matrix,
-            &scratch.rhs,
-            &mut scratch.dv,
-            &scratch.preconditioner,
-            &scratch.filter,
-            self.cg,
-            &mut scratch.workspace,
-        )
-        .map_err(|source| StepError::LinearSolve { time: state.time, source })?;
+        let time = state.time;
+        let (iterations, relative_residual) = match self.solver {
+            LinearSolverKind::Cg => {
+                scratch.preconditioner.update(&scratch.matrix);
+                let cg = solve_cg(
+                    &scratch.matrix,
+                    &scratch.rhs,
+                    &mut scratch.dv,
+                    &scratch.preconditioner,
+                    &scratch.filter,
+                    self.cg,
+                    &mut scratch.workspace,
+                )
+                .map_err(|source| StepError::LinearSolve { time, source })?;
+                (cg.iterations as u64, cg.relative_residual)
+            }
+            LinearSolverKind::Cholesky => {
+                let direct = match &mut scratch.cholesky {
+                    Some(direct) => direct,
+                    slot => slot.insert(
+                        BlockCholesky::new(&pattern).map_err(|source| StepError::DirectSolve { time, source })?,
+                    ),
+                };
+                direct
+                    .factor(&scratch.matrix, &scratch.filter)
+                    .and_then(|()| direct.solve(&scratch.rhs, &scratch.filter, &mut scratch.dv))
+                    .map_err(|source| StepError::DirectSolve { time, source })?;
+                (0, 0.0)
+            }
+        };
 
         for i in 0..n {
             if system.is_pinned(i) {
@@ -137,8 +160,8 @@ impl ImplicitEuler {
         Ok(StepReport {
             steps_accepted: 1,
             function_evaluations: 1,
-            cg_iterations: cg.iterations as u64,
-            cg_relative_residual: cg.relative_residual,
+            cg_iterations: iterations,
+            cg_relative_residual: relative_residual,
             last_dt: dt,
             ..Default::default()
         })

@@ -23,7 +23,7 @@ pub use dormand_prince::DormandPrince;
 pub use explicit_euler::ExplicitEuler;
 pub use implicit_euler::ImplicitEuler;
 pub use midpoint::Midpoint;
-pub use options::{IntegratorKind, IntegratorOptions, OptionError};
+pub use options::{IntegratorKind, IntegratorOptions, LinearSolverKind, OptionError};
 pub use rk4::Rk4;
 pub use step_doubling::StepDoubling;
 pub use symplectic_euler::SymplecticEuler;
@@ -125,7 +125,7 @@ pub fn build_integrator(kind: IntegratorKind, options: &IntegratorOptions) -> Re
     Ok(match kind {
         IntegratorKind::ExplicitEuler => Box::new(ExplicitEuler::default()),
         IntegratorKind::SymplecticEuler => Box::new(SymplecticEuler::default()),
-        IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::new(options.cg_params())),
+        IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::new(options.cg_params(), options.linear_solver)),
         IntegratorKind::Midpoint => Box::new(Midpoint::default()),
         IntegratorKind::Rk4 => Box::new(Rk4::default()),
         IntegratorKind::Rk45 => Box::new(DormandPrince::new(options.clone())),

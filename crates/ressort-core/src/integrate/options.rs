@@ -77,6 +77,37 @@ impl std::fmt::Display for IntegratorKind {
     }
 }
 
+/// The linear solver of implicit Euler's Baraff–Witkin step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum LinearSolverKind {
+    /// Conjugate gradient, block-Jacobi preconditioned, warm started.
+    Cg,
+    /// Sparse Cholesky (faer): symbolic factorisation once, numeric every step.
+    Cholesky,
+}
+
+impl LinearSolverKind {
+    /// The name used in scene files and Python (`"cg"`, `"cholesky"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Cg => "cg",
+            Self::Cholesky => "cholesky",
+        }
+    }
+
+    /// Parses a name; the error lists the valid ones.
+    pub fn from_name(name: &str) -> Result<Self, OptionError> {
+        match name {
+            "cg" => Ok(Self::Cg),
+            "cholesky" => Ok(Self::Cholesky),
+            other => Err(OptionError {
+                option: "linear_solver",
+                message: format!("unknown linear solver {other:?}; valid: cg, cholesky"),
+            }),
+        }
+    }
+}
+
 /// An option that is out of range or does not apply.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct OptionError {
@@ -122,6 +153,8 @@ pub struct IntegratorOptions {
     pub e_min: Option<Real>,
     /// `step_doubling`: the fixed-step scheme it wraps.
     pub base: IntegratorKind,
+    /// `implicit_euler`: the linear solver of the Baraff–Witkin step.
+    pub linear_solver: LinearSolverKind,
     /// `implicit_euler`: CG relative residual and iteration cap.
     pub cg_tolerance: Real,
     pub cg_max_iterations: usize,
@@ -144,6 +177,7 @@ impl Default for IntegratorOptions {
             e_max: 1e-4,
             e_min: None,
             base: IntegratorKind::ExplicitEuler,
+            linear_solver: LinearSolverKind::Cg,
             cg_tolerance: 1e-6,
             cg_max_iterations: 500,
         }
