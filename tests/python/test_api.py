@@ -120,3 +120,16 @@ def test_stability_report_bounds_the_highest_frequency(make_chain):
     omega = np.sqrt(200.0 / 0.5)
     assert omega <= report["omega_max"] <= 2.0 * omega
     assert report["max_dt_symplectic_euler"] == pytest.approx(2.0 / report["omega_max"])
+
+
+def test_implicit_euler_with_cholesky_agrees_with_tight_cg_and_pins_stay_put(make_grid):
+    results = {}
+    for solver, options in (("cholesky", {}), ("cg", {"cg_tolerance": 1e-12, "cg_max_iterations": 5000})):
+        sim = ressort.Simulation(make_grid(12), integrator="implicit_euler", dt=1 / 60, linear_solver=solver, **options)
+        for _ in range(10):
+            sim.step()
+        results[solver] = sim.positions()
+        iterations = sim.stats()["cg_iterations"]
+        assert iterations == 0 if solver == "cholesky" else iterations > 0
+    np.testing.assert_allclose(results["cholesky"], results["cg"], rtol=0, atol=1e-9)
+    np.testing.assert_array_equal(results["cholesky"][[0, 11]], make_grid(12).positions[[0, 11]])
