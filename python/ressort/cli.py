@@ -25,9 +25,14 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    out = Path(args.output) if args.output else None
+    if args.name == "cloth-hang":
+        from ressort import bench_cloth
+
+        return bench_cloth.main(out, args.repeat)
     from ressort import bench
 
-    return bench.main(args.name, Path(args.output) if args.output else None, args.repeat)
+    return bench.main(args.name, out, args.repeat)
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -131,7 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(run=_demo)
 
     bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
-    bench.add_argument("name", choices=["rk45-chain", "bake-cost"], help="which benchmark")
+    bench.add_argument("name", choices=["rk45-chain", "bake-cost", "cloth-hang"], help="which benchmark")
     bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file")
     bench.add_argument(
         "--repeat", type=_bounded_int(1, 1000, "repetitions"), default=7, help="timed repetitions (median reported)"

@@ -1,0 +1,176 @@
+"""``ressort bench cloth-hang``: the lecture's spring cloth hanging from two corners, every integrator at the
+step it needs, against a vectorised numpy explicit mass–spring of the same scene in the same run."""
+
+from __future__ import annotations
+
+import json
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+import ressort
+
+SIZE = 1.0  # m
+TOTAL_MASS = 0.2  # kg
+STRETCH, SHEAR, BEND = 1000.0, 200.0, 20.0  # N/m
+SPRING_DAMPING = 0.01  # N·s/m
+AIR_DRAG_ACCELERATION = 0.2  # 1/s: a = −0.2 v
+DURATION, FPS = 2.0, 60
+
+
+def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str = "cg") -> dict:
+    """The benchmark scene: an n × n cloth, horizontal at y = 1, pinned at the two corners of one edge."""
+    density = TOTAL_MASS / SIZE**2
+    return {
+        "format": 1,
+        "settings": {
+            "duration": DURATION,
+            "fps": FPS,
+            "integrator": integrator,
+            "substeps": substeps,
+            "linear_solver": {"kind": linear_solver, "tolerance": 1e-3, "max_iterations": 5000},
+        },
+        "cloth": [
+            {
+                "name": "sheet",
+                "mesh": {"grid": {"size": [SIZE, SIZE], "resolution": [n, n], "center": [0.0, 1.0, 0.0]}},
+                "areal_density": density,
+                "stretch_stiffness": STRETCH,
+                "shear_stiffness": SHEAR,
+                "bend_stiffness": BEND,
+                "spring_damping": SPRING_DAMPING,
+                "air_drag": AIR_DRAG_ACCELERATION * density,
+                "pins": [0, n - 1],
+            }
+        ],
+    }
+
+
+def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
+    """Symplectic Euler on the same cloth with numpy: returns (wall s, max stretch over every spring at the
+    end, lowest point at the end)."""
+    h = SIZE / (n - 1)
+    i, j = np.meshgrid(np.arange(n), np.arange(n))
+    x = np.column_stack([i.ravel() * h - SIZE / 2, np.ones(n * n), j.ravel() * h - SIZE / 2])
+    idx = np.arange(n * n).reshape(n, n)
+    families = [
+        (idx[:, :-1], idx[:, 1:], STRETCH),
+        (idx[:-1, :], idx[1:, :], STRETCH),
+        (idx[:-1, :-1], idx[1:, 1:], SHEAR),
+        (idx[:-1, 1:], idx[1:, :-1], SHEAR),
+        (idx[:, :-2], idx[:, 2:], BEND),
+        (idx[:-2, :], idx[2:, :], BEND),
+    ]
+    a = np.concatenate([f[0].ravel() for f in families])
+    b = np.concatenate([f[1].ravel() for f in families])
+    k = np.concatenate([np.full(f[0].size, f[2]) for f in families])
+    rest = np.linalg.norm(x[b] - x[a], axis=1)
+    share = np.where((np.arange(n) == 0) | (np.arange(n) == n - 1), 0.5, 1.0)
+    mass = (TOTAL_MASS / SIZE**2) * h * h * np.outer(share, share).ravel()
+    free = np.ones(n * n)
+    free[[0, n - 1]] = 0.0
+    v = np.zeros_like(x)
+    g = np.array([0.0, -9.81, 0.0])
+    dt = 1.0 / (FPS * substeps)
+    start = time.perf_counter()
+    for _ in range(int(DURATION * FPS) * substeps):
+        d = x[b] - x[a]
+        length = np.linalg.norm(d, axis=1)
+        u = d / length[:, None]
+        tension = k * (length - rest) + SPRING_DAMPING * np.einsum("ij,ij->i", v[b] - v[a], u)
+        f = tension[:, None] * u
+        force = np.zeros_like(x)
+        for c in range(3):
+            force[:, c] = np.bincount(a, f[:, c], n * n) - np.bincount(b, f[:, c], n * n)
+        acc = force / mass[:, None] + g - AIR_DRAG_ACCELERATION * v
+        v += dt * acc * free[:, None]
+        x += dt * v
+    wall = time.perf_counter() - start
+    stretch = float((np.linalg.norm(x[b] - x[a], axis=1) / rest).max())
+    return wall, stretch, float(x[:, 1].min())
+
+
+def run_ressort(n: int, integrator: str, substeps: int, linear_solver: str = "cg") -> dict:
+    with tempfile.TemporaryDirectory() as tmp:
+        scene = Path(tmp) / "cloth_hang.json"
+        scene.write_text(json.dumps(cloth_hang_scene(n, integrator, substeps, linear_solver)))
+        world = ressort.World.from_file(scene)
+        start = time.perf_counter()
+        reports = [world.step_frame() for _ in range(world.frame_count)]
+        wall = time.perf_counter() - start
+    steps = sum(r["steps_accepted"] for r in reports)
+    return {
+        "integrator": integrator if integrator != "implicit_euler" else f"implicit_euler ({linear_solver})",
+        "substeps": substeps,
+        "wall_s": wall,
+        "steps": steps,
+        "cg_iterations_per_step": sum(r["cg_iterations"] for r in reports) / max(steps, 1),
+        "max_stretch": max(r["max_stretch"] for r in reports),
+        "lowest_point_m": reports[-1]["min_height"],
+    }
+
+
+def stable_substeps(n: int, integrator: str) -> int:
+    """Substeps per frame the stability advisor asks for (with a 10% margin)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        scene = Path(tmp) / "probe.json"
+        scene.write_text(json.dumps(cloth_hang_scene(n, "symplectic_euler", 1)))
+        notes, _ = ressort._ressort.scene_stability(str(scene))
+    limit = {"symplectic_euler": 0, "rk4": 1}[integrator]
+    line = notes[0]
+    values = [float(part.split()[1]) for part in line.split("largest stable step: ")[1].split(";")[0].split(", ")]
+    return int(np.ceil(1.0 / (FPS * 0.9 * values[limit])))
+
+
+def bench_cloth_hang(sizes: tuple[int, ...] = (32, 64), repeats: int = 1) -> dict:
+    results = {}
+    for n in sizes:
+        rows = []
+        numpy_substeps = stable_substeps(n, "symplectic_euler")
+        numpy_runs = [numpy_cloth_hang(n, numpy_substeps) for _ in range(repeats)]
+        numpy_wall = statistics.median(r[0] for r in numpy_runs)
+        rows.append(
+            {
+                "integrator": "numpy symplectic_euler (baseline)",
+                "substeps": numpy_substeps,
+                "wall_s": numpy_wall,
+                "steps": int(DURATION * FPS) * numpy_substeps,
+                "cg_iterations_per_step": 0.0,
+                "max_stretch": numpy_runs[0][1],
+                "lowest_point_m": numpy_runs[0][2],
+            }
+        )
+        runs = [
+            ("symplectic_euler", stable_substeps(n, "symplectic_euler"), "cg"),
+            ("rk4", stable_substeps(n, "rk4"), "cg"),
+            ("implicit_euler", 1, "cg"),
+            ("implicit_euler", 1, "cholesky"),
+        ]
+        for integrator, substeps, solver in runs:
+            samples = [run_ressort(n, integrator, substeps, solver) for _ in range(repeats)]
+            row = samples[0] | {"wall_s": statistics.median(s["wall_s"] for s in samples)}
+            row["speedup_vs_numpy"] = numpy_wall / row["wall_s"]
+            rows.append(row)
+        results[f"{n}x{n}"] = rows
+    return results
+
+
+def main(out: Path | None, repeats: int) -> int:
+    results = bench_cloth_hang(repeats=repeats)
+    for size, rows in results.items():
+        print(f"cloth-hang {size} (2 s at 60 fps)")
+        for r in rows:
+            print(
+                f"  {r['integrator']:36s} ×{r['substeps']:4d}  {r['wall_s']:8.3f} s  steps {r['steps']:7d}  "
+                f"CG/step {r['cg_iterations_per_step']:7.1f}  max stretch {r['max_stretch']:.3f}  "
+                f"lowest {r['lowest_point_m']:.3f} m"
+                + (f"  {r['speedup_vs_numpy']:.1f}× numpy" if "speedup_vs_numpy" in r else "")
+            )
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps({"benchmark": "cloth-hang", "results": results}, indent=2) + "\n")
+        print(f"  written to {out}")
+    return 0
