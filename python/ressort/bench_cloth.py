@@ -50,8 +50,8 @@ def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str 
 
 
 def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
-    """Symplectic Euler on the same cloth with numpy: returns (wall s, max stretch over every spring at the
-    end, lowest point at the end)."""
+    """Symplectic Euler on the same cloth with numpy: returns (wall s, largest spring stretch over the frames,
+    lowest point at the end)."""
     h = SIZE / (n - 1)
     i, j = np.meshgrid(np.arange(n), np.arange(n))
     x = np.column_stack([i.ravel() * h - SIZE / 2, np.ones(n * n), j.ravel() * h - SIZE / 2])
@@ -76,7 +76,8 @@ def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
     g = np.array([0.0, -9.81, 0.0])
     dt = 1.0 / (FPS * substeps)
     start = time.perf_counter()
-    for _ in range(int(DURATION * FPS) * substeps):
+    stretch = 1.0
+    for step in range(int(DURATION * FPS) * substeps):
         d = x[b] - x[a]
         length = np.linalg.norm(d, axis=1)
         u = d / length[:, None]
@@ -88,8 +89,9 @@ def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
         acc = force / mass[:, None] + g - AIR_DRAG_ACCELERATION * v
         v += dt * acc * free[:, None]
         x += dt * v
+        if (step + 1) % substeps == 0:  # at every frame, as ressort's frame report does
+            stretch = max(stretch, float((np.linalg.norm(x[b] - x[a], axis=1) / rest).max()))
     wall = time.perf_counter() - start
-    stretch = float((np.linalg.norm(x[b] - x[a], axis=1) / rest).max())
     return wall, stretch, float(x[:, 1].min())
 
 
