@@ -101,14 +101,24 @@ impl StabilityAdvice {
         }
     }
 
-    /// Largest stable step for a fixed-step explicit scheme, when one exists for undamped motion.
+    /// Largest stable step for a fixed-step explicit scheme, when one exists.
+    ///
+    /// Symplectic Euler on `x'' = −ω² x − d x'` has the amplification matrix `[[1 − h d − h²ω², h],
+    /// [−hω², 1]]` in `(v, x)` form, stable while `h d < 2` and `ω² h² < 4 − 2 h d`, that is
+    /// `h < min(2/d, (√(d² + 4ω²) − d) / ω²)` (`2/ω` without damping). The bounds `ω_max` and the largest
+    /// damping rate `d` are taken together, the safe side. RK4 uses its undamped limit `2√2/ω`, which damping
+    /// only widens.
     pub fn max_stable_dt(&self, kind: IntegratorKind) -> Option<Real> {
         if self.omega_max <= 0.0 {
             return None;
         }
+        let (w, d) = (self.omega_max, self.damping_rate_max);
         match kind {
-            IntegratorKind::SymplecticEuler => Some(2.0 / self.omega_max),
-            IntegratorKind::Rk4 => Some(2.0 * std::f64::consts::SQRT_2 / self.omega_max),
+            IntegratorKind::SymplecticEuler => {
+                let oscillation = ((d * d + 4.0 * w * w).sqrt() - d) / (w * w);
+                Some(if d > 0.0 { oscillation.min(2.0 / d) } else { oscillation })
+            }
+            IntegratorKind::Rk4 => Some(2.0 * std::f64::consts::SQRT_2 / w),
             _ => None,
         }
     }
@@ -118,17 +128,25 @@ impl StabilityAdvice {
         if self.omega_max <= 0.0 {
             return format!("the system has no stiffness; try a smaller step than dt = {dt} s");
         }
-        let symplectic = 0.9 * 2.0 / self.omega_max;
+        let symplectic = 0.9 * self.max_stable_dt(IntegratorKind::SymplecticEuler).unwrap_or(0.0);
         match kind {
             IntegratorKind::SymplecticEuler | IntegratorKind::Rk4 => {
-                let limit = self.max_stable_dt(kind).expect("defined for these schemes") * 0.9;
-                let substeps = (dt / limit).ceil().max(1.0);
-                format!(
-                    "{kind} is stable for dt < {:.3e} s here (highest frequency ≤ {:.3e} rad/s): use dt ≤ {limit:.3e} s \
-                     ({substeps} substeps of the current dt = {dt} s) or implicit_euler",
-                    limit / 0.9,
-                    self.omega_max
-                )
+                let limit = self.max_stable_dt(kind).expect("defined for these schemes");
+                let safe = 0.9 * limit;
+                if dt > limit {
+                    let substeps = (dt / safe).ceil();
+                    format!(
+                        "{kind} is stable for dt < {limit:.3e} s here (highest frequency ≈ {:.3e} rad/s): use \
+                         dt ≤ {safe:.3e} s ({substeps} substeps per step of the current dt = {dt} s) or implicit_euler",
+                        self.omega_max
+                    )
+                } else {
+                    format!(
+                        "dt = {dt} s is below {kind}'s estimated limit {limit:.3e} s at this state, so the blow-up \
+                         comes from stiffening springs or contacts: halve the step (dt ≤ {:.3e} s) or use implicit_euler",
+                        dt / 2.0
+                    )
+                }
             }
             IntegratorKind::ImplicitEuler => format!(
                 "the linearised implicit step failed to hold at dt = {dt} s; take smaller steps (e.g. dt ≤ {:.3e} s)",

@@ -221,16 +221,16 @@ impl World {
             let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
             let report = self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
             steps.merge(&report);
-            self.project_collisions();
+            self.project_collisions(1.0 / (self.settings.fps * substeps as Real));
         }
         self.frame = frame;
         Ok(self.report(steps))
     }
 
-    fn project_collisions(&mut self) {
+    fn project_collisions(&mut self, dt: Real) {
         let (colliders, contact) = (&self.colliders, &self.contact);
         self.simulation.modify_state(|state, _| {
-            colliders.iter().fold(false, |touched, collider| collider.project(state, contact) | touched)
+            colliders.iter().fold(false, |touched, collider| collider.project(state, contact, dt) | touched)
         });
     }
 

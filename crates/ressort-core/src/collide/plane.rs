@@ -13,6 +13,8 @@
 //! ```
 //! The friction line is Coulomb's law for the impulse `(1 + e) m |v_n|` of the normal response: it removes
 //! at most `μ` times that impulse from the tangential momentum, and sticks the point when that is enough.
+//! The slide of the step that friction removed from the velocity is taken back from the position too,
+//! `x ← x − Δt (1 − keep) v_t`, so static friction holds a point in place at any step size.
 
 use crate::math::{DVec3, Real};
 use crate::state::State;
@@ -34,8 +36,8 @@ pub struct PlaneCollider {
 
 impl PlaneCollider {
     /// Pushes every free point that is inside (closer than its thickness) back to the surface and applies
-    /// the velocity response. Returns whether any point was touched.
-    pub fn project(&self, state: &mut State, contact: &ContactProperties) -> bool {
+    /// the velocity response, after a step of `dt`. Returns whether any point was touched.
+    pub fn project(&self, state: &mut State, contact: &ContactProperties, dt: Real) -> bool {
         let mut touched = false;
         let (n, e) = (self.normal, self.restitution);
         for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
@@ -53,6 +55,9 @@ impl PlaneCollider {
                 let vt = *v - vn * n;
                 let speed_t = vt.length();
                 let keep = if speed_t > 0.0 { (1.0 - mu * (1.0 + e) * (-vn) / speed_t).max(0.0) } else { 0.0 };
+                // The step moved the point by dt·v_t along the surface; friction takes back the part of that
+                // slide it removes from the velocity, so a stuck point does not creep by g sin θ dt² per step.
+                *x -= dt * (1.0 - keep) * vt;
                 *v = vt * keep - e * vn * n;
             }
         }
@@ -75,7 +80,7 @@ mod tests {
     #[test]
     fn a_point_inside_is_projected_and_bounces_with_restitution() {
         let mut s = State::new(vec![DVec3::new(0.0, -0.1, 0.0)], vec![DVec3::new(0.0, -2.0, 0.0)]);
-        assert!(ground(0.0, 0.5).project(&mut s, &free(1)));
+        assert!(ground(0.0, 0.5).project(&mut s, &free(1), 0.0));
         assert_eq!(s.particle_x[0], DVec3::ZERO);
         assert_eq!(s.particle_v[0], DVec3::new(0.0, 1.0, 0.0));
     }
@@ -83,10 +88,10 @@ mod tests {
     #[test]
     fn friction_removes_at_most_mu_times_the_normal_impulse_and_sticks_below_it() {
         let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(3.0, -1.0, 0.0)]);
-        ground(0.5, 0.0).project(&mut s, &free(1));
+        ground(0.5, 0.0).project(&mut s, &free(1), 0.0);
         assert!((s.particle_v[0] - DVec3::new(2.5, 0.0, 0.0)).length() < 1e-15);
         let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(0.3, -1.0, 0.0)]);
-        ground(0.5, 0.0).project(&mut s, &free(1));
+        ground(0.5, 0.0).project(&mut s, &free(1), 0.0);
         assert_eq!(s.particle_v[0], DVec3::ZERO);
     }
 
@@ -96,7 +101,7 @@ mod tests {
         let before = s.clone();
         let mut contact = free(2);
         contact.pinned[1] = true;
-        assert!(!ground(0.5, 0.5).project(&mut s, &contact));
+        assert!(!ground(0.5, 0.5).project(&mut s, &contact, 0.0));
         assert_eq!(s, before);
     }
 
@@ -104,9 +109,18 @@ mod tests {
     fn thickness_keeps_points_off_the_surface_and_own_friction_is_mixed() {
         let mut s = State::new(vec![DVec3::new(0.0, 0.001, 0.0)], vec![DVec3::new(1.0, -1.0, 0.0)]);
         let contact = ContactProperties { pinned: vec![false], thickness: vec![0.002], friction: vec![Some(0.25)] };
-        assert!(ground(1.0, 0.0).project(&mut s, &contact));
+        assert!(ground(1.0, 0.0).project(&mut s, &contact, 0.0));
         assert_eq!(s.particle_x[0].y, 0.002);
         // μ = sqrt(0.25 · 1.0) = 0.5: the tangential speed loses 0.5 · |v_n| = 0.5.
         assert!((s.particle_v[0] - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
+    }
+
+    #[test]
+    fn a_stuck_point_gives_back_the_slide_of_the_step() {
+        // Slid 0.01 m during a step of 0.01 s at 1 m/s; friction stops it: the slide is undone.
+        let mut s = State::new(vec![DVec3::new(0.01, -0.001, 0.0)], vec![DVec3::new(1.0, -5.0, 0.0)]);
+        ground(1.0, 0.0).project(&mut s, &free(1), 0.01);
+        assert!((s.particle_x[0] - DVec3::ZERO).length() < 1e-15);
+        assert_eq!(s.particle_v[0], DVec3::ZERO);
     }
 }
