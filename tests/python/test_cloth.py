@@ -71,8 +71,6 @@ def _lengths(x: np.ndarray, springs: np.ndarray) -> np.ndarray:
 
 def test_a_flat_cloth_falls_along_the_discrete_parabola_lands_at_once_and_never_stretches(drop_bake):
     scene = _scene("cloth_drop_on_ground")
-    settings = scene["settings"]
-    dt = 1.0 / (settings["fps"] * settings["substeps"])
     thickness = scene["cloth"][0]["thickness"]
     y0 = scene["cloth"][0]["mesh"]["grid"]["center"][1]
     springs = drop_bake.springs("flat").astype(np.int64)
@@ -154,8 +152,6 @@ def test_the_hanging_cloth_stays_mirror_symmetric():
 
 def test_friction_on_the_incline_holds_the_sticky_patch_and_lets_the_slippery_one_slide():
     scene = _scene("cloth_incline")
-    settings = scene["settings"]
-    dt = 1.0 / (settings["fps"] * settings["substeps"])
     theta = math.radians(20.0)
     down = np.array([-math.cos(theta), -math.sin(theta), 0.0])
     mu_collider = scene["collider"][0]["friction"]
