@@ -71,6 +71,8 @@ def _lengths(x: np.ndarray, springs: np.ndarray) -> np.ndarray:
 
 def test_a_flat_cloth_falls_along_the_discrete_parabola_lands_at_once_and_never_stretches(drop_bake):
     scene = _scene("cloth_drop_on_ground")
+    settings = scene["settings"]
+    dt = 1.0 / (settings["fps"] * settings["substeps"])
     thickness = scene["cloth"][0]["thickness"]
     y0 = scene["cloth"][0]["mesh"]["grid"]["center"][1]
     springs = drop_bake.springs("flat").astype(np.int64)
