@@ -42,6 +42,12 @@ impl From<OptionError> for SimulationError {
     }
 }
 
+/// The runaway-energy check runs once every this many accepted steps (non-finite values are caught at every
+/// step): evaluating the energy costs about as much as a force evaluation, and a blow-up grows
+/// geometrically, so it is caught a few steps later at a fraction of the cost. Counted on the accepted
+/// steps, which a checkpoint carries, so a resumed run checks at the same steps.
+const ENERGY_CHECK_INTERVAL: u64 = 8;
+
 /// A snapshot of a run: state, statistics and the integrator's carried values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimulationCheckpoint {
@@ -211,8 +217,10 @@ impl Simulation {
         };
         let outcome = match result {
             Ok(report) => {
+                let before = self.stats.steps_accepted / ENERGY_CHECK_INTERVAL;
                 self.stats.merge(&report);
-                self.check().map(|()| report)
+                let check_energy = self.stats.steps_accepted / ENERGY_CHECK_INTERVAL != before;
+                self.check(check_energy).map(|()| report)
             }
             Err(e) => Err(e),
         };
@@ -224,13 +232,13 @@ impl Simulation {
         })
     }
 
-    /// The phase that catches blow-ups: non-finite values, or energy far above anything the system
-    /// could have gained.
-    fn check(&self) -> Result<(), StepError> {
+    /// The phase that catches blow-ups: non-finite values (every call), or energy far above anything the
+    /// system could have gained (when `energy` is asked for).
+    fn check(&self, energy: bool) -> Result<(), StepError> {
         if let Some(at) = self.state.find_non_finite() {
             return Err(StepError::NonFinite { time: self.state.time, at, advice: None });
         }
-        if let (true, Some((initial_energy, limit))) = (self.check_energy, self.energy_limit) {
+        if let (true, true, Some((initial_energy, limit))) = (energy, self.check_energy, self.energy_limit) {
             if let Some(e) = self.system.energy(&self.state) {
                 let energy = e.total();
                 if !energy.is_finite() || energy > limit {

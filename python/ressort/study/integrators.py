@@ -175,16 +175,21 @@ def _save(fig: Figure, path: pathlib.Path) -> str:
     return path.name
 
 
-def _spring_1d(stretch: float, damping: float = 0.0) -> ressort.SpringNetwork:
+def _pinned_spring(start, mass: float, stiffness: float, rest: float, damping: float = 0.0) -> ressort.SpringNetwork:
+    """One point of mass `mass` at `start` on a spring from a pinned point at the origin."""
     return ressort.SpringNetwork(
-        [[0.0, 0.0, 0.0], [SPRING_REST + stretch, 0.0, 0.0]],
+        [[0.0, 0.0, 0.0], list(start)],
         [[0, 1]],
-        mass=SPRING_MASS,
-        stiffness=SPRING_K,
+        mass=mass,
+        stiffness=stiffness,
         damping=damping,
-        rest_lengths=SPRING_REST,
+        rest_lengths=rest,
         pins=[0],
     )
+
+
+def _spring_1d(stretch: float, damping: float = 0.0) -> ressort.SpringNetwork:
+    return _pinned_spring([SPRING_REST + stretch, 0.0, 0.0], SPRING_MASS, SPRING_K, SPRING_REST, damping)
 
 
 def _record_spring(integrator: str, dt: float, n_steps: int, damping: float) -> dict[str, np.ndarray]:
@@ -348,14 +353,7 @@ def _free_fall(out_dir: pathlib.Path) -> dict[str, Any]:
 
 
 def _pendulum() -> ressort.SpringNetwork:
-    return ressort.SpringNetwork(
-        [[0.0, 0.0, 0.0], list(PEND_START)],
-        [[0, 1]],
-        mass=PEND_MASS,
-        stiffness=PEND_K,
-        rest_lengths=PEND_REST,
-        pins=[0],
-    )
+    return _pinned_spring(PEND_START, PEND_MASS, PEND_K, PEND_REST)
 
 
 def _pendulum_run(job: tuple[str, int, dict[str, Any]]) -> tuple[np.ndarray, int]:
@@ -780,15 +778,7 @@ def _stability_threshold(out_dir: pathlib.Path) -> dict[str, Any]:
 
 
 def _stiff_pendulum() -> ressort.SpringNetwork:
-    return ressort.SpringNetwork(
-        [[0.0, 0.0, 0.0], list(SD_START)],
-        [[0, 1]],
-        mass=SD_MASS,
-        stiffness=SD_K,
-        damping=SD_MU,
-        rest_lengths=SD_REST,
-        pins=[0],
-    )
+    return _pinned_spring(SD_START, SD_MASS, SD_K, SD_REST, SD_MU)
 
 
 def _step_doubling(out_dir: pathlib.Path) -> dict[str, Any]:
