@@ -133,3 +133,11 @@ def test_implicit_euler_with_cholesky_agrees_with_tight_cg_and_pins_stay_put(mak
         assert iterations == 0 if solver == "cholesky" else iterations > 0
     np.testing.assert_allclose(results["cholesky"], results["cg"], rtol=0, atol=1e-9)
     np.testing.assert_array_equal(results["cholesky"][[0, 11]], make_grid(12).positions[[0, 11]])
+
+
+@pytest.mark.parametrize("integrator", ["symplectic_euler", "rk45"])
+def test_repeated_steps_land_exactly_on_multiples_of_dt(integrator):
+    sim = ressort.Simulation(ressort.Particles([[0, 0, 0]], 1.0), integrator=integrator, dt=1 / 60)
+    for k in range(1, 121):
+        sim.step()
+        assert sim.time == k / 60

@@ -178,10 +178,14 @@ impl Simulation {
         self.system.energy(&self.state)
     }
 
-    /// Advances by `dt` (one step, or the adaptive scheme's own steps over `dt`).
+    /// Advances by `dt` (one step, or the adaptive scheme's own steps over `dt`). From a time on the grid
+    /// `k·dt` it lands exactly on `(k + 1)·dt`, so repeated steps do not accumulate rounding in the time.
     pub fn step(&mut self) -> Result<StepReport, StepError> {
-        let dt = self.dt;
-        self.advance_by(dt)
+        let k = (self.state.time / self.dt).round();
+        let on_grid = (self.state.time - k * self.dt).abs() <= 1e-9 * self.dt;
+        let target = if on_grid { (k + 1.0) * self.dt } else { self.state.time + self.dt };
+        let span = target - self.state.time;
+        self.advance_by(span)
     }
 
     /// Advances to time `t` exactly. Fixed-step schemes take steps of `dt`, the last one shortened.
