@@ -137,7 +137,8 @@ def test_implicit_euler_with_cholesky_agrees_with_tight_cg_and_pins_stay_put(mak
 
 @pytest.mark.parametrize("integrator", ["symplectic_euler", "rk45"])
 def test_repeated_steps_land_exactly_on_multiples_of_dt(integrator):
-    sim = ressort.Simulation(ressort.Particles([[0, 0, 0]], 1.0), integrator=integrator, dt=1 / 60)
+    dt = 1 / 60
+    sim = ressort.Simulation(ressort.Particles([[0, 0, 0]], 1.0), integrator=integrator, dt=dt)
     for k in range(1, 121):
         sim.step()
-        assert sim.time == k / 60
+        assert sim.time == k * dt

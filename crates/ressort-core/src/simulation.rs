@@ -184,8 +184,9 @@ impl Simulation {
         let k = (self.state.time / self.dt).round();
         let on_grid = (self.state.time - k * self.dt).abs() <= 1e-9 * self.dt;
         let target = if on_grid { (k + 1.0) * self.dt } else { self.state.time + self.dt };
-        let span = target - self.state.time;
-        self.advance_by(span)
+        let report = self.advance_by(target - self.state.time)?;
+        self.state.time = target; // `t + (target − t)` can differ from `target` in the last bit
+        Ok(report)
     }
 
     /// Advances to time `t` exactly. Fixed-step schemes take steps of `dt`, the last one shortened.
@@ -195,6 +196,7 @@ impl Simulation {
             let span = t - self.state.time;
             if span > 0.0 {
                 total.merge(&self.advance_by(span)?);
+                self.state.time = t;
             }
             return Ok(total);
         }
@@ -205,6 +207,9 @@ impl Simulation {
             }
             let h = if remaining < self.dt * (1.0 + 1e-6) { remaining } else { self.dt };
             total.merge(&self.advance_by(h)?);
+            if t - self.state.time <= 1e-9 * self.dt {
+                self.state.time = t; // the last step lands on t exactly, not t ± an ulp
+            }
         }
         Ok(total)
     }
