@@ -55,4 +55,10 @@ pub trait ForceModel: Send + Sync {
     /// Potential energy [J] whose negative gradient is this model's conservative force; 0 for a purely
     /// dissipative model. Velocity-dependent forces (damping, drag) are not part of the gradient.
     fn potential_energy(&self, ctx: &ForceContext, state: &State) -> Real;
+
+    /// The model as springs, for solvers that treat springs as constraints to project on (projective
+    /// dynamics); `None` for every other model, whose forces such solvers take as external.
+    fn as_springs(&self) -> Option<&crate::model::Springs> {
+        None
+    }
 }

@@ -27,7 +27,8 @@ mod world;
 pub use error::StepError;
 pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
 pub use integrate::{
-    build_integrator, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind, StepLogEntry, StepReport,
+    build_integrator, ImplicitMethod, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind, StepLogEntry,
+    StepReport,
 };
 pub use linear_system::{LinearSystem, LinearSystemError};
 pub use math::Real;

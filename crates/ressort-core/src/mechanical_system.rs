@@ -95,6 +95,16 @@ impl MechanicalSystem {
         ForceContext { particle_mass: &self.particle_mass }
     }
 
+    /// `f ← Σ f_model(x, v)` over the models that are not springs [N] (what projective dynamics treats as
+    /// external forces).
+    pub fn forces_other_than_springs(&self, state: &State, f: &mut [DVec3]) {
+        f.fill(DVec3::ZERO);
+        let ctx = self.context();
+        for model in self.models.iter().filter(|m| m.as_springs().is_none()) {
+            model.add_forces(&ctx, state, f);
+        }
+    }
+
     /// `f ← Σ_models f_model(x, v)` [N], pinned points included (their reaction is the force shown).
     pub fn total_forces(&self, state: &State, f: &mut [DVec3]) {
         f.fill(DVec3::ZERO);

@@ -5,8 +5,8 @@ use glam::DVec3;
 use ressort_core::collide::PlaneCollider;
 use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{
-    ForceModel, FrameSettings, IntegratorKind, IntegratorOptions, LinearSolverKind, MechanicalSystem, ObjectKind,
-    Simulation, State, World, WorldObject,
+    ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, MechanicalSystem,
+    ObjectKind, Simulation, State, World, WorldObject,
 };
 use serde::{Deserialize, Serialize};
 
@@ -46,6 +46,8 @@ pub struct RunSettings {
     pub e_max: f64,
     pub e_min: Option<f64>,
     pub base: String,
+    pub implicit_method: String,
+    pub iterations: usize,
     pub linear_solver: String,
     pub cg_tolerance: f64,
     pub cg_max_iterations: usize,
@@ -88,6 +90,8 @@ pub fn run_settings(scene: &ValidScene, overrides: &Overrides) -> Result<RunSett
         e_max: s.adaptive.e_max,
         e_min: s.adaptive.e_min,
         base: s.adaptive.base.clone(),
+        implicit_method: s.implicit.method.clone(),
+        iterations: s.implicit.iterations as usize,
         linear_solver: s.linear_solver.kind.clone(),
         cg_tolerance: s.linear_solver.tolerance,
         cg_max_iterations: s.linear_solver.max_iterations as usize,
@@ -311,6 +315,8 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         e_max: settings.e_max,
         e_min: settings.e_min,
         base: IntegratorKind::from_name(&settings.base).map_err(|e| internal(e.message))?,
+        implicit_method: ImplicitMethod::from_name(&settings.implicit_method).map_err(|e| internal(e.message))?,
+        projective_iterations: settings.iterations,
         linear_solver: LinearSolverKind::from_name(&settings.linear_solver).map_err(|e| internal(e.message))?,
         cg_tolerance: settings.cg_tolerance,
         cg_max_iterations: settings.cg_max_iterations,

@@ -302,27 +302,21 @@ impl Checker {
     }
 
     fn implicit(&mut self, s: &ImplicitDesc) {
-        match s.method.as_str() {
-            "newton" => {}
-            "projective" => self.error(
-                "settings.implicit.method",
-                "not supported yet: method \"projective\" (projective dynamics comes with cloth); valid: newton",
-            ),
-            other => self.error(
-                "settings.implicit.method",
-                format!("unknown method {other:?}; valid: newton (projective comes with cloth)"),
-            ),
+        let method = ressort_core::ImplicitMethod::from_name(&s.method);
+        if let Err(e) = &method {
+            self.error("settings.implicit.method", e.message.clone());
         }
-        if s.iterations > 1 {
+        if s.iterations < 1 {
+            self.error("settings.implicit.iterations", format!("{} is not valid; must be at least 1", s.iterations));
+        } else if s.iterations > 1 && matches!(method, Ok(ressort_core::ImplicitMethod::Newton)) {
             self.error(
                 "settings.implicit.iterations",
                 format!(
-                    "not supported yet: {} Newton iterations (this version takes the linearised step); valid: 1",
+                    "not supported yet: {} Newton iterations (newton takes the linearised step); valid: 1, or \
+                     method = \"projective\" with any number of local–global iterations",
                     s.iterations
                 ),
             );
-        } else if s.iterations < 1 {
-            self.error("settings.implicit.iterations", format!("{} is not valid; valid: 1", s.iterations));
         }
     }
 

@@ -15,10 +15,12 @@
 //!   filtering in both (their `Δv` is exactly zero), not by stiff penalties.
 //!   `K` and `D` are assembled in [`JacobianMode::Definite`] so the matrix stays SPD. The previous `Δv`
 //!   warm-starts CG.
+//! * **Projective** (`implicit_method = projective`): springs by local projections and a constant factored
+//!   matrix, see [`ProjectiveSolver`].
 
 use ressort_sparse::{solve_cg, BlockCholesky, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter};
 
-use super::{Integrator, LinearSolverKind, StepReport};
+use super::{ImplicitMethod, Integrator, IntegratorOptions, LinearSolverKind, ProjectiveSolver, StepReport};
 use crate::dense::{DenseLu, DenseMatrix};
 use crate::error::StepError;
 use crate::force_model::{ForceJacobian, JacobianMode};
@@ -32,6 +34,9 @@ use crate::system::System;
 pub struct ImplicitEuler {
     cg: CgParams,
     solver: LinearSolverKind,
+    method: ImplicitMethod,
+    projective_iterations: usize,
+    projective: Option<ProjectiveSolver>,
     mechanical: Option<MechanicalScratch>,
     linear: Option<(Real, DenseLu)>,
     /// A warm start restored from a checkpoint, used by the next mechanical step.
@@ -52,8 +57,17 @@ struct MechanicalScratch {
 }
 
 impl ImplicitEuler {
-    pub fn new(cg: CgParams, solver: LinearSolverKind) -> Self {
-        Self { cg, solver, mechanical: None, linear: None, restored_warm_start: None }
+    pub fn new(options: &IntegratorOptions) -> Self {
+        Self {
+            cg: options.cg_params(),
+            solver: options.linear_solver,
+            method: options.implicit_method,
+            projective_iterations: options.projective_iterations,
+            projective: None,
+            mechanical: None,
+            linear: None,
+            restored_warm_start: None,
+        }
     }
 
     fn step_linear(&mut self, system: &LinearSystem, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
@@ -72,6 +86,22 @@ impl ImplicitEuler {
         let rhs: Vec<Real> = state.to_flat().iter().zip(system.offset()).map(|(u, b)| u + dt * b).collect();
         state.set_from_flat(&lu.solve(&rhs));
         state.time += dt;
+        Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
+    }
+
+    fn step_projective(
+        &mut self,
+        system: &MechanicalSystem,
+        state: &mut State,
+        dt: Real,
+    ) -> Result<StepReport, StepError> {
+        if self.projective.as_ref().is_none_or(|p| p.dt() != dt) {
+            let solver = ProjectiveSolver::new(system, dt)
+                .map_err(|source| StepError::DirectSolve { time: state.time, source })?;
+            self.projective = Some(solver);
+        }
+        let solver = self.projective.as_mut().expect("built above");
+        solver.step(system, state, self.projective_iterations)?;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 
@@ -182,6 +212,9 @@ impl Integrator for ImplicitEuler {
             return self.step_linear(linear, state, dt);
         }
         if let Some(mechanical) = system.as_mechanical() {
+            if self.method == ImplicitMethod::Projective {
+                return self.step_projective(mechanical, state, dt);
+            }
             return self.step_mechanical(mechanical, state, dt);
         }
         Err(StepError::Unsupported {
@@ -195,6 +228,7 @@ impl Integrator for ImplicitEuler {
     fn reset(&mut self) {
         self.mechanical = None;
         self.linear = None;
+        self.projective = None;
         self.restored_warm_start = None;
     }
 

@@ -15,6 +15,7 @@ mod explicit_euler;
 mod implicit_euler;
 mod midpoint;
 mod options;
+mod projective;
 mod rk4;
 mod step_doubling;
 mod symplectic_euler;
@@ -23,7 +24,8 @@ pub use dormand_prince::DormandPrince;
 pub use explicit_euler::ExplicitEuler;
 pub use implicit_euler::ImplicitEuler;
 pub use midpoint::Midpoint;
-pub use options::{IntegratorKind, IntegratorOptions, LinearSolverKind, OptionError};
+pub use options::{ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, OptionError};
+pub use projective::ProjectiveSolver;
 pub use rk4::Rk4;
 pub use step_doubling::StepDoubling;
 pub use symplectic_euler::SymplecticEuler;
@@ -125,7 +127,7 @@ pub fn build_integrator(kind: IntegratorKind, options: &IntegratorOptions) -> Re
     Ok(match kind {
         IntegratorKind::ExplicitEuler => Box::new(ExplicitEuler::default()),
         IntegratorKind::SymplecticEuler => Box::new(SymplecticEuler::default()),
-        IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::new(options.cg_params(), options.linear_solver)),
+        IntegratorKind::ImplicitEuler => Box::new(ImplicitEuler::new(options)),
         IntegratorKind::Midpoint => Box::new(Midpoint::default()),
         IntegratorKind::Rk4 => Box::new(Rk4::default()),
         IntegratorKind::Rk45 => Box::new(DormandPrince::new(options.clone())),

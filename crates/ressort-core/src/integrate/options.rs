@@ -77,6 +77,37 @@ impl std::fmt::Display for IntegratorKind {
     }
 }
 
+/// How implicit Euler solves a mechanical step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ImplicitMethod {
+    /// Baraff–Witkin: one linearised Newton step (CG or Cholesky).
+    Newton,
+    /// Projective dynamics: local spring projections and a constant, factored global matrix.
+    Projective,
+}
+
+impl ImplicitMethod {
+    /// The name used in scene files and Python.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Newton => "newton",
+            Self::Projective => "projective",
+        }
+    }
+
+    /// Parses a name; the error lists the valid ones.
+    pub fn from_name(name: &str) -> Result<Self, OptionError> {
+        match name {
+            "newton" => Ok(Self::Newton),
+            "projective" => Ok(Self::Projective),
+            other => Err(OptionError {
+                option: "implicit_method",
+                message: format!("unknown implicit method {other:?}; valid: newton, projective"),
+            }),
+        }
+    }
+}
+
 /// The linear solver of implicit Euler's Baraff–Witkin step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum LinearSolverKind {
@@ -153,6 +184,10 @@ pub struct IntegratorOptions {
     pub e_min: Option<Real>,
     /// `step_doubling`: the fixed-step scheme it wraps.
     pub base: IntegratorKind,
+    /// `implicit_euler`: Newton (Baraff–Witkin) or projective dynamics.
+    pub implicit_method: ImplicitMethod,
+    /// `implicit_euler`, projective: local–global iterations per step.
+    pub projective_iterations: usize,
     /// `implicit_euler`: the linear solver of the Baraff–Witkin step.
     pub linear_solver: LinearSolverKind,
     /// `implicit_euler`: CG relative residual and iteration cap.
@@ -177,6 +212,8 @@ impl Default for IntegratorOptions {
             e_max: 1e-4,
             e_min: None,
             base: IntegratorKind::ExplicitEuler,
+            implicit_method: ImplicitMethod::Newton,
+            projective_iterations: 10,
             linear_solver: LinearSolverKind::Cg,
             cg_tolerance: 1e-6,
             cg_max_iterations: 500,
@@ -246,7 +283,11 @@ impl IntegratorOptions {
             }
         }
         positive("cg_tolerance", self.cg_tolerance)?;
-        if self.cg_max_iterations == 0 || self.max_steps == 0 || self.max_rejections == 0 {
+        if self.cg_max_iterations == 0
+            || self.max_steps == 0
+            || self.max_rejections == 0
+            || self.projective_iterations == 0
+        {
             return Err(OptionError {
                 option: "cg_max_iterations/max_steps/max_rejections",
                 message: "must be at least 1".into(),

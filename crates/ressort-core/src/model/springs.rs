@@ -172,6 +172,11 @@ impl Springs {
         &self.spring_ends
     }
 
+    /// Stiffness of each spring [N/m].
+    pub fn stiffnesses(&self) -> &[Real] {
+        &self.spring_stiffness
+    }
+
     /// Rest length of each spring [m].
     pub fn rest_lengths(&self) -> &[Real] {
         &self.spring_rest_length
@@ -261,6 +266,10 @@ impl ForceModel for Springs {
 
     fn couplings(&self) -> Vec<(usize, usize)> {
         self.spring_ends.iter().map(|&[i, j]| (i, j)).collect()
+    }
+
+    fn as_springs(&self) -> Option<&Springs> {
+        Some(self)
     }
 
     fn bind(&mut self, pattern: &BlockPattern) {

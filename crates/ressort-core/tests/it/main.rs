@@ -5,6 +5,7 @@ mod convergence;
 mod determinism;
 mod free_fall;
 mod jacobians;
+mod projective;
 mod rk45;
 mod spring_energy;
 mod stability_advisor;
