@@ -21,7 +21,7 @@ AIR_DRAG_ACCELERATION = 0.2  # 1/s: a = −0.2 v
 DURATION, FPS = 2.0, 60
 
 
-def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str = "cg") -> dict:
+def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str = "cg", method: str = "newton") -> dict:
     """The benchmark scene: an n × n cloth, horizontal at y = 1, pinned at the two corners of one edge."""
     density = TOTAL_MASS / SIZE**2
     return {
@@ -32,6 +32,7 @@ def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str 
             "integrator": integrator,
             "substeps": substeps,
             "linear_solver": {"kind": linear_solver, "tolerance": 1e-3, "max_iterations": 5000},
+            "implicit": {"method": method, "iterations": 10 if method == "projective" else 1},
         },
         "cloth": [
             {
@@ -95,17 +96,19 @@ def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
     return wall, stretch, float(x[:, 1].min())
 
 
-def run_ressort(n: int, integrator: str, substeps: int, linear_solver: str = "cg") -> dict:
+def run_ressort(n: int, integrator: str, substeps: int, linear_solver: str = "cg", method: str = "newton") -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         scene = Path(tmp) / "cloth_hang.json"
-        scene.write_text(json.dumps(cloth_hang_scene(n, integrator, substeps, linear_solver)))
+        scene.write_text(json.dumps(cloth_hang_scene(n, integrator, substeps, linear_solver, method)))
         world = ressort.World.from_file(scene)
         start = time.perf_counter()
         reports = [world.step_frame() for _ in range(world.frame_count)]
         wall = time.perf_counter() - start
     steps = sum(r["steps_accepted"] for r in reports)
     return {
-        "integrator": integrator if integrator != "implicit_euler" else f"implicit_euler ({linear_solver})",
+        "integrator": integrator
+        if integrator != "implicit_euler"
+        else ("implicit_euler (projective ×10)" if method == "projective" else f"implicit_euler ({linear_solver})"),
         "substeps": substeps,
         "wall_s": wall,
         "steps": steps,
@@ -146,13 +149,14 @@ def bench_cloth_hang(sizes: tuple[int, ...] = (32, 64), repeats: int = 1) -> dic
             }
         )
         runs = [
-            ("symplectic_euler", stable_substeps(n, "symplectic_euler"), "cg"),
-            ("rk4", stable_substeps(n, "rk4"), "cg"),
-            ("implicit_euler", 1, "cg"),
-            ("implicit_euler", 1, "cholesky"),
+            ("symplectic_euler", stable_substeps(n, "symplectic_euler"), "cg", "newton"),
+            ("rk4", stable_substeps(n, "rk4"), "cg", "newton"),
+            ("implicit_euler", 1, "cg", "newton"),
+            ("implicit_euler", 1, "cholesky", "newton"),
+            ("implicit_euler", 1, "cg", "projective"),
         ]
-        for integrator, substeps, solver in runs:
-            samples = [run_ressort(n, integrator, substeps, solver) for _ in range(repeats)]
+        for integrator, substeps, solver, method in runs:
+            samples = [run_ressort(n, integrator, substeps, solver, method) for _ in range(repeats)]
             row = samples[0] | {"wall_s": statistics.median(s["wall_s"] for s in samples)}
             row["speedup_vs_numpy"] = numpy_wall / row["wall_s"]
             rows.append(row)

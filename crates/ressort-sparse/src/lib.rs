@@ -15,12 +15,14 @@ mod cholesky;
 mod matrix;
 mod pattern;
 mod preconditioner;
+mod scalar_cholesky;
 
 pub use cg::{solve_cg, CgError, CgParams, CgReport, CgWorkspace};
 pub use cholesky::{BlockCholesky, CholeskyError};
 pub use matrix::{BlockMatrix, LinearOperator};
 pub use pattern::BlockPattern;
 pub use preconditioner::{BlockJacobi, Filter};
+pub use scalar_cholesky::ScalarCholesky;
 
 /// Block vectors: one 3-vector per block row.
 pub type BlockVec = Vec<glam::DVec3>;

@@ -10,8 +10,9 @@
 //! Writing each spring term as `min_{|p_s| = L_s} ½ k_s ‖(x_j − x_i) − p_s‖²` splits it in two steps:
 //! *local*, `p_s = L_s (x_j − x_i)/|x_j − x_i|` for every spring; *global*, the linear system
 //! `(M/h² + L) x = M y/h² + Σ_s k_s A_sᵀ p_s` with the spring Laplacian `L = Σ k_s A_sᵀ A_s`. The matrix is
-//! constant for a fixed step, so it is factored once (sparse Cholesky) and each iteration costs one
-//! back-substitution. Every iteration lowers `g`; a fixed number is run (the scene's `iterations`). Then
+//! constant for a fixed step, so it is factored once (a scalar sparse Cholesky: the matrix is a scalar
+//! one times the 3×3 identity, so x, y and z are solved together against one `n × n` factor) and each
+//! iteration costs one back-substitution. Every iteration lowers `g`; a fixed number is run (the scene's `iterations`). Then
 //! `v = (x − xₙ)/h`.
 //!
 //! What it approximates: spring damping is left out (implicit Euler's own numerical damping remains);
@@ -19,64 +20,47 @@
 //! than with Newton's full solve. Newton (Baraff–Witkin) is the better choice for damping along springs,
 //! very stiff forces that are not springs, or when CG's accuracy matters more than speed.
 
-use ressort_sparse::{BlockCholesky, BlockMatrix, Filter};
+use ressort_sparse::ScalarCholesky;
 
 use crate::error::StepError;
-use crate::math::{DMat3, DVec3, Real};
+use crate::math::{DVec3, Real};
 use crate::mechanical_system::MechanicalSystem;
 use crate::state::State;
 
 /// The factored global matrix and scratch, for one step size.
 pub struct ProjectiveSolver {
     dt: Real,
-    filter: Filter,
-    matrix: BlockMatrix,
-    cholesky: BlockCholesky,
+    cholesky: ScalarCholesky,
     y: Vec<DVec3>,
     x: Vec<DVec3>,
     rhs: Vec<DVec3>,
-    ax: Vec<DVec3>,
-    dx: Vec<DVec3>,
+    solved: Vec<DVec3>,
     force: Vec<DVec3>,
 }
 
 impl ProjectiveSolver {
     /// Assembles and factors `M/h² + L` for `system` at step `dt`.
     pub fn new(system: &MechanicalSystem, dt: Real) -> Result<Self, ressort_sparse::CholeskyError> {
-        let pattern = system.pattern().clone();
-        let n = pattern.row_count();
         let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
-        let mut matrix = BlockMatrix::zeros(pattern.clone());
-        for (i, m) in masses.iter().enumerate() {
-            matrix.add_at(pattern.diagonal_slot(i), DMat3::IDENTITY * (m / (dt * dt)));
-        }
+        // The matrix is a scalar one times the 3×3 identity: factor the scalar matrix (pinned rows eliminated).
+        let mut diagonal: Vec<Real> = masses.iter().map(|m| m / (dt * dt)).collect();
+        let mut couplings = Vec::new();
         for springs in system.models().iter().filter_map(|m| m.as_springs()) {
             for (&[i, j], &k) in springs.ends().iter().zip(springs.stiffnesses()) {
-                let block = DMat3::IDENTITY * k;
-                let slot = |a, b| pattern.slot(a, b).expect("spring couplings are in the pattern");
-                matrix.add_at(pattern.diagonal_slot(i), block);
-                matrix.add_at(pattern.diagonal_slot(j), block);
-                matrix.add_at(slot(i, j), -block);
-                matrix.add_at(slot(j, i), -block);
+                diagonal[i] += k;
+                diagonal[j] += k;
+                couplings.push((i, j, -k));
             }
         }
-        let mut filter = Filter::free(n);
-        for i in (0..n).filter(|&i| system.is_pinned(i)) {
-            filter.fix(i);
-        }
-        let mut cholesky = BlockCholesky::new(&pattern)?;
-        cholesky.factor(&matrix, &filter)?;
-        let zeros = vec![DVec3::ZERO; n];
+        let cholesky = ScalarCholesky::new(&diagonal, &couplings, system.pinned())?;
+        let zeros = vec![DVec3::ZERO; masses.len()];
         Ok(Self {
             dt,
-            filter,
-            matrix,
             cholesky,
             y: zeros.clone(),
             x: zeros.clone(),
             rhs: zeros.clone(),
-            ax: zeros.clone(),
-            dx: zeros.clone(),
+            solved: zeros.clone(),
             force: zeros,
         })
     }
@@ -101,8 +85,10 @@ impl ProjectiveSolver {
             *y = state.particle_x[i] + h * v + h * h * a;
         }
         self.x.copy_from_slice(&self.y);
+        let pinned = system.pinned();
         for _ in 0..iterations {
-            // Local: project every spring onto its rest length; global: rhs = M y/h² + Σ k A_sᵀ p_s.
+            // Local: project every spring onto its rest length; global: rhs = M y/h² + Σ k A_sᵀ p_s, with the
+            // couplings to pinned points (whose positions are known) moved to the right-hand side.
             for (r, (y, m)) in self.rhs.iter_mut().zip(self.y.iter().zip(masses)) {
                 *r = *y * (m / (h * h));
             }
@@ -114,18 +100,21 @@ impl ProjectiveSolver {
                     let p = if length > 0.0 { d * (rest / length) } else { DVec3::ZERO };
                     self.rhs[j] += k * p;
                     self.rhs[i] -= k * p;
+                    if pinned[j] {
+                        self.rhs[i] += k * self.x[j];
+                    }
+                    if pinned[i] {
+                        self.rhs[j] += k * self.x[i];
+                    }
                 }
             }
-            // Solve A (x + Δx) = rhs for Δx with the pinned rows held (Δx = 0 there).
-            ressort_sparse::LinearOperator::apply(&self.matrix, &self.x, &mut self.ax);
-            for (r, ax) in self.rhs.iter_mut().zip(&self.ax) {
-                *r -= *ax;
-            }
             self.cholesky
-                .solve(&self.rhs, &self.filter, &mut self.dx)
+                .solve(&self.rhs, &mut self.solved)
                 .map_err(|source| StepError::DirectSolve { time, source })?;
-            for (x, dx) in self.x.iter_mut().zip(&self.dx) {
-                *x += *dx;
+            for ((x, solved), &is_pinned) in self.x.iter_mut().zip(&self.solved).zip(pinned) {
+                if !is_pinned {
+                    *x = *solved;
+                }
             }
         }
         for i in 0..self.x.len() {
