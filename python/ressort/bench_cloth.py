@@ -122,12 +122,9 @@ def stable_substeps(n: int, integrator: str) -> int:
     """Substeps per frame the stability advisor asks for (with a 10% margin)."""
     with tempfile.TemporaryDirectory() as tmp:
         scene = Path(tmp) / "probe.json"
-        scene.write_text(json.dumps(cloth_hang_scene(n, "symplectic_euler", 1)))
-        notes, _ = ressort._ressort.scene_stability(str(scene))
-    limit = {"symplectic_euler": 0, "rk4": 1}[integrator]
-    line = notes[0]
-    values = [float(part.split()[1]) for part in line.split("largest stable step: ")[1].split(";")[0].split(", ")]
-    return int(np.ceil(1.0 / (FPS * 0.9 * values[limit])))
+        scene.write_text(json.dumps(cloth_hang_scene(n, integrator, 1)))
+        limit = ressort.World.from_file(scene).stability()[f"max_dt_{integrator}"]
+    return int(np.ceil(1.0 / (FPS * 0.9 * limit)))
 
 
 def bench_cloth_hang(sizes: tuple[int, ...] = (32, 64), repeats: int = 1) -> dict:

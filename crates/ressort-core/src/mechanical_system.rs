@@ -98,18 +98,19 @@ impl MechanicalSystem {
     /// `f ← Σ f_model(x, v)` over the models that are not springs [N] (what projective dynamics treats as
     /// external forces).
     pub fn forces_other_than_springs(&self, state: &State, f: &mut [DVec3]) {
-        f.fill(DVec3::ZERO);
-        let ctx = self.context();
-        for model in self.models.iter().filter(|m| m.as_springs().is_none()) {
-            model.add_forces(&ctx, state, f);
-        }
+        self.sum_forces(state, f, |m| m.as_springs().is_none());
     }
 
     /// `f ← Σ_models f_model(x, v)` [N], pinned points included (their reaction is the force shown).
     pub fn total_forces(&self, state: &State, f: &mut [DVec3]) {
+        self.sum_forces(state, f, |_| true);
+    }
+
+    /// `f ← Σ f_model(x, v)` over the models `include` keeps, in model order.
+    fn sum_forces(&self, state: &State, f: &mut [DVec3], include: impl Fn(&dyn ForceModel) -> bool) {
         f.fill(DVec3::ZERO);
         let ctx = self.context();
-        for model in &self.models {
+        for model in self.models.iter().filter(|m| include(m.as_ref())) {
             model.add_forces(&ctx, state, f);
         }
     }

@@ -122,3 +122,23 @@ pub fn stats_dict<'py>(py: Python<'py>, s: &ressort_core::StepReport) -> PyResul
     d.set_item("last_dt", s.last_dt)?;
     Ok(d)
 }
+
+/// The stability advisor's figures as a dict: omega_max, omega_bound, omega_estimate, damping_rate_max,
+/// max_dt_symplectic_euler, max_dt_rk4, and the advice for `kind` at step `dt`.
+pub fn stability_dict<'py>(
+    py: Python<'py>,
+    a: &ressort_core::StabilityAdvice,
+    kind: ressort_core::IntegratorKind,
+    dt: f64,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    let d = pyo3::types::PyDict::new(py);
+    d.set_item("omega_max", a.omega_max)?;
+    d.set_item("omega_bound", a.omega_bound)?;
+    d.set_item("omega_estimate", a.omega_estimate)?;
+    d.set_item("damping_rate_max", a.damping_rate_max)?;
+    for k in [ressort_core::IntegratorKind::SymplecticEuler, ressort_core::IntegratorKind::Rk4] {
+        d.set_item(format!("max_dt_{}", k.name()), a.max_stable_dt(k))?;
+    }
+    d.set_item("advice", a.advise(kind, dt))?;
+    Ok(d)
+}

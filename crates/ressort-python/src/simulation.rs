@@ -8,7 +8,7 @@ use pyo3::types::{PyDict, PyTuple};
 use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, State, System};
 
-use crate::convert::{points_to_numpy, stats_dict, vec3};
+use crate::convert::{points_to_numpy, stability_dict, stats_dict, vec3};
 use crate::errors::{parameter_error, step_error};
 use crate::linear_system::LinearSystem;
 use crate::spring_network::SpringNetwork;
@@ -315,16 +315,7 @@ impl Simulation {
     /// Stiffness bounds and the largest stable steps of explicit schemes, at the initial state.
     fn stability<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
         let Some(a) = self.inner.stability_advice() else { return Ok(None) };
-        let d = PyDict::new(py);
-        d.set_item("omega_max", a.omega_max)?;
-        d.set_item("omega_bound", a.omega_bound)?;
-        d.set_item("omega_estimate", a.omega_estimate)?;
-        d.set_item("damping_rate_max", a.damping_rate_max)?;
-        for kind in [IntegratorKind::SymplecticEuler, IntegratorKind::Rk4] {
-            d.set_item(format!("max_dt_{}", kind.name()), a.max_stable_dt(kind))?;
-        }
-        d.set_item("advice", a.advise(self.inner.integrator_kind(), self.inner.dt()))?;
-        Ok(Some(d))
+        Ok(Some(stability_dict(py, &a, self.inner.integrator_kind(), self.inner.dt())?))
     }
 
     /// 64-bit hash of the exact bits of the state (time, positions, velocities).

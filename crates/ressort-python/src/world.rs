@@ -9,7 +9,7 @@ use ressort_core::FrameReport;
 use ressort_scene::bake::{BakeError, Baker};
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ValidScene};
 
-use crate::convert::{points_to_numpy, stats_dict};
+use crate::convert::{points_to_numpy, stability_dict, stats_dict};
 use crate::errors::{bake_error, parameter_error, scene_error, world_step_error};
 
 fn overrides(
@@ -259,6 +259,14 @@ impl World {
         d.set_item("frames", baker.manifest().frames_complete)?;
         d.set_item("out_dir", out_dir)?;
         Ok(d)
+    }
+
+    /// The stability advisor at the initial state (largest stable steps of the explicit schemes), or None
+    /// for a system without masses.
+    fn stability<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let sim = self.world.simulation();
+        let Some(a) = sim.stability_advice() else { return Ok(None) };
+        Ok(Some(stability_dict(py, &a, sim.integrator_kind(), sim.dt())?))
     }
 
     /// Report of the current state (energy, lowest point, largest stretch).
