@@ -130,6 +130,20 @@ pub struct ObjectEntry {
     pub triangles: Option<TriangleTopology>,
 }
 
+/// A static collider, for viewers and exporters: `kind` names the shape and decides which of the
+/// shape fields are present (`plane`: `normal`, `offset`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ColliderEntry {
+    pub name: String,
+    pub kind: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub normal: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offset: Option<f64>,
+    pub friction: f64,
+    pub restitution: f64,
+}
+
 /// Where the scene came from.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SceneEntry {
@@ -160,6 +174,8 @@ pub struct Manifest {
     pub settings: RunSettings,
     pub point_count: usize,
     pub objects: Vec<ObjectEntry>,
+    #[serde(default)]
+    pub colliders: Vec<ColliderEntry>,
     /// Frames the bake will have when complete (the initial state is frame 0).
     pub frames_planned: usize,
     pub frames_complete: usize,
@@ -335,6 +351,18 @@ impl Baker {
             frames_planned: settings.frame_count + 1,
             settings,
             objects,
+            colliders: world
+                .colliders()
+                .iter()
+                .map(|c| ColliderEntry {
+                    name: c.name.clone(),
+                    kind: "plane".into(),
+                    normal: Some(c.normal.to_array()),
+                    offset: Some(c.offset),
+                    friction: c.friction,
+                    restitution: c.restitution,
+                })
+                .collect(),
             frames_complete: 0,
             status: "running".into(),
             failure: None,
