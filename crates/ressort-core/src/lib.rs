@@ -6,6 +6,7 @@
 //! * [`ForceModel`] — what physical models implement ([`model`]: gravity, drag, springs).
 //! * [`integrate`] — explicit, symplectic and implicit Euler, midpoint, RK4, Dormand–Prince, step doubling.
 //! * [`Simulation`] — one system driven by one integrator, with statistics and blow-up checks.
+//! * [`particles`] — Reeves particle systems: emitters, lifetimes, force fields.
 //! * [`World`] — named objects, colliders and the frame loop with its phases.
 #![forbid(unsafe_code)]
 
@@ -18,6 +19,7 @@ mod linear_system;
 pub mod math;
 mod mechanical_system;
 pub mod model;
+pub mod particles;
 mod simulation;
 mod stability;
 mod state;
@@ -37,4 +39,6 @@ pub use simulation::{Simulation, SimulationCheckpoint, SimulationError};
 pub use stability::StabilityAdvice;
 pub use state::{flat, NonFiniteAt, State, StateDot};
 pub use system::{Energy, System};
-pub use world::{ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldObject, WorldStepError};
+pub use world::{
+    ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldCheckpoint, WorldObject, WorldStepError,
+};

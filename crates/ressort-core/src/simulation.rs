@@ -8,6 +8,7 @@ use crate::integrate::{
 };
 use crate::math::Real;
 use crate::stability::StabilityAdvice;
+use crate::particles::ParticleDynamics;
 use crate::state::State;
 use crate::system::{Energy, System};
 
@@ -276,6 +277,31 @@ impl Simulation {
         if change(&mut self.state, self.system.as_ref()) {
             self.integrator.state_changed();
         }
+    }
+
+    /// Lets `change` resize a particle system's state and masses together (births and deaths). When the
+    /// number of points changed, the integrator starts afresh (adaptive schemes choose a new first step);
+    /// otherwise it re-derives what it carried. Does nothing for other systems.
+    pub fn modify_particles(&mut self, change: impl FnOnce(&mut State, &mut ParticleDynamics)) {
+        let Some(dynamics) = self.system.as_particles_mut() else { return };
+        let before = self.state.particle_count();
+        change(&mut self.state, dynamics);
+        debug_assert_eq!(dynamics.mass.len(), self.state.particle_count());
+        if self.state.particle_count() != before {
+            self.integrator.reset();
+        } else {
+            self.integrator.state_changed();
+        }
+    }
+
+    /// Runs kernels on `threads` threads (0 = every core) once the system may hold `particles` points,
+    /// for systems that start small and grow (particle systems). Results do not depend on it.
+    pub fn use_threads_for(&mut self, particles: usize, threads: usize) -> Result<(), SimulationError> {
+        if particles >= POOL_MIN_PARTICLES && self.pool.is_none() {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
+            self.pool = Some(pool.map_err(|e| SimulationError::Threads(e.to_string()))?);
+        }
+        Ok(())
     }
 
     /// Tells the integrator the state may have changed outside it (it re-derives, e.g., FSAL stages).

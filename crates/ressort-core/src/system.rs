@@ -4,6 +4,7 @@
 use crate::linear_system::LinearSystem;
 use crate::math::{DVec3, Real};
 use crate::mechanical_system::MechanicalSystem;
+use crate::particles::ParticleDynamics;
 use crate::state::{State, StateDot};
 
 /// Energy of a state, split so a report can show where it went [J].
@@ -56,6 +57,17 @@ pub trait System: Send + Sync {
 
     /// Mass of each point [kg], when the system has masses (for energy bounds and advice).
     fn particle_mass(&self) -> Option<&[Real]> {
+        None
+    }
+
+    /// The particle-system form, when the points are independent under force fields (implicit Euler
+    /// solves each point on its own).
+    fn as_particles(&self) -> Option<&ParticleDynamics> {
+        None
+    }
+
+    /// The same, for births and deaths between steps.
+    fn as_particles_mut(&mut self) -> Option<&mut ParticleDynamics> {
         None
     }
 }

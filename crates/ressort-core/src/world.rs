@@ -7,13 +7,17 @@
 //!   integrate   simulation.advance_to(t)       fixed scheme: one step; adaptive: its own steps
 //!   check       non-finite values, runaway energy (inside the simulation) → WorldStepError
 //!   project     colliders push points out and apply restitution and friction
+//!   particles   each particle system, parents before children: emit → integrate → collide → retire
 //! report        energy, lowest point, largest spring stretch, the frame's step statistics
 //! ```
+//! Particle systems have simulations of their own (their point count changes every substep); the same
+//! integrator and step size move them.
 
 use crate::collide::PlaneCollider;
 use crate::error::StepError;
 use crate::integrate::StepReport;
 use crate::math::Real;
+use crate::particles::{ParticleSystem, ParticleSystemCheckpoint};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use crate::system::Energy;
@@ -27,6 +31,8 @@ pub enum ObjectKind {
     SpringNetwork,
     /// A sheet: a grid of point masses joined by structural, shear and bending springs.
     Cloth,
+    /// An emitter's particles (their number changes every frame).
+    ParticleSystem,
 }
 
 impl ObjectKind {
@@ -36,6 +42,7 @@ impl ObjectKind {
             Self::Particles => "particles",
             Self::SpringNetwork => "spring_network",
             Self::Cloth => "cloth",
+            Self::ParticleSystem => "particle_system",
         }
     }
 }
@@ -100,6 +107,16 @@ pub struct FrameReport {
     pub min_height: Real,
     /// Largest length / rest length over every spring, when there are springs.
     pub max_stretch: Option<Real>,
+    /// Living particles of each particle system.
+    pub particles_alive: Vec<usize>,
+}
+
+/// Everything needed to continue a world bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldCheckpoint {
+    pub frame: usize,
+    pub simulation: SimulationCheckpoint,
+    pub particle_systems: Vec<ParticleSystemCheckpoint>,
 }
 
 /// A failed frame: where and why.
@@ -135,6 +152,7 @@ pub struct World {
     settings: FrameSettings,
     /// Per point: pinned, collision thickness and own friction (from its object).
     contact: ContactProperties,
+    particle_systems: Vec<ParticleSystem>,
     frame: usize,
 }
 
@@ -163,7 +181,31 @@ impl World {
                 contact.friction[i] = o.friction;
             }
         }
-        Self { simulation, objects, colliders, settings, contact, frame: 0 }
+        Self { simulation, objects, colliders, settings, contact, particle_systems: Vec::new(), frame: 0 }
+    }
+
+    /// Adds particle systems (a child's parent must come before it).
+    pub fn with_particle_systems(mut self, systems: Vec<ParticleSystem>) -> Self {
+        self.particle_systems = systems;
+        self
+    }
+
+    /// Step statistics since the start, of the mechanical simulation and every particle system together.
+    pub fn stats(&self) -> StepReport {
+        let mut total = *self.simulation.stats();
+        for p in &self.particle_systems {
+            total.merge(p.simulation().stats());
+        }
+        total
+    }
+
+    pub fn particle_systems(&self) -> &[ParticleSystem] {
+        &self.particle_systems
+    }
+
+    /// The particle system named `name`.
+    pub fn particle_system(&self, name: &str) -> Option<&ParticleSystem> {
+        self.particle_systems.iter().find(|p| p.name == name)
     }
 
     /// Frames completed since the start (0 = only the initial state).
@@ -213,15 +255,41 @@ impl World {
     pub fn step_frame(&mut self) -> Result<FrameReport, WorldStepError> {
         let frame = self.frame + 1;
         let substeps = self.settings.substeps;
+        let h = 1.0 / (self.settings.fps * substeps as Real);
         let mut steps = StepReport::default();
         // Each frame starts afresh from its state, so a run resumed at a frame boundary continues exactly
         // like an uninterrupted one.
         self.simulation.invalidate_derived();
         for substep in 0..substeps {
+            let start = ((self.frame * substeps + substep) as Real) / (self.settings.fps * substeps as Real);
             let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
-            let report = self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
-            steps.merge(&report);
-            self.project_collisions(1.0 / (self.settings.fps * substeps as Real));
+            if self.simulation.state().particle_count() == 0 {
+                self.simulation.modify_state(|state, _| {
+                    state.time = target;
+                    false
+                });
+            } else {
+                let report =
+                    self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
+                steps.merge(&report);
+                self.project_collisions(h);
+            }
+            for k in 0..self.particle_systems.len() {
+                let (before, rest) = self.particle_systems.split_at_mut(k);
+                let system = &mut rest[0];
+                let parent = system.spec().parent.map(|link| &before[link.parent]);
+                system.emit(start, h, parent);
+                match system.integrate(target) {
+                    Ok(report) => steps.merge(&report),
+                    Err(error) => {
+                        let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
+                        let object = Some(system.name.clone());
+                        return Err(WorldStepError { frame, substep, object, element, error });
+                    }
+                }
+                system.collide(&self.colliders, h);
+                system.retire(h);
+            }
         }
         self.frame = frame;
         Ok(self.report(steps))
@@ -243,7 +311,12 @@ impl World {
     /// The report of the current state (also valid for frame 0).
     pub fn report(&self, steps: StepReport) -> FrameReport {
         let state = self.simulation.state();
-        let min_height = state.particle_x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
+        let min_height = state
+            .particle_x
+            .iter()
+            .chain(self.particle_systems.iter().flat_map(|p| &p.state().particle_x))
+            .map(|x| x.y)
+            .fold(Real::INFINITY, Real::min);
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {
             for (&[i, j], rest) in object.springs.iter().zip(&object.rest_lengths) {
@@ -259,18 +332,32 @@ impl World {
             energy: self.simulation.energy(),
             min_height,
             max_stretch,
+            particles_alive: self.particle_systems.iter().map(ParticleSystem::len).collect(),
         }
     }
 
-    /// Everything needed to continue bit for bit: the simulation's checkpoint and the frame index.
-    pub fn checkpoint(&self) -> (usize, SimulationCheckpoint) {
-        (self.frame, self.simulation.checkpoint())
+    /// Everything needed to continue bit for bit: the simulations' checkpoints and the frame index.
+    pub fn checkpoint(&self) -> WorldCheckpoint {
+        WorldCheckpoint {
+            frame: self.frame,
+            simulation: self.simulation.checkpoint(),
+            particle_systems: self.particle_systems.iter().map(ParticleSystem::checkpoint).collect(),
+        }
     }
 
     /// Continues from a checkpoint of a world built from the same scene.
-    pub fn restore(&mut self, frame: usize, checkpoint: &SimulationCheckpoint) -> Result<(), crate::SimulationError> {
-        self.simulation.restore(checkpoint)?;
-        self.frame = frame;
+    pub fn restore(&mut self, checkpoint: &WorldCheckpoint) -> Result<(), crate::SimulationError> {
+        if checkpoint.particle_systems.len() != self.particle_systems.len() {
+            return Err(crate::SimulationError::StateMismatch {
+                system: self.particle_systems.len(),
+                state: checkpoint.particle_systems.len(),
+            });
+        }
+        self.simulation.restore(&checkpoint.simulation)?;
+        for (system, c) in self.particle_systems.iter_mut().zip(&checkpoint.particle_systems) {
+            system.restore(c)?;
+        }
+        self.frame = checkpoint.frame;
         Ok(())
     }
 }

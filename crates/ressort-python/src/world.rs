@@ -31,6 +31,7 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     d.set_item("cg_iterations", report.steps.cg_iterations)?;
     d.set_item("min_height", report.min_height)?;
     d.set_item("max_stretch", report.max_stretch)?;
+    d.set_item("particles_alive", report.particles_alive.clone())?;
     match report.energy {
         Some(e) => {
             d.set_item("kinetic_energy", e.kinetic)?;
@@ -369,6 +370,6 @@ impl BakeWriter {
 
     /// Totals of the run so far (steps, rejections, evaluations, CG iterations).
     fn totals<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        stats_dict(py, self.baker.world().simulation().stats())
+        stats_dict(py, &self.baker.world().stats())
     }
 }

@@ -19,7 +19,8 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use ressort_core::{FrameReport, SimulationCheckpoint, State, StepReport, World, WorldStepError};
+use ressort_core::particles::{ParticleSystemCheckpoint, ParticleTotals};
+use ressort_core::{ObjectKind, FrameReport, SimulationCheckpoint, State, StepReport, World, WorldCheckpoint, WorldStepError};
 use serde::{Deserialize, Serialize};
 
 use crate::build::{build_world, run_settings, Overrides, RunSettings};
@@ -27,8 +28,11 @@ use crate::error::SceneError;
 use crate::parse::{load_scene_file, sha256_hex, ValidScene};
 
 /// Version of the bake directory layout this build writes and reads.
-pub const BAKE_FORMAT_VERSION: u32 = 1;
-const CHECKPOINT_MAGIC: &[u8; 8] = b"RSCKPT01";
+/// The version a bake with particle systems is written as; one without them is written as version 1,
+/// which it is (version 2 only adds the per-frame particle rows and attributes).
+pub const BAKE_FORMAT_VERSION: u32 = 2;
+const BAKE_FORMAT_VERSION_WITHOUT_PARTICLES: u32 = 1;
+const CHECKPOINT_MAGIC: &[u8; 8] = b"RSCKPT02";
 
 /// Why a bake could not be created, continued or written.
 #[derive(Debug)]
@@ -96,6 +100,32 @@ pub struct FrameEntry {
     pub velocities: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocities_sha256: Option<String>,
+    /// Rows of this frame's files, when the bake has particle systems (their rows follow the fixed ones).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub point_count: Option<usize>,
+    /// Rows of each particle system in this frame, in the order of the manifest's objects.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub particles: Vec<ParticleRows>,
+    /// Per-particle attribute files (`ids`, `age`, `size`, `color`), one row per particle-system row.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub attributes: std::collections::BTreeMap<String, AttributeFile>,
+}
+
+/// Where a particle system's particles are in one frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ParticleRows {
+    pub object: String,
+    pub first_point: usize,
+    pub point_count: usize,
+}
+
+/// A per-particle attribute file of one frame.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AttributeFile {
+    pub file: String,
+    /// `uint64`, `float32` or `float32x4`.
+    pub dtype: String,
+    pub sha256: String,
 }
 
 /// Static topology of an object with springs.
@@ -121,9 +151,13 @@ pub struct TriangleTopology {
 pub struct ObjectEntry {
     pub name: String,
     pub kind: String,
-    /// Rows `first_point .. first_point + point_count` of every frame file.
+    /// Rows `first_point .. first_point + point_count` of every frame file (for particle systems, the rows
+    /// of frame 0; each frame's `particles` gives its own).
     pub first_point: usize,
     pub point_count: usize,
+    /// Particle systems: the most particles alive at once.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_particles: Option<usize>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub springs: Option<SpringTopology>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -217,22 +251,114 @@ fn f32_bytes(points: &[glam::DVec3]) -> Vec<u8> {
     le_bytes(&values, |v| f32::from_bits(v.to_bits().to_le()))
 }
 
-fn encode_checkpoint(frame: usize, c: &SimulationCheckpoint) -> Vec<u8> {
-    let s = &c.stats;
-    let counts = [s.steps_accepted, s.steps_rejected, s.function_evaluations, s.cg_iterations];
-    let mut values: Vec<f64> = vec![frame as f64, c.state.time, c.state.particle_count() as f64];
-    values.extend_from_slice(ressort_core::flat(&c.state.particle_x));
-    values.extend_from_slice(ressort_core::flat(&c.state.particle_v));
-    values.extend(counts.iter().map(|&n| n as f64));
-    values.extend([s.cg_relative_residual, s.last_dt, c.integrator.len() as f64]);
-    values.extend_from_slice(&c.integrator);
+/// Checkpoint values, in order, as little-endian f64 words (integers and generator words by their bits,
+/// so they come back exactly).
+#[derive(Default)]
+struct Words(Vec<f64>);
+
+impl Words {
+    fn real(&mut self, v: f64) {
+        self.0.push(v);
+    }
+    fn count(&mut self, n: u64) {
+        self.0.push(f64::from_bits(n));
+    }
+    fn reals(&mut self, v: &[f64]) {
+        self.count(v.len() as u64);
+        self.0.extend_from_slice(v);
+    }
+    fn simulation(&mut self, c: &SimulationCheckpoint) {
+        let s = &c.stats;
+        self.real(c.state.time);
+        self.reals(ressort_core::flat(&c.state.particle_x));
+        self.reals(ressort_core::flat(&c.state.particle_v));
+        for n in [s.steps_accepted, s.steps_rejected, s.function_evaluations, s.cg_iterations] {
+            self.count(n);
+        }
+        self.real(s.cg_relative_residual);
+        self.real(s.last_dt);
+        self.reals(&c.integrator);
+    }
+}
+
+struct WordReader<'a> {
+    words: std::slice::Iter<'a, f64>,
+    path: &'a Path,
+}
+
+impl WordReader<'_> {
+    fn corrupt(&self) -> BakeError {
+        BakeError::NotABake { path: self.path.to_path_buf(), reason: "checkpoint is truncated".into() }
+    }
+    fn real(&mut self) -> Result<f64, BakeError> {
+        self.words.next().copied().ok_or_else(|| self.corrupt())
+    }
+    fn count(&mut self) -> Result<u64, BakeError> {
+        self.real().map(f64::to_bits)
+    }
+    fn reals(&mut self) -> Result<Vec<f64>, BakeError> {
+        let n = self.count()? as usize;
+        if n > self.words.len() {
+            return Err(self.corrupt());
+        }
+        (0..n).map(|_| self.real()).collect()
+    }
+    fn points(&mut self) -> Result<Vec<glam::DVec3>, BakeError> {
+        let flat = self.reals()?;
+        if flat.len() % 3 != 0 {
+            return Err(self.corrupt());
+        }
+        Ok(flat.chunks_exact(3).map(glam::DVec3::from_slice).collect())
+    }
+    fn simulation(&mut self) -> Result<SimulationCheckpoint, BakeError> {
+        let time = self.real()?;
+        let x = self.points()?;
+        let v = self.points()?;
+        if x.len() != v.len() {
+            return Err(self.corrupt());
+        }
+        let mut state = State::new(x, v);
+        state.time = time;
+        let stats = StepReport {
+            steps_accepted: self.count()?,
+            steps_rejected: self.count()?,
+            function_evaluations: self.count()?,
+            cg_iterations: self.count()?,
+            cg_relative_residual: self.real()?,
+            last_dt: self.real()?,
+        };
+        Ok(SimulationCheckpoint { state, stats, integrator: self.reals()? })
+    }
+}
+
+fn encode_checkpoint(c: &WorldCheckpoint) -> Vec<u8> {
+    let mut w = Words::default();
+    w.count(c.frame as u64);
+    w.simulation(&c.simulation);
+    w.count(c.particle_systems.len() as u64);
+    for p in &c.particle_systems {
+        w.simulation(&p.simulation);
+        w.reals(&p.mass);
+        w.count(p.ids.len() as u64);
+        p.ids.iter().for_each(|&id| w.count(id));
+        w.reals(&p.age);
+        w.reals(&p.lifetime);
+        p.rng.iter().for_each(|&word| w.count(word));
+        w.real(p.accumulator);
+        w.real(p.trail_accumulator);
+        w.count(p.next_id);
+        w.count(u64::from(p.burst_done));
+        for n in [p.totals.born, p.totals.died, p.totals.dropped] {
+            w.count(n);
+        }
+    }
     let mut bytes = CHECKPOINT_MAGIC.to_vec();
-    bytes.extend(le_bytes(&values, |v| f64::from_bits(v.to_bits().to_le())));
+    bytes.extend(le_bytes(&w.0, |v| f64::from_bits(v.to_bits().to_le())));
     bytes.extend(sha256_hex(&bytes).as_bytes());
     bytes
 }
 
-fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<(usize, SimulationCheckpoint), BakeError> {
+fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<WorldCheckpoint, BakeError> {
     let corrupt = |reason: &str| BakeError::NotABake { path: path.to_path_buf(), reason: reason.into() };
     if bytes.len() < 8 + 64 || &bytes[..8] != CHECKPOINT_MAGIC {
         return Err(corrupt("checkpoint is truncated or of another format"));
@@ -243,30 +369,37 @@ fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<(usize, SimulationChec
     }
     let values: Vec<f64> =
         body[8..].chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes"))).collect();
-    let mut it = values.into_iter();
-    let mut next = || it.next().ok_or_else(|| corrupt("checkpoint is truncated"));
-    let frame = next()? as usize;
-    let time = next()?;
-    let n = next()? as usize;
-    let mut read_points = |count: usize| -> Result<Vec<glam::DVec3>, BakeError> {
-        (0..count).map(|_| Ok(glam::DVec3::new(next()?, next()?, next()?))).collect()
-    };
-    let x = read_points(n)?;
-    let v = read_points(n)?;
-    let mut state = State::new(x, v);
-    state.time = time;
-    let mut next = || it.next().ok_or_else(|| corrupt("checkpoint is truncated"));
-    let stats = StepReport {
-        steps_accepted: next()? as u64,
-        steps_rejected: next()? as u64,
-        function_evaluations: next()? as u64,
-        cg_iterations: next()? as u64,
-        cg_relative_residual: next()?,
-        last_dt: next()?,
-    };
-    let len = next()? as usize;
-    let integrator = (0..len).map(|_| next()).collect::<Result<Vec<_>, _>>()?;
-    Ok((frame, SimulationCheckpoint { state, stats, integrator }))
+    let mut r = WordReader { words: values.iter(), path };
+    let frame = r.count()? as usize;
+    let simulation = r.simulation()?;
+    let systems = r.count()? as usize;
+    let mut particle_systems = Vec::new();
+    for _ in 0..systems.min(values.len()) {
+        let simulation = r.simulation()?;
+        let mass = r.reals()?;
+        let n = r.count()? as usize;
+        if n > values.len() {
+            return Err(r.corrupt());
+        }
+        let ids = (0..n).map(|_| r.count()).collect::<Result<Vec<_>, _>>()?;
+        let age = r.reals()?;
+        let lifetime = r.reals()?;
+        let rng = [r.count()?, r.count()?, r.count()?, r.count()?];
+        particle_systems.push(ParticleSystemCheckpoint {
+            simulation,
+            mass,
+            ids,
+            age,
+            lifetime,
+            rng,
+            accumulator: r.real()?,
+            trail_accumulator: r.real()?,
+            next_id: r.count()?,
+            burst_done: r.count()? != 0,
+            totals: ParticleTotals { born: r.count()?, died: r.count()?, dropped: r.count()? },
+        });
+    }
+    Ok(WorldCheckpoint { frame, simulation, particle_systems })
 }
 
 impl Baker {
@@ -327,13 +460,30 @@ impl Baker {
                 kind: o.kind.name().into(),
                 first_point: o.first_particle,
                 point_count: o.particle_count,
+                max_particles: None,
                 springs,
                 triangles,
             });
         }
+        let fixed_rows = world.state().particle_count();
+        for p in world.particle_systems() {
+            objects.push(ObjectEntry {
+                name: p.name.clone(),
+                kind: ObjectKind::ParticleSystem.name().into(),
+                first_point: fixed_rows,
+                point_count: 0,
+                max_particles: Some(p.spec().max_particles),
+                springs: None,
+                triangles: None,
+            });
+        }
         let manifest = Manifest {
             format: "ressort-bake".into(),
-            format_version: BAKE_FORMAT_VERSION,
+            format_version: if world.particle_systems().is_empty() {
+                BAKE_FORMAT_VERSION_WITHOUT_PARTICLES
+            } else {
+                BAKE_FORMAT_VERSION
+            },
             engine_version: env!("CARGO_PKG_VERSION").into(),
             scene: SceneEntry {
                 path: scene_path
@@ -419,9 +569,9 @@ impl Baker {
         };
         let checkpoint_path = dir.join(checkpoint_name(last));
         let bytes = fs::read(&checkpoint_path).map_err(io_error(&checkpoint_path))?;
-        let (frame, checkpoint) = decode_checkpoint(&bytes, &checkpoint_path)?;
+        let checkpoint = decode_checkpoint(&bytes, &checkpoint_path)?;
         let (mut world, _) = build_world(&scene, &overrides).map_err(BakeError::Scene)?;
-        world.restore(frame, &checkpoint).map_err(|e| BakeError::Changed { what: e.to_string() })?;
+        world.restore(&checkpoint).map_err(|e| BakeError::Changed { what: e.to_string() })?;
         manifest.frames_complete = manifest.frames.len();
         manifest.status = "running".into();
         manifest.failure = None;
@@ -483,8 +633,16 @@ impl Baker {
     fn write_current_frame(&mut self) -> Result<(), BakeError> {
         let index = self.world.frame();
         let state = self.world.state();
+        let systems = self.world.particle_systems();
+        let rows = |pick: fn(&State) -> &Vec<glam::DVec3>| -> Vec<u8> {
+            let mut bytes = f32_bytes(pick(state));
+            for p in systems {
+                bytes.extend(f32_bytes(pick(p.state())));
+            }
+            bytes
+        };
         let positions = frame_name(index, "pos");
-        let bytes = f32_bytes(&state.particle_x);
+        let bytes = rows(|s| &s.particle_x);
         write_atomic(&self.dir.join(&positions), &bytes)?;
         let mut entry = FrameEntry {
             index,
@@ -493,16 +651,47 @@ impl Baker {
             positions_sha256: sha256_hex(&bytes),
             velocities: None,
             velocities_sha256: None,
+            point_count: None,
+            particles: Vec::new(),
+            attributes: Default::default(),
         };
         if self.manifest.settings.velocities {
             let name = frame_name(index, "vel");
-            let bytes = f32_bytes(&state.particle_v);
+            let bytes = rows(|s| &s.particle_v);
             write_atomic(&self.dir.join(&name), &bytes)?;
             entry.velocities = Some(name);
             entry.velocities_sha256 = Some(sha256_hex(&bytes));
         }
-        let (frame, checkpoint) = self.world.checkpoint();
-        write_atomic(&self.dir.join(checkpoint_name(frame)), &encode_checkpoint(frame, &checkpoint))?;
+        if !systems.is_empty() {
+            let mut first = state.particle_count();
+            let (mut ids, mut age, mut size, mut color) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for p in systems {
+                entry.particles.push(ParticleRows { object: p.name.clone(), first_point: first, point_count: p.len() });
+                first += p.len();
+                let a = p.attributes();
+                ids.extend(a.ids);
+                age.extend(a.age.iter().map(|&x| x as f32));
+                size.extend(a.size.iter().map(|&x| x as f32));
+                color.extend(a.color.iter().flatten().map(|&x| x as f32));
+            }
+            entry.point_count = Some(first);
+            let f32_le = |v: f32| f32::from_bits(v.to_bits().to_le());
+            let files = [
+                ("ids", "u64", "uint64", le_bytes(&ids, u64::to_le)),
+                ("age", "f32", "float32", le_bytes(&age, f32_le)),
+                ("size", "f32", "float32", le_bytes(&size, f32_le)),
+                ("color", "rgba.f32", "float32x4", le_bytes(&color, f32_le)),
+            ];
+            for (key, extension, dtype, bytes) in files {
+                let file = format!("frames/{index:06}.{key}.{extension}");
+                write_atomic(&self.dir.join(&file), &bytes)?;
+                let attribute = AttributeFile { file, dtype: dtype.into(), sha256: sha256_hex(&bytes) };
+                entry.attributes.insert(key.into(), attribute);
+            }
+        }
+        let checkpoint = self.world.checkpoint();
+        let frame = checkpoint.frame;
+        write_atomic(&self.dir.join(checkpoint_name(frame)), &encode_checkpoint(&checkpoint))?;
         self.manifest.frames.truncate(index);
         self.manifest.frames.push(entry);
         self.manifest.frames_complete = self.manifest.frames.len();
@@ -546,9 +735,10 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, BakeError> {
         return Err(not_a_bake("manifest.json has no \"format\": \"ressort-bake\"".into()));
     }
     let version = value.get("format_version").and_then(|v| v.as_u64()).unwrap_or(0);
-    if version != u64::from(BAKE_FORMAT_VERSION) {
+    if !(1..=u64::from(BAKE_FORMAT_VERSION)).contains(&version) {
         return Err(not_a_bake(format!(
-            "bake format version {version}; this build reads version {BAKE_FORMAT_VERSION}"
+            "bake format version {version}; this build reads versions 1 to {BAKE_FORMAT_VERSION} (a newer ressort \
+             wrote it?)"
         )));
     }
     serde_json::from_value(value).map_err(|e| not_a_bake(format!("manifest.json is malformed ({e})")))

@@ -10,6 +10,7 @@ use ressort_core::{
 };
 use serde::{Deserialize, Serialize};
 
+use crate::build_particles::build_particle_systems;
 use crate::desc::{ClothDesc, PinDesc, SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::grid_vertex_positions;
@@ -346,11 +347,13 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
             _ => None,
         })
         .collect();
+    let particle_systems = build_particle_systems(scene, &settings, kind, &options, threads)?;
     let world = World::new(
         simulation,
         assembly.objects,
         colliders,
         FrameSettings { fps: settings.fps, substeps: settings.substeps },
-    );
+    )
+    .with_particle_systems(particle_systems);
     Ok((world, settings))
 }

@@ -30,9 +30,9 @@ pub struct SceneDesc {
     pub expect: Option<ExpectDesc>,
     #[serde(default)]
     pub cloth: Vec<ClothDesc>,
-    /// Sections of later features, rejected with "not supported yet".
     #[serde(default)]
-    pub emitter: Option<IgnoredAny>,
+    pub emitter: Vec<EmitterDesc>,
+    /// Sections of later features, rejected with "not supported yet".
     #[serde(default)]
     pub rigid_body: Option<IgnoredAny>,
     #[serde(default)]
@@ -408,11 +408,12 @@ pub struct ForceDesc {
     pub wind: Option<WindDesc>,
     #[serde(default)]
     pub drag: Option<DragDesc>,
-    /// Come with particle systems.
     #[serde(default)]
-    pub attractor: Option<IgnoredAny>,
+    pub attractor: Option<AttractorDesc>,
     #[serde(default)]
-    pub vortex: Option<IgnoredAny>,
+    pub vortex: Option<VortexDesc>,
+    #[serde(default)]
+    pub turbulence: Option<TurbulenceDesc>,
     /// Names of the objects it acts on; default all.
     #[serde(default)]
     pub objects: Option<Vec<String>>,
@@ -424,9 +425,15 @@ pub struct ForceDesc {
 pub struct WindDesc {
     /// `w` [m/s].
     pub velocity: [f64; 3],
-    /// Seeded turbulence: comes with cloth; must be 0 here.
+    /// Turbulence intensity [m/s] (seeded curl noise carried by the wind); particle systems only.
     #[serde(default)]
     pub turbulence: f64,
+    /// Size of the turbulent eddies [m].
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// How fast the eddies change [Hz].
+    #[serde(default = "half")]
+    pub frequency: f64,
     /// `c` [1/s], default 1.
     #[serde(default = "default_wind_coefficient")]
     pub coefficient: f64,
@@ -457,4 +464,311 @@ pub struct ExpectDesc {
     /// Total energy stays within these bounds at every frame [J].
     pub energy_min: Option<f64>,
     pub energy_max: Option<f64>,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+fn half() -> f64 {
+    0.5
+}
+
+fn default_softening() -> f64 {
+    0.05
+}
+
+/// Softened inverse-square attraction towards `center`: `a = s (c − x) / (|c − x|² + ε²)^{3/2}`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AttractorDesc {
+    /// [m]
+    pub center: [f64; 3],
+    /// `s` [m³/s²]; negative repels.
+    pub strength: f64,
+    /// `ε` [m], > 0.
+    #[serde(default = "default_softening")]
+    pub softening: f64,
+}
+
+/// Swirl around the line through `center` along `axis`: about `strength` [m/s²] tangentially.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VortexDesc {
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// Not zero; normalised by the engine (the swirl turns counter-clockwise seen from its tip).
+    pub axis: [f64; 3],
+    /// [m/s²]
+    pub strength: f64,
+    /// [m], > 0.
+    #[serde(default = "default_softening")]
+    pub softening: f64,
+}
+
+/// Turbulence as an acceleration field: `a = strength · u(x, t)` with `u` seeded curl noise of unit RMS.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurbulenceDesc {
+    /// [m/s²], ≥ 0.
+    pub strength: f64,
+    /// Size of the eddies [m], > 0.
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// [Hz], ≥ 0.
+    #[serde(default = "half")]
+    pub frequency: f64,
+}
+
+/// `[[emitter]]`: a Reeves particle system.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EmitterDesc {
+    pub name: String,
+    /// Where own births happen; a child emitter (with `parent`) may leave it out (births at the parent's event).
+    #[serde(default)]
+    pub shape: Option<EmitterShapeDesc>,
+    /// [1/s], ≥ 0.
+    #[serde(default)]
+    pub rate: f64,
+    /// "accumulate" (⌊carried fraction + rate·Δt⌋ per step) or "poisson" (a Poisson process).
+    #[serde(default = "default_rate_mode")]
+    pub rate_mode: String,
+    /// Particles born at the first step.
+    #[serde(default)]
+    pub burst: i64,
+    pub lifetime: LifetimeDesc,
+    #[serde(default)]
+    pub velocity: EmitterVelocityDesc,
+    /// Fraction of the emitter's keyframed velocity (or the parent particle's) given at birth.
+    #[serde(default)]
+    pub inherit_velocity: f64,
+    /// [kg], > 0.
+    #[serde(default = "default_particle_mass")]
+    pub mass: f64,
+    /// Multiplies the scene's gravity for these particles (negative: buoyant smoke).
+    #[serde(default = "one")]
+    pub gravity_scale: f64,
+    /// Sprite diameter [m]: a number, `{ start, end }` or `{ keys = [[s, size], …] }` over normalised age s.
+    #[serde(default)]
+    pub size: Option<RampDesc<1>>,
+    /// Linear RGBA: `[r, g, b, a]`, `{ start, end }` or `{ keys = [[s, r, g, b, a], …] }`.
+    #[serde(default)]
+    pub color: Option<RampDesc<4>>,
+    /// Births beyond this many living particles are dropped (and counted in the report).
+    #[serde(default = "default_max_particles")]
+    pub max_particles: i64,
+    /// In [0, 1]; default the collider's.
+    #[serde(default)]
+    pub restitution: Option<f64>,
+    /// ≥ 0; default the collider's.
+    #[serde(default)]
+    pub friction: Option<f64>,
+    #[serde(default)]
+    pub die_on_collision: bool,
+    #[serde(default)]
+    pub motion: Option<MotionDesc>,
+    #[serde(default)]
+    pub parent: Option<ParentDesc>,
+}
+
+fn default_rate_mode() -> String {
+    "accumulate".into()
+}
+
+fn default_particle_mass() -> f64 {
+    0.001
+}
+
+fn default_max_particles() -> i64 {
+    100_000
+}
+
+/// Emitter shapes (in the emitter's frame; `motion` translates them).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EmitterShapeDesc {
+    Point([f64; 3]),
+    Sphere(SphereEmitterDesc),
+    Disc(DiscEmitterDesc),
+    Box(BoxEmitterDesc),
+    Mesh(MeshEmitterDesc),
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereEmitterDesc {
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// [m], > 0.
+    pub radius: f64,
+    /// Births on the surface instead of inside.
+    #[serde(default)]
+    pub surface: bool,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiscEmitterDesc {
+    #[serde(default)]
+    pub center: [f64; 3],
+    #[serde(default = "up")]
+    pub normal: [f64; 3],
+    /// [m], > 0.
+    pub radius: f64,
+    /// [m], in [0, radius]; equal to radius: a ring.
+    #[serde(default)]
+    pub inner_radius: f64,
+}
+
+fn up() -> [f64; 3] {
+    [0.0, 1.0, 0.0]
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxEmitterDesc {
+    pub min: [f64; 3],
+    pub max: [f64; 3],
+}
+
+/// A triangle mesh's surface, from an OBJ file (relative to the scene file).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshEmitterDesc {
+    pub file: String,
+    #[serde(default = "one")]
+    pub scale: f64,
+    #[serde(default)]
+    pub translate: [f64; 3],
+}
+
+/// `lifetime = { mean, spread }`: uniform in mean ± spread [s].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LifetimeDesc {
+    pub mean: f64,
+    #[serde(default)]
+    pub spread: f64,
+}
+
+/// Birth velocity: speed ± speed_spread in a cone around the direction, plus jitter.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EmitterVelocityDesc {
+    /// `[x, y, z]`, "normal" (the shape's outward normal) or "radial" (away from the shape's centre).
+    pub direction: DirectionDesc,
+    /// [m/s]
+    pub speed: f64,
+    pub speed_spread: f64,
+    /// Half-angle of the cone [degrees], in [0, 180].
+    pub cone_deg: f64,
+    /// [m/s] per axis: a uniform vector in [−j, j] is added.
+    pub jitter: [f64; 3],
+}
+
+impl Default for EmitterVelocityDesc {
+    fn default() -> Self {
+        Self { direction: DirectionDesc::Vector(up()), speed: 0.0, speed_spread: 0.0, cone_deg: 0.0, jitter: [0.0; 3] }
+    }
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum DirectionDesc {
+    Vector([f64; 3]),
+    Word(String),
+}
+
+/// A value over normalised age: one value, `{ start, end }`, or `{ keys = [[s, value…], …] }`.
+#[derive(Debug, Clone)]
+pub enum RampDesc<const N: usize> {
+    Constant([f64; N]),
+    Linear { start: [f64; N], end: [f64; N] },
+    Keys(Vec<(f64, [f64; N])>),
+}
+
+impl<'de, const N: usize> Deserialize<'de> for RampDesc<N> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Value {
+            Number(f64),
+            List(Vec<f64>),
+        }
+        #[derive(Deserialize)]
+        #[serde(deny_unknown_fields)]
+        struct Table {
+            start: Option<Value>,
+            end: Option<Value>,
+            keys: Option<Vec<Vec<f64>>>,
+        }
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Raw {
+            One(Value),
+            Table(Table),
+        }
+        let what = if N == 1 { "a number" } else { "a list of 4 numbers [r, g, b, a]" };
+        let value = |v: Value| -> Result<[f64; N], D::Error> {
+            let list = match v {
+                Value::Number(x) => vec![x],
+                Value::List(l) => l,
+            };
+            list.try_into().map_err(|_| de::Error::custom(format!("expected {what}")))
+        };
+        match Raw::deserialize(deserializer)
+            .map_err(|_| de::Error::custom(format!("expected {what}, {{ start, end }} or {{ keys = [[s, …], …] }}")))?
+        {
+            Raw::One(v) => Ok(Self::Constant(value(v)?)),
+            Raw::Table(Table { keys: Some(keys), start: None, end: None }) => keys
+                .into_iter()
+                .map(|k| {
+                    let s = *k.first().ok_or_else(|| de::Error::custom("a key is [s, value…]"))?;
+                    let v: [f64; N] = k[1..]
+                        .to_vec()
+                        .try_into()
+                        .map_err(|_| de::Error::custom(format!("a key is [s, then {what}]")))?;
+                    Ok((s, v))
+                })
+                .collect::<Result<_, _>>()
+                .map(Self::Keys),
+            Raw::Table(Table { start: Some(a), end: Some(b), keys: None }) => {
+                Ok(Self::Linear { start: value(a)?, end: value(b)? })
+            }
+            Raw::Table(_) => Err(de::Error::custom("write either { start, end } or { keys = [[s, …], …] }")),
+        }
+    }
+}
+
+/// `motion = { keyframes = [{ time, position }, …] }`: the shape's translation, linear between keys.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotionDesc {
+    pub keyframes: Vec<KeyframeDesc>,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct KeyframeDesc {
+    /// [s]
+    pub time: f64,
+    /// [m]
+    pub position: [f64; 3],
+}
+
+/// `parent = { emitter, on, count, rate }`: births at another emitter's particles.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParentDesc {
+    /// Name of an emitter declared earlier in the file.
+    pub emitter: String,
+    /// "death", "collision" or "life" (trails).
+    pub on: String,
+    /// Particles per death or collision, ≥ 1.
+    #[serde(default)]
+    pub count: i64,
+    /// Particles per second from each living parent (on = "life"), > 0.
+    #[serde(default)]
+    pub rate: f64,
 }

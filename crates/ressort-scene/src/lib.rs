@@ -10,10 +10,12 @@
 
 pub mod bake;
 mod build;
+mod build_particles;
 mod desc;
 mod error;
 pub mod grid;
 mod json_locate;
+pub mod obj;
 mod parse;
 mod spans;
 mod validate;

@@ -8,8 +8,9 @@ use std::collections::HashMap;
 use ressort_core::IntegratorKind;
 
 use crate::desc::{
-    AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, ExpectDesc, ForceDesc, GridDesc, ImplicitDesc,
-    LinearSolverDesc, ParticlesDesc, PerItem, PinDesc, SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
+    AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc, ExpectDesc,
+    ForceDesc, GridDesc, ImplicitDesc, LinearSolverDesc, ParticlesDesc, PerItem, PinDesc, RampDesc, SceneDesc,
+    SettingsDesc, ShapeDesc, SpringNetworkDesc,
 };
 use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;
@@ -37,6 +38,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     for (i, collider) in desc.collider.iter().enumerate() {
         c.collider(&format!("collider[{i}]"), collider);
     }
+    for (i, emitter) in desc.emitter.iter().enumerate() {
+        c.emitter(&format!("emitter[{i}]"), emitter, &desc.emitter[..i]);
+    }
     for (i, force) in desc.force.iter().enumerate() {
         c.force(&format!("force[{i}]"), force, desc);
     }
@@ -44,7 +48,6 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
         c.expect(expect, &desc.settings);
     }
     let later = [
-        ("emitter", desc.emitter.is_some(), "the particle-systems issue"),
         ("rigid_body", desc.rigid_body.is_some(), "the rigid-body issue"),
         ("soft_body", desc.soft_body.is_some(), "the soft-body issue"),
     ];
@@ -54,8 +57,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
         }
     }
     let has_later_objects = later.iter().any(|&(_, present, _)| present);
-    if desc.particles.is_empty() && desc.spring_network.is_empty() && desc.cloth.is_empty() && !has_later_objects {
-        c.error("", "the scene has no object; add a [[particles]], [[spring_network]] or [[cloth]]");
+    let no_objects = desc.particles.is_empty() && desc.spring_network.is_empty() && desc.cloth.is_empty();
+    if no_objects && desc.emitter.is_empty() && !has_later_objects {
+        c.error("", "the scene has no object; add a [[particles]], [[spring_network]], [[cloth]] or [[emitter]]");
     }
     if c.errors.is_empty() {
         Ok(c.warnings)
@@ -67,6 +71,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
 /// Most frames a bake may have: `round(duration × fps)` is held to `build::MAX_FRAMES`, which also caps
 /// `--frames`. Zero frames is allowed: a bake of the initial state only.
 const MAX_FRAMES: f64 = crate::build::MAX_FRAMES as f64;
+
+/// Most particles an emitter may keep alive.
+const MAX_PARTICLES: i64 = 100_000_000;
 
 /// Most vertices a grid cloth may have (`resolution[0] × resolution[1]`).
 pub(crate) const MAX_GRID_VERTICES: i64 = 4_000_000;
@@ -334,6 +341,7 @@ impl Checker {
         let names = (desc.particles.iter().enumerate().map(|(i, p)| (format!("particles[{i}]"), &p.name)))
             .chain(desc.spring_network.iter().enumerate().map(|(i, n)| (format!("spring_network[{i}]"), &n.name)))
             .chain(desc.cloth.iter().enumerate().map(|(i, c)| (format!("cloth[{i}]"), &c.name)))
+            .chain(desc.emitter.iter().enumerate().map(|(i, e)| (format!("emitter[{i}]"), &e.name)))
             .chain(desc.collider.iter().enumerate().map(|(i, c)| (format!("collider[{i}]"), &c.name)));
         let mut seen: HashMap<&str, String> = HashMap::new();
         for (path, name) in names {
@@ -347,7 +355,7 @@ impl Checker {
                     format!("{path}.name"),
                     format!(
                         "duplicate name {name:?} (already used by {first}); names must be unique across particles, \
-                         spring networks, cloths and colliders"
+                         spring networks, cloths, emitters and colliders"
                     ),
                 );
             } else {
@@ -694,32 +702,30 @@ impl Checker {
             ("drag", f.drag.is_some()),
             ("attractor", f.attractor.is_some()),
             ("vortex", f.vortex.is_some()),
+            ("turbulence", f.turbulence.is_some()),
         ]
         .into_iter()
         .filter_map(|(name, present)| present.then_some(name))
         .collect();
         match kinds.len() {
-            0 => self.error(path, "a [[force]] needs one of wind, drag, attractor, vortex"),
+            0 => self.error(path, "a [[force]] needs one of wind, drag, attractor, vortex, turbulence"),
             1 => {}
             _ => self.error(
                 path,
                 format!(
-                    "a [[force]] holds exactly one of wind, drag, attractor, vortex; found {}: write one [[force]] \
-                     per kind",
+                    "a [[force]] holds exactly one of wind, drag, attractor, vortex, turbulence; found {}: write one \
+                     [[force]] per kind",
                     kinds.join(" and ")
                 ),
             ),
         }
         if let Some(wind) = &f.wind {
             self.finite3(&format!("{path}.wind.velocity"), &wind.velocity, "the wind velocity [m/s]");
-            if wind.turbulence != 0.0 {
-                self.error(
-                    format!("{path}.wind.turbulence"),
-                    format!(
-                        "not supported yet: turbulence = {} (turbulence comes with cloth); valid: 0",
-                        num(wind.turbulence)
-                    ),
-                );
+            self.quantity(&format!("{path}.wind.turbulence"), wind.turbulence, Rule::NonNegative, "the turbulence [m/s]");
+            self.quantity(&format!("{path}.wind.scale"), wind.scale, Rule::Positive, "the eddy size [m]");
+            self.quantity(&format!("{path}.wind.frequency"), wind.frequency, Rule::NonNegative, "the frequency [Hz]");
+            if wind.turbulence > 0.0 {
+                self.particles_only(path, "wind.turbulence", f, desc);
             }
             self.quantity(
                 &format!("{path}.wind.coefficient"),
@@ -736,11 +742,25 @@ impl Checker {
                 "the coefficient [1/s]",
             );
         }
-        if f.attractor.is_some() {
-            self.error(format!("{path}.attractor"), "not supported yet: attractor forces (come with particle systems)");
+        if let Some(a) = &f.attractor {
+            self.finite3(&format!("{path}.attractor.center"), &a.center, "the centre [m]");
+            self.quantity(&format!("{path}.attractor.strength"), a.strength, Rule::Finite, "the strength [m³/s²]");
+            self.quantity(&format!("{path}.attractor.softening"), a.softening, Rule::Positive, "the softening [m]");
+            self.particles_only(path, "attractor", f, desc);
         }
-        if f.vortex.is_some() {
-            self.error(format!("{path}.vortex"), "not supported yet: vortex forces (come with particle systems)");
+        if let Some(v) = &f.vortex {
+            self.finite3(&format!("{path}.vortex.center"), &v.center, "the centre [m]");
+            self.direction(&format!("{path}.vortex.axis"), &v.axis, "the axis");
+            self.quantity(&format!("{path}.vortex.strength"), v.strength, Rule::Finite, "the strength [m/s²]");
+            self.quantity(&format!("{path}.vortex.softening"), v.softening, Rule::Positive, "the softening [m]");
+            self.particles_only(path, "vortex", f, desc);
+        }
+        if let Some(t) = &f.turbulence {
+            self.quantity(&format!("{path}.turbulence.strength"), t.strength, Rule::NonNegative, "the strength [m/s²]");
+            self.quantity(&format!("{path}.turbulence.scale"), t.scale, Rule::Positive, "the eddy size [m]");
+            let what = "the frequency [Hz]";
+            self.quantity(&format!("{path}.turbulence.frequency"), t.frequency, Rule::NonNegative, what);
+            self.particles_only(path, "turbulence", f, desc);
         }
         if let Some(objects) = &f.objects {
             let dynamic: Vec<&str> = desc
@@ -749,6 +769,7 @@ impl Checker {
                 .map(|p| p.name.as_str())
                 .chain(desc.spring_network.iter().map(|n| n.name.as_str()))
                 .chain(desc.cloth.iter().map(|c| c.name.as_str()))
+                .chain(desc.emitter.iter().map(|e| e.name.as_str()))
                 .collect();
             if objects.is_empty() {
                 self.warn(format!("{path}.objects"), "the list is empty: the force acts on no object");
@@ -761,12 +782,250 @@ impl Checker {
                 if desc.collider.iter().any(|c| &c.name == name) {
                     self.error(
                         opath,
-                        format!("{name:?} is a collider; forces act on particles, spring networks and cloths only"),
+                        format!("{name:?} is a collider; forces act on particles, spring networks, cloths and emitters only"),
                     );
                 } else {
                     let valid = if dynamic.is_empty() { "none".to_string() } else { dynamic.join(", ") };
                     self.error(opath, format!("no object named {name:?}; valid: {valid}"));
                 }
+            }
+        }
+    }
+
+    /// A force that only particle systems feel yet: it must not reach a particle set, spring network or cloth.
+    fn particles_only(&mut self, path: &str, what: &str, f: &ForceDesc, desc: &SceneDesc) {
+        let mechanical: Vec<&str> = desc
+            .particles
+            .iter()
+            .map(|p| p.name.as_str())
+            .chain(desc.spring_network.iter().map(|n| n.name.as_str()))
+            .chain(desc.cloth.iter().map(|c| c.name.as_str()))
+            .collect();
+        let reached: Vec<&str> = match &f.objects {
+            Some(names) => mechanical.iter().copied().filter(|m| names.iter().any(|n| n == m)).collect(),
+            None => mechanical,
+        };
+        if !reached.is_empty() {
+            let emitters: Vec<&str> = desc.emitter.iter().map(|e| e.name.as_str()).collect();
+            self.error(
+                format!("{path}.{what}"),
+                format!(
+                    "not supported yet: {what} on {} (it acts on emitters' particles only); limit the force with \
+                     objects = [{}]",
+                    reached.join(", "),
+                    emitters.iter().map(|e| format!("{e:?}")).collect::<Vec<_>>().join(", ")
+                ),
+            );
+        }
+    }
+
+    /// A non-zero finite vector (normalised by the engine).
+    fn direction(&mut self, path: &str, v: &[f64; 3], what: &str) -> bool {
+        if !self.finite3(path, v, what) {
+            return false;
+        }
+        let ok = v.iter().any(|&c| c != 0.0);
+        if !ok {
+            self.error(path, format!("{} is not valid; {what} must not be zero", vec3(v)));
+        }
+        ok
+    }
+
+    fn ramp<const N: usize>(&mut self, path: &str, ramp: &RampDesc<N>, rule: Rule, what: &str) {
+        let values = |c: &mut Self, p: &str, v: &[f64; N]| {
+            for (k, x) in v.iter().enumerate() {
+                let vp = if N == 1 { p.to_string() } else { format!("{p}[{k}]") };
+                c.quantity(&vp, *x, rule, what);
+            }
+        };
+        match ramp {
+            RampDesc::Constant(v) => values(self, path, v),
+            RampDesc::Linear { start, end } => {
+                values(self, &format!("{path}.start"), start);
+                values(self, &format!("{path}.end"), end);
+            }
+            RampDesc::Keys(keys) => {
+                if keys.is_empty() {
+                    self.error(format!("{path}.keys"), "the list is empty; give at least one key [s, value…]");
+                }
+                for (k, (position, v)) in keys.iter().enumerate() {
+                    let previous = if k > 0 { keys[k - 1].0 } else { f64::NEG_INFINITY };
+                    if !((0.0..=1.0).contains(position) && *position > previous) {
+                        self.error(
+                            format!("{path}.keys[{k}][0]"),
+                            format!(
+                                "{} is not valid; key positions are normalised ages in [0, 1], each after the one \
+                                 before",
+                                num(*position)
+                            ),
+                        );
+                    }
+                    let p = format!("{path}.keys[{k}]");
+                    for (j, x) in v.iter().enumerate() {
+                        self.quantity(&format!("{p}[{}]", j + 1), *x, rule, what);
+                    }
+                }
+            }
+        }
+    }
+
+    fn emitter(&mut self, path: &str, e: &EmitterDesc, earlier: &[EmitterDesc]) {
+        match (&e.shape, &e.parent) {
+            (None, None) => self.error(
+                path,
+                "an emitter needs a shape (point, sphere, disc, box or mesh), e.g. shape = { point = [0.0, 0.0, \
+                 0.0] }, or a parent",
+            ),
+            (Some(shape), _) => self.emitter_shape(&format!("{path}.shape"), shape),
+            (None, Some(_)) => {}
+        }
+        self.quantity(&format!("{path}.rate"), e.rate, Rule::NonNegative, "the rate [1/s]");
+        if !["accumulate", "poisson"].contains(&e.rate_mode.as_str()) {
+            self.error(
+                format!("{path}.rate_mode"),
+                format!("{:?} is not valid; valid: \"accumulate\", \"poisson\"", e.rate_mode),
+            );
+        }
+        self.at_least(&format!("{path}.burst"), e.burst, 0, "the burst");
+        if self.quantity(&format!("{path}.lifetime.mean"), e.lifetime.mean, Rule::Positive, "the mean lifetime [s]")
+            && self.quantity(&format!("{path}.lifetime.spread"), e.lifetime.spread, Rule::NonNegative, "the spread [s]")
+            && e.lifetime.spread > e.lifetime.mean
+        {
+            self.error(
+                format!("{path}.lifetime.spread"),
+                format!(
+                    "{} is not valid; lifetimes are uniform in mean ± spread, so the spread must be <= the mean {}",
+                    num(e.lifetime.spread),
+                    num(e.lifetime.mean)
+                ),
+            );
+        }
+        let v = &e.velocity;
+        let vpath = format!("{path}.velocity");
+        match &v.direction {
+            DirectionDesc::Vector(d) => {
+                self.direction(&format!("{vpath}.direction"), d, "the direction");
+            }
+            DirectionDesc::Word(w) if w == "normal" || w == "radial" => {}
+            DirectionDesc::Word(w) => self.error(
+                format!("{vpath}.direction"),
+                format!("{w:?} is not valid; valid: a vector [x, y, z], \"normal\" or \"radial\""),
+            ),
+        }
+        self.quantity(&format!("{vpath}.speed"), v.speed, Rule::NonNegative, "the speed [m/s]");
+        self.quantity(&format!("{vpath}.speed_spread"), v.speed_spread, Rule::NonNegative, "the spread [m/s]");
+        if self.quantity(&format!("{vpath}.cone_deg"), v.cone_deg, Rule::NonNegative, "the cone half-angle [°]")
+            && v.cone_deg > 180.0
+        {
+            self.error(format!("{vpath}.cone_deg"), format!("{} is not valid; must be in [0, 180]", num(v.cone_deg)));
+        }
+        for (k, j) in v.jitter.iter().enumerate() {
+            self.quantity(&format!("{vpath}.jitter[{k}]"), *j, Rule::NonNegative, "the jitter [m/s]");
+        }
+        self.quantity(&format!("{path}.inherit_velocity"), e.inherit_velocity, Rule::Finite, "the fraction");
+        self.quantity(&format!("{path}.mass"), e.mass, Rule::Positive, "the mass [kg]");
+        self.quantity(&format!("{path}.gravity_scale"), e.gravity_scale, Rule::Finite, "the gravity scale");
+        if let Some(size) = &e.size {
+            self.ramp(&format!("{path}.size"), size, Rule::NonNegative, "a size [m]");
+        }
+        if let Some(color) = &e.color {
+            self.ramp(&format!("{path}.color"), color, Rule::NonNegative, "a colour component");
+        }
+        if e.max_particles < 1 || e.max_particles > MAX_PARTICLES {
+            self.error(
+                format!("{path}.max_particles"),
+                format!("{} is not valid; must be in [1, {MAX_PARTICLES}]", e.max_particles),
+            );
+        }
+        if let Some(r) = e.restitution {
+            if self.quantity(&format!("{path}.restitution"), r, Rule::NonNegative, "the restitution") && r > 1.0 {
+                self.error(format!("{path}.restitution"), format!("{} is not valid; must be in [0, 1]", num(r)));
+            }
+        }
+        if let Some(mu) = e.friction {
+            self.quantity(&format!("{path}.friction"), mu, Rule::NonNegative, "the friction coefficient");
+        }
+        if let Some(motion) = &e.motion {
+            if motion.keyframes.is_empty() {
+                self.error(format!("{path}.motion.keyframes"), "the list is empty; give at least one { time, position }");
+            }
+            for (k, key) in motion.keyframes.iter().enumerate() {
+                let kpath = format!("{path}.motion.keyframes[{k}]");
+                let previous = if k > 0 { motion.keyframes[k - 1].time } else { f64::NEG_INFINITY };
+                if self.quantity(&format!("{kpath}.time"), key.time, Rule::Finite, "the time [s]") && key.time <= previous {
+                    self.error(
+                        format!("{kpath}.time"),
+                        format!("{} is not valid; keyframe times must increase", num(key.time)),
+                    );
+                }
+                self.finite3(&format!("{kpath}.position"), &key.position, "a position [m]");
+            }
+        }
+        if let Some(parent) = &e.parent {
+            let ppath = format!("{path}.parent");
+            if !earlier.iter().any(|p| p.name == parent.emitter) {
+                let valid: Vec<String> = earlier.iter().map(|p| format!("{:?}", p.name)).collect();
+                self.error(
+                    format!("{ppath}.emitter"),
+                    format!(
+                        "no emitter named {:?} before this one; a parent must be declared earlier in the file (valid: \
+                         {})",
+                        parent.emitter,
+                        if valid.is_empty() { "none".into() } else { valid.join(", ") }
+                    ),
+                );
+            }
+            match parent.on.as_str() {
+                "death" | "collision" => {
+                    self.at_least(&format!("{ppath}.count"), parent.count, 1, "the particles per event");
+                }
+                "life" => {
+                    self.quantity(&format!("{ppath}.rate"), parent.rate, Rule::Positive, "the rate per parent [1/s]");
+                }
+                other => self.error(
+                    format!("{ppath}.on"),
+                    format!("{other:?} is not valid; valid: \"death\", \"collision\", \"life\""),
+                ),
+            }
+        }
+    }
+
+    fn emitter_shape(&mut self, path: &str, shape: &EmitterShapeDesc) {
+        match shape {
+            EmitterShapeDesc::Point(p) => {
+                self.finite3(&format!("{path}.point"), p, "the point [m]");
+            }
+            EmitterShapeDesc::Sphere(s) => {
+                self.finite3(&format!("{path}.sphere.center"), &s.center, "the centre [m]");
+                self.quantity(&format!("{path}.sphere.radius"), s.radius, Rule::Positive, "the radius [m]");
+            }
+            EmitterShapeDesc::Disc(d) => {
+                self.finite3(&format!("{path}.disc.center"), &d.center, "the centre [m]");
+                self.direction(&format!("{path}.disc.normal"), &d.normal, "the normal");
+                if self.quantity(&format!("{path}.disc.radius"), d.radius, Rule::Positive, "the radius [m]")
+                    && self.quantity(&format!("{path}.disc.inner_radius"), d.inner_radius, Rule::NonNegative, "the inner radius [m]")
+                    && d.inner_radius > d.radius
+                {
+                    self.error(
+                        format!("{path}.disc.inner_radius"),
+                        format!("{} is not valid; must be <= the radius {}", num(d.inner_radius), num(d.radius)),
+                    );
+                }
+            }
+            EmitterShapeDesc::Box(b) => {
+                if self.finite3(&format!("{path}.box.min"), &b.min, "the corner [m]")
+                    && self.finite3(&format!("{path}.box.max"), &b.max, "the corner [m]")
+                    && (0..3).any(|a| b.min[a] > b.max[a])
+                {
+                    self.error(
+                        format!("{path}.box.max"),
+                        format!("{} is not valid; every coordinate must be >= min {}", vec3(&b.max), vec3(&b.min)),
+                    );
+                }
+            }
+            EmitterShapeDesc::Mesh(m) => {
+                self.quantity(&format!("{path}.mesh.scale"), m.scale, Rule::Positive, "the scale");
+                self.finite3(&format!("{path}.mesh.translate"), &m.translate, "the translation [m]");
             }
         }
     }

@@ -39,29 +39,43 @@ impl PlaneCollider {
     /// the velocity response, after a step of `dt`. Returns whether any point was touched.
     pub fn project(&self, state: &mut State, contact: &ContactProperties, dt: Real) -> bool {
         let mut touched = false;
-        let (n, e) = (self.normal, self.restitution);
         for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
-            let thickness = contact.thickness.get(i).copied().unwrap_or(0.0);
-            let phi = n.dot(*x) - self.offset - thickness;
-            if phi >= 0.0 || contact.pinned.get(i).copied().unwrap_or(false) {
+            if contact.pinned.get(i).copied().unwrap_or(false) {
                 continue;
             }
+            let thickness = contact.thickness.get(i).copied().unwrap_or(0.0);
             let mu =
                 contact.friction.get(i).copied().flatten().map_or(self.friction, |own| (own * self.friction).sqrt());
-            touched = true;
-            *x -= phi * n;
-            let vn = v.dot(n);
-            if vn < 0.0 {
-                let vt = *v - vn * n;
-                let speed_t = vt.length();
-                let keep = if speed_t > 0.0 { (1.0 - mu * (1.0 + e) * (-vn) / speed_t).max(0.0) } else { 0.0 };
-                // The step moved the point by dt·v_t along the surface; friction takes back the part of that
-                // slide it removes from the velocity, so a stuck point does not creep by g sin θ dt² per step.
-                *x -= dt * (1.0 - keep) * vt;
-                *v = vt * keep - e * vn * n;
-            }
+            touched |= self.respond(x, v, thickness, mu, self.restitution, dt);
         }
         touched
+    }
+
+    /// Whether a point at `x` is inside (closer to the surface than `thickness`).
+    pub fn is_inside(&self, x: DVec3, thickness: Real) -> bool {
+        self.normal.dot(x) - self.offset - thickness < 0.0
+    }
+
+    /// The response of one point with friction `mu` and restitution `e` (the formulas above). Returns
+    /// whether the point was inside.
+    pub fn respond(&self, x: &mut DVec3, v: &mut DVec3, thickness: Real, mu: Real, e: Real, dt: Real) -> bool {
+        let n = self.normal;
+        let phi = n.dot(*x) - self.offset - thickness;
+        if phi >= 0.0 {
+            return false;
+        }
+        *x -= phi * n;
+        let vn = v.dot(n);
+        if vn < 0.0 {
+            let vt = *v - vn * n;
+            let speed_t = vt.length();
+            let keep = if speed_t > 0.0 { (1.0 - mu * (1.0 + e) * (-vn) / speed_t).max(0.0) } else { 0.0 };
+            // The step moved the point by dt·v_t along the surface; friction takes back the part of that
+            // slide it removes from the velocity, so a stuck point does not creep by g sin θ dt² per step.
+            *x -= dt * (1.0 - keep) * vt;
+            *v = vt * keep - e * vn * n;
+        }
+        true
     }
 }
 

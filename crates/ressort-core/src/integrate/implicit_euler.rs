@@ -17,6 +17,10 @@
 //!   warm-starts CG.
 //! * **Projective** (`implicit_method = projective`): springs by local projections and a constant factored
 //!   matrix, see [`ProjectiveSolver`].
+//! * **Particle systems** (independent points under force fields): each point's backward Euler equations
+//!   `v₁ = v₀ + Δt a(x₀ + Δt v₁, v₁, t + Δt)`, `x₁ = x₀ + Δt v₁` solved by Newton's method on `v₁` with the
+//!   3×3 matrix `I − Δt ∂a/∂v − Δt² ∂a/∂x`, from `v₁ = v₀`; one iteration is exact for fields linear in
+//!   `x` and `v` (gravity, drag).
 
 use ressort_sparse::{solve_cg, BlockCholesky, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter};
 
@@ -27,6 +31,7 @@ use crate::force_model::{ForceJacobian, JacobianMode};
 use crate::linear_system::LinearSystem;
 use crate::math::{DMat3, DVec3, Real};
 use crate::mechanical_system::MechanicalSystem;
+use crate::particles::ParticleDynamics;
 use crate::state::State;
 use crate::system::System;
 
@@ -211,6 +216,9 @@ impl Integrator for ImplicitEuler {
         if let Some(linear) = system.as_linear() {
             return self.step_linear(linear, state, dt);
         }
+        if let Some(particles) = system.as_particles() {
+            return step_particles(particles, state, dt);
+        }
         if let Some(mechanical) = system.as_mechanical() {
             if self.method == ImplicitMethod::Projective {
                 return self.step_projective(mechanical, state, dt);
@@ -240,4 +248,39 @@ impl Integrator for ImplicitEuler {
     fn restore_checkpoint(&mut self, data: &[Real]) {
         self.restored_warm_start = Some(data.chunks_exact(3).map(DVec3::from_slice).collect());
     }
+}
+
+/// Newton iterations per particle before a step is declared unsolvable.
+const PARTICLE_NEWTON_ITERATIONS: usize = 20;
+
+/// Backward Euler on independent particles (see the module documentation).
+fn step_particles(dynamics: &ParticleDynamics, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
+    let t1 = state.time + dt;
+    let mut evaluations: u64 = 0;
+    for (x, v) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()) {
+        let (x0, v0) = (*x, *v);
+        let mut v1 = v0;
+        let mut converged = false;
+        for _ in 0..PARTICLE_NEWTON_ITERATIONS {
+            evaluations += 1;
+            let residual = v1 - v0 - dt * dynamics.acceleration(x0 + dt * v1, v1, t1);
+            if residual.length() <= 1e-13 * (1.0 + v1.length()) {
+                converged = true;
+                break;
+            }
+            let (ax, av) = dynamics.jacobian(x0 + dt * v1, v1, t1);
+            let matrix = DMat3::IDENTITY - dt * av - (dt * dt) * ax;
+            if matrix.determinant().abs() < 1e-300 {
+                return Err(StepError::SingularSystem { time: state.time, dt });
+            }
+            v1 -= matrix.inverse() * residual;
+        }
+        if !converged {
+            return Err(StepError::SingularSystem { time: state.time, dt });
+        }
+        *v = v1;
+        *x = x0 + dt * v1;
+    }
+    state.time = t1;
+    Ok(StepReport { steps_accepted: 1, function_evaluations: evaluations, last_dt: dt, ..Default::default() })
 }

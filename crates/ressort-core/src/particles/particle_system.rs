@@ -1,0 +1,383 @@
+//! A living particle system: the emitter's spec, its particles (structure of arrays, stable 64-bit ids)
+//! and the simulation that moves them.
+//!
+//! One substep of length `h` from `t` (`World::step_frame` calls the phases in this order, system by
+//! system, parents before children):
+//! ```text
+//! emit       own births (burst, rate) at the shape moved to t; children at the parent's events of this
+//!            substep; ids counted up from 0; dropped when max_particles are alive
+//! integrate  the world's integrator on ẋ = v, v̇ = Σ a_f (restarted when the count changed)
+//! collide    colliders' response with the emitter's restitution and friction, or death
+//! retire     age += h; those with age ≥ lifetime (or that died on a collider) are removed by swap-remove
+//!            from the highest slot down, after their death events are recorded in slot order
+//! ```
+//! Every random draw is made on one thread in this order, so a bake is the same for any thread count.
+
+use super::dynamics::ParticleDynamics;
+use super::emitter::{EmitterSpec, ParentEvent, RateMode};
+use super::rng::Rng;
+use crate::collide::PlaneCollider;
+use crate::error::StepError;
+use crate::integrate::StepReport;
+use crate::math::{DVec3, Real};
+use crate::simulation::{Simulation, SimulationCheckpoint};
+use crate::state::State;
+
+/// Where something happened to a particle, for child systems.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ParticleEvent {
+    pub position: DVec3,
+    pub velocity: DVec3,
+}
+
+/// Counts since the start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParticleTotals {
+    pub born: u64,
+    pub died: u64,
+    /// Births refused because `max_particles` were alive.
+    pub dropped: u64,
+}
+
+/// Everything needed to continue a particle system bit for bit.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParticleSystemCheckpoint {
+    pub simulation: SimulationCheckpoint,
+    pub mass: Vec<Real>,
+    pub ids: Vec<u64>,
+    pub age: Vec<Real>,
+    pub lifetime: Vec<Real>,
+    pub rng: [u64; 4],
+    /// Accumulate mode: births owed; Poisson mode: time to the next birth [s].
+    pub accumulator: Real,
+    pub trail_accumulator: Real,
+    pub next_id: u64,
+    pub burst_done: bool,
+    pub totals: ParticleTotals,
+}
+
+/// Per-particle attributes of the current state, in slot order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ParticleAttributes {
+    pub ids: Vec<u64>,
+    /// [s]
+    pub age: Vec<Real>,
+    /// [m]
+    pub size: Vec<Real>,
+    pub color: Vec<[Real; 4]>,
+}
+
+/// One particle system of a world.
+pub struct ParticleSystem {
+    pub name: String,
+    spec: EmitterSpec,
+    simulation: Simulation,
+    ids: Vec<u64>,
+    age: Vec<Real>,
+    lifetime: Vec<Real>,
+    /// Slots that touched a collider this substep with `die_on_collision`.
+    doomed: Vec<bool>,
+    rng: Rng,
+    accumulator: Real,
+    trail_accumulator: Real,
+    next_id: u64,
+    burst_done: bool,
+    totals: ParticleTotals,
+    /// Events of the last substep, read by child systems.
+    deaths: Vec<ParticleEvent>,
+    collisions: Vec<ParticleEvent>,
+}
+
+impl ParticleSystem {
+    /// `simulation` must run a [`ParticleDynamics`] with no particles; `seed` and `stream` choose the
+    /// random sequence (the scene seed and the system's index).
+    pub fn new(name: String, spec: EmitterSpec, simulation: Simulation, seed: u64, stream: u64) -> Self {
+        let mut rng = Rng::seeded(seed, stream);
+        let accumulator = match spec.rate_mode {
+            RateMode::Poisson if spec.rate > 0.0 => rng.exponential(spec.rate),
+            _ => 0.0,
+        };
+        Self {
+            name,
+            spec,
+            simulation,
+            ids: Vec::new(),
+            age: Vec::new(),
+            lifetime: Vec::new(),
+            doomed: Vec::new(),
+            rng,
+            accumulator,
+            trail_accumulator: 0.0,
+            next_id: 0,
+            burst_done: false,
+            totals: ParticleTotals::default(),
+            deaths: Vec::new(),
+            collisions: Vec::new(),
+        }
+    }
+
+    pub fn spec(&self) -> &EmitterSpec {
+        &self.spec
+    }
+
+    pub fn simulation(&self) -> &Simulation {
+        &self.simulation
+    }
+
+    pub fn state(&self) -> &State {
+        self.simulation.state()
+    }
+
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    pub fn totals(&self) -> ParticleTotals {
+        self.totals
+    }
+
+    pub fn ids(&self) -> &[u64] {
+        &self.ids
+    }
+
+    pub fn ages(&self) -> &[Real] {
+        &self.age
+    }
+
+    pub fn lifetimes(&self) -> &[Real] {
+        &self.lifetime
+    }
+
+    /// Ids, ages, and the size and colour ramps at each particle's normalised age.
+    pub fn attributes(&self) -> ParticleAttributes {
+        let life = |i: usize| if self.lifetime[i] > 0.0 { self.age[i] / self.lifetime[i] } else { 1.0 };
+        ParticleAttributes {
+            ids: self.ids.clone(),
+            age: self.age.clone(),
+            size: (0..self.len()).map(|i| self.spec.size.at(life(i))[0]).collect(),
+            color: (0..self.len()).map(|i| self.spec.color.at(life(i))).collect(),
+        }
+    }
+
+    /// The phase `emit` for the substep starting at `t` of length `h`; `parent` is the parent system when
+    /// the spec has one.
+    pub fn emit(&mut self, t: Real, h: Real, parent: Option<&ParticleSystem>) {
+        let mut births: Vec<(DVec3, DVec3)> = Vec::new(); // (position, velocity)
+        match (self.spec.parent, parent) {
+            (Some(link), Some(parent)) => self.child_births(link.event, parent, h, &mut births),
+            _ => self.own_births(t, h, &mut births),
+        }
+        if births.is_empty() {
+            return;
+        }
+        let Self { spec, rng, ids, age, lifetime, doomed, next_id, totals, .. } = self;
+        let room = spec.max_particles.saturating_sub(ids.len());
+        let kept = births.len().min(room);
+        totals.dropped += (births.len() - kept) as u64;
+        totals.born += kept as u64;
+        let new_lifetimes: Vec<Real> = (0..kept).map(|_| spec.sample_lifetime(rng)).collect();
+        for l in new_lifetimes {
+            ids.push(*next_id);
+            *next_id += 1;
+            age.push(0.0);
+            lifetime.push(l);
+            doomed.push(false);
+        }
+        let mass = spec.mass;
+        self.simulation.modify_particles(|state, dynamics| {
+            for &(x, v) in &births[..kept] {
+                state.particle_x.push(x);
+                state.particle_v.push(v);
+                dynamics.mass.push(mass);
+            }
+        });
+    }
+
+    fn own_births(&mut self, t: Real, h: Real, births: &mut Vec<(DVec3, DVec3)>) {
+        let spec = &self.spec;
+        let mut count = 0;
+        if !self.burst_done {
+            count += spec.burst;
+            self.burst_done = true;
+        }
+        if spec.rate > 0.0 {
+            match spec.rate_mode {
+                RateMode::Accumulate => {
+                    self.accumulator += spec.rate * h;
+                    let n = self.accumulator.floor();
+                    self.accumulator -= n;
+                    count += n as usize;
+                }
+                RateMode::Poisson => {
+                    while self.accumulator < h {
+                        count += 1;
+                        self.accumulator += self.rng.exponential(spec.rate);
+                    }
+                    self.accumulator -= h;
+                }
+            }
+        }
+        let (translation, emitter_velocity) = spec.motion_at(t);
+        let center = spec.shape.center() + translation;
+        for _ in 0..count {
+            let mut place = spec.shape.sample(&mut self.rng);
+            place.position += translation;
+            let v = spec.sample_velocity(&place, center, &mut self.rng) + spec.inherit_velocity * emitter_velocity;
+            births.push((place.position, v));
+        }
+    }
+
+    fn child_births(&mut self, event: ParentEvent, parent: &ParticleSystem, h: Real, births: &mut Vec<(DVec3, DVec3)>) {
+        let spec = &self.spec;
+        let mut born_at = |e: &ParticleEvent, rng: &mut Rng| {
+            let mut place = spec.shape.sample(rng);
+            place.position += e.position;
+            let v = spec.sample_velocity(&place, e.position, rng) + spec.inherit_velocity * e.velocity;
+            births.push((place.position, v));
+        };
+        match event {
+            ParentEvent::Death { count } | ParentEvent::Collision { count } => {
+                let events = if matches!(event, ParentEvent::Death { .. }) { &parent.deaths } else { &parent.collisions };
+                for e in events {
+                    for _ in 0..count {
+                        born_at(e, &mut self.rng);
+                    }
+                }
+            }
+            ParentEvent::Life { rate } => {
+                // ⌊a + rate·h·N⌋ births over the N living parents, each at a parent drawn uniformly.
+                let n = parent.len();
+                self.trail_accumulator += rate * h * n as Real;
+                let count = self.trail_accumulator.floor();
+                self.trail_accumulator -= count;
+                let state = parent.state();
+                for _ in 0..count as usize {
+                    let k = ((self.rng.uniform() * n as Real) as usize).min(n - 1);
+                    born_at(&ParticleEvent { position: state.particle_x[k], velocity: state.particle_v[k] }, &mut self.rng);
+                }
+            }
+        }
+    }
+
+    /// The phase `integrate`: up to time `t`.
+    pub fn integrate(&mut self, t: Real) -> Result<StepReport, StepError> {
+        if self.is_empty() {
+            self.simulation.modify_particles(|state, _| state.time = t);
+            return Ok(StepReport::default());
+        }
+        self.simulation.advance_to(t)
+    }
+
+    /// The phase `collide`: every collider's response after a step of `h` (or death on contact).
+    pub fn collide(&mut self, colliders: &[PlaneCollider], h: Real) {
+        self.collisions.clear();
+        if colliders.is_empty() || self.is_empty() {
+            return;
+        }
+        let Self { spec, doomed, collisions, .. } = self;
+        self.simulation.modify_particles(|state, _| {
+            for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
+                for c in colliders {
+                    if !c.is_inside(*x, 0.0) {
+                        continue;
+                    }
+                    collisions.push(ParticleEvent { position: *x, velocity: *v });
+                    if spec.die_on_collision {
+                        doomed[i] = true;
+                    } else {
+                        let mu = spec.friction.unwrap_or(c.friction);
+                        let e = spec.restitution.unwrap_or(c.restitution);
+                        c.respond(x, v, 0.0, mu, e, h);
+                    }
+                }
+            }
+        });
+    }
+
+    /// The phase `retire`: ages advance by `h`; the dead are recorded as events and removed.
+    pub fn retire(&mut self, h: Real) {
+        self.deaths.clear();
+        let mut dead = Vec::new();
+        for i in 0..self.len() {
+            self.age[i] += h;
+            if self.age[i] >= self.lifetime[i] || self.doomed[i] {
+                dead.push(i);
+            }
+        }
+        if dead.is_empty() {
+            return;
+        }
+        self.totals.died += dead.len() as u64;
+        let Self { ids, age, lifetime, doomed, deaths, .. } = self;
+        self.simulation.modify_particles(|state, dynamics| {
+            for &i in &dead {
+                deaths.push(ParticleEvent { position: state.particle_x[i], velocity: state.particle_v[i] });
+            }
+            for &i in dead.iter().rev() {
+                state.particle_x.swap_remove(i);
+                state.particle_v.swap_remove(i);
+                dynamics.mass.swap_remove(i);
+                ids.swap_remove(i);
+                age.swap_remove(i);
+                lifetime.swap_remove(i);
+                doomed.swap_remove(i);
+            }
+        });
+    }
+
+    pub fn checkpoint(&self) -> ParticleSystemCheckpoint {
+        ParticleSystemCheckpoint {
+            simulation: self.simulation.checkpoint(),
+            mass: self.simulation.system().particle_mass().map(<[Real]>::to_vec).unwrap_or_default(),
+            ids: self.ids.clone(),
+            age: self.age.clone(),
+            lifetime: self.lifetime.clone(),
+            rng: self.rng.state(),
+            accumulator: self.accumulator,
+            trail_accumulator: self.trail_accumulator,
+            next_id: self.next_id,
+            burst_done: self.burst_done,
+            totals: self.totals,
+        }
+    }
+
+    /// Continues from a checkpoint of a system built from the same spec.
+    pub fn restore(&mut self, c: &ParticleSystemCheckpoint) -> Result<(), crate::SimulationError> {
+        let n = c.ids.len();
+        if [c.mass.len(), c.age.len(), c.lifetime.len(), c.simulation.state.particle_count()].iter().any(|&l| l != n) {
+            return Err(crate::SimulationError::StateMismatch { system: n, state: c.simulation.state.particle_count() });
+        }
+        self.simulation.modify_particles(|state, dynamics| {
+            state.assign(&c.simulation.state);
+            dynamics.mass.clone_from(&c.mass);
+        });
+        self.simulation.restore(&c.simulation)?;
+        self.ids.clone_from(&c.ids);
+        self.age.clone_from(&c.age);
+        self.lifetime.clone_from(&c.lifetime);
+        self.doomed = vec![false; n];
+        self.rng = Rng::from_state(c.rng);
+        self.accumulator = c.accumulator;
+        self.trail_accumulator = c.trail_accumulator;
+        self.next_id = c.next_id;
+        self.burst_done = c.burst_done;
+        self.totals = c.totals;
+        self.deaths.clear();
+        self.collisions.clear();
+        Ok(())
+    }
+
+    /// The slot of the particle with id `id`, if alive.
+    pub fn slot_of(&self, id: u64) -> Option<usize> {
+        self.ids.iter().position(|&i| i == id)
+    }
+}
+
+/// A simulation ready for [`ParticleSystem::new`]: no particles yet, the given fields.
+pub fn empty_dynamics(fields: Vec<super::fields::ParticleField>) -> (Box<ParticleDynamics>, State) {
+    (Box::new(ParticleDynamics { mass: Vec::new(), fields }), State::default())
+}
