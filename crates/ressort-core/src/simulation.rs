@@ -7,8 +7,8 @@ use crate::integrate::{
     build_integrator, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
 };
 use crate::math::Real;
-use crate::stability::StabilityAdvice;
 use crate::particles::ParticleDynamics;
+use crate::stability::StabilityAdvice;
 use crate::state::State;
 use crate::system::{Energy, System};
 

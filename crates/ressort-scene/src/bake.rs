@@ -20,7 +20,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use ressort_core::particles::{ParticleSystemCheckpoint, ParticleTotals};
-use ressort_core::{ObjectKind, FrameReport, SimulationCheckpoint, State, StepReport, World, WorldCheckpoint, WorldStepError};
+use ressort_core::{
+    FrameReport, ObjectKind, SimulationCheckpoint, State, StepReport, World, WorldCheckpoint, WorldStepError,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::build::{build_world, run_settings, Overrides, RunSettings};

@@ -42,7 +42,9 @@ fn shape(scene: &ValidScene, path: &str, desc: Option<&EmitterShapeDesc>) -> Res
             radius: d.radius,
             inner_radius: d.inner_radius,
         },
-        Some(EmitterShapeDesc::Box(b)) => EmitterShape::Box { min: DVec3::from_array(b.min), max: DVec3::from_array(b.max) },
+        Some(EmitterShapeDesc::Box(b)) => {
+            EmitterShape::Box { min: DVec3::from_array(b.min), max: DVec3::from_array(b.max) }
+        }
         Some(EmitterShapeDesc::Mesh(m)) => {
             let error = |message: String| SceneError {
                 file: scene.file.clone(),
@@ -113,7 +115,12 @@ fn fields(desc: &SceneDesc, e: &EmitterDesc, gravity: DVec3, seed: u64) -> Vec<P
         }
         let noise_seed = seed ^ (0x5EED_0000 + k as u64);
         if let Some(drag) = &f.drag {
-            fields.push(ParticleField::Air { coefficient: drag.coefficient, wind: DVec3::ZERO, turbulence: 0.0, noise: None });
+            fields.push(ParticleField::Air {
+                coefficient: drag.coefficient,
+                wind: DVec3::ZERO,
+                turbulence: 0.0,
+                noise: None,
+            });
         }
         if let Some(w) = &f.wind {
             let noise = (w.turbulence > 0.0).then(|| CurlNoise::new(noise_seed, w.scale, w.frequency));

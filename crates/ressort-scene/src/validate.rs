@@ -721,7 +721,12 @@ impl Checker {
         }
         if let Some(wind) = &f.wind {
             self.finite3(&format!("{path}.wind.velocity"), &wind.velocity, "the wind velocity [m/s]");
-            self.quantity(&format!("{path}.wind.turbulence"), wind.turbulence, Rule::NonNegative, "the turbulence [m/s]");
+            self.quantity(
+                &format!("{path}.wind.turbulence"),
+                wind.turbulence,
+                Rule::NonNegative,
+                "the turbulence [m/s]",
+            );
             self.quantity(&format!("{path}.wind.scale"), wind.scale, Rule::Positive, "the eddy size [m]");
             self.quantity(&format!("{path}.wind.frequency"), wind.frequency, Rule::NonNegative, "the frequency [Hz]");
             if wind.turbulence > 0.0 {
@@ -947,12 +952,17 @@ impl Checker {
         }
         if let Some(motion) = &e.motion {
             if motion.keyframes.is_empty() {
-                self.error(format!("{path}.motion.keyframes"), "the list is empty; give at least one { time, position }");
+                self.error(
+                    format!("{path}.motion.keyframes"),
+                    "the list is empty; give at least one { time, position }",
+                );
             }
             for (k, key) in motion.keyframes.iter().enumerate() {
                 let kpath = format!("{path}.motion.keyframes[{k}]");
                 let previous = if k > 0 { motion.keyframes[k - 1].time } else { f64::NEG_INFINITY };
-                if self.quantity(&format!("{kpath}.time"), key.time, Rule::Finite, "the time [s]") && key.time <= previous {
+                if self.quantity(&format!("{kpath}.time"), key.time, Rule::Finite, "the time [s]")
+                    && key.time <= previous
+                {
                     self.error(
                         format!("{kpath}.time"),
                         format!("{} is not valid; keyframe times must increase", num(key.time)),
@@ -1003,7 +1013,12 @@ impl Checker {
                 self.finite3(&format!("{path}.disc.center"), &d.center, "the centre [m]");
                 self.direction(&format!("{path}.disc.normal"), &d.normal, "the normal");
                 if self.quantity(&format!("{path}.disc.radius"), d.radius, Rule::Positive, "the radius [m]")
-                    && self.quantity(&format!("{path}.disc.inner_radius"), d.inner_radius, Rule::NonNegative, "the inner radius [m]")
+                    && self.quantity(
+                        &format!("{path}.disc.inner_radius"),
+                        d.inner_radius,
+                        Rule::NonNegative,
+                        "the inner radius [m]",
+                    )
                     && d.inner_radius > d.radius
                 {
                     self.error(

@@ -52,7 +52,9 @@ impl CurlNoise {
 
     /// `u(x, t)` [unit RMS].
     pub fn velocity(&self, x: DVec3, t: Real) -> DVec3 {
-        (0..MODES).map(|k| self.amplitude[k] * (self.wave[k].dot(x) + self.frequency[k] * t + self.phase[k]).cos()).sum()
+        (0..MODES)
+            .map(|k| self.amplitude[k] * (self.wave[k].dot(x) + self.frequency[k] * t + self.phase[k]).cos())
+            .sum()
     }
 
     /// `∂u/∂x` (column j holds `∂u/∂xⱼ`): `−Σ bₖ κₖᵀ sin(…)`.

@@ -54,7 +54,8 @@ impl ParticleField {
         match self {
             Self::Gravity(_) => (DMat3::ZERO, DMat3::ZERO),
             Self::Air { coefficient, wind, turbulence, noise } => {
-                let dx = noise.as_ref().map_or(DMat3::ZERO, |n| *coefficient * *turbulence * n.gradient(x - *wind * t, t));
+                let dx =
+                    noise.as_ref().map_or(DMat3::ZERO, |n| *coefficient * *turbulence * n.gradient(x - *wind * t, t));
                 (dx, DMat3::from_diagonal(DVec3::splat(-*coefficient)))
             }
             Self::Turbulence { strength, noise } => (*strength * noise.gradient(x, t), DMat3::ZERO),
@@ -136,7 +137,9 @@ mod tests {
     fn conservative_fields_are_minus_the_gradient_of_their_potential() {
         let x = DVec3::new(0.4, -0.3, 0.9);
         let h = 1e-6;
-        for field in fields().into_iter().filter(|f| matches!(f, ParticleField::Gravity(_) | ParticleField::Attractor { .. })) {
+        for field in
+            fields().into_iter().filter(|f| matches!(f, ParticleField::Gravity(_) | ParticleField::Attractor { .. }))
+        {
             let grad = DVec3::new(
                 field.potential(x + h * DVec3::X) - field.potential(x - h * DVec3::X),
                 field.potential(x + h * DVec3::Y) - field.potential(x - h * DVec3::Y),

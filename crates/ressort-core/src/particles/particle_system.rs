@@ -241,7 +241,8 @@ impl ParticleSystem {
         };
         match event {
             ParentEvent::Death { count } | ParentEvent::Collision { count } => {
-                let events = if matches!(event, ParentEvent::Death { .. }) { &parent.deaths } else { &parent.collisions };
+                let events =
+                    if matches!(event, ParentEvent::Death { .. }) { &parent.deaths } else { &parent.collisions };
                 for e in events {
                     for _ in 0..count {
                         born_at(e, &mut self.rng);
@@ -257,7 +258,10 @@ impl ParticleSystem {
                 let state = parent.state();
                 for _ in 0..count as usize {
                     let k = ((self.rng.uniform() * n as Real) as usize).min(n - 1);
-                    born_at(&ParticleEvent { position: state.particle_x[k], velocity: state.particle_v[k] }, &mut self.rng);
+                    born_at(
+                        &ParticleEvent { position: state.particle_x[k], velocity: state.particle_v[k] },
+                        &mut self.rng,
+                    );
                 }
             }
         }
@@ -349,7 +353,10 @@ impl ParticleSystem {
     pub fn restore(&mut self, c: &ParticleSystemCheckpoint) -> Result<(), crate::SimulationError> {
         let n = c.ids.len();
         if [c.mass.len(), c.age.len(), c.lifetime.len(), c.simulation.state.particle_count()].iter().any(|&l| l != n) {
-            return Err(crate::SimulationError::StateMismatch { system: n, state: c.simulation.state.particle_count() });
+            return Err(crate::SimulationError::StateMismatch {
+                system: n,
+                state: c.simulation.state.particle_count(),
+            });
         }
         self.simulation.modify_particles(|state, dynamics| {
             state.assign(&c.simulation.state);

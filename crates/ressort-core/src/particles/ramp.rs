@@ -14,9 +14,14 @@ pub struct Ramp<const N: usize> {
 pub enum RampError {
     NoKeys,
     /// Key `index` has a position outside `[0, 1]` or not after the previous key.
-    Position { index: usize, position: Real },
+    Position {
+        index: usize,
+        position: Real,
+    },
     /// Key `index` has a non-finite value.
-    NonFinite { index: usize },
+    NonFinite {
+        index: usize,
+    },
 }
 
 impl<const N: usize> Ramp<N> {

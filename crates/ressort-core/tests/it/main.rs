@@ -5,6 +5,7 @@ mod convergence;
 mod determinism;
 mod free_fall;
 mod jacobians;
+mod particles;
 mod projective;
 mod rk45;
 mod spring_energy;
