@@ -811,14 +811,17 @@ impl Checker {
             None => mechanical,
         };
         if !reached.is_empty() {
-            let emitters: Vec<&str> = desc.emitter.iter().map(|e| e.name.as_str()).collect();
+            let emitters: Vec<String> = desc.emitter.iter().map(|e| format!("{:?}", e.name)).collect();
+            let fix = if emitters.is_empty() {
+                "the scene has no [[emitter]]".to_string()
+            } else {
+                format!("limit the force with objects = [{}]", emitters.join(", "))
+            };
             self.error(
                 format!("{path}.{what}"),
                 format!(
-                    "not supported yet: {what} on {} (it acts on emitters' particles only); limit the force with \
-                     objects = [{}]",
-                    reached.join(", "),
-                    emitters.iter().map(|e| format!("{e:?}")).collect::<Vec<_>>().join(", ")
+                    "not supported yet: {what} on {} (it acts on emitters' particles only); {fix}",
+                    reached.join(", ")
                 ),
             );
         }

@@ -65,12 +65,12 @@ fn com_velocity(world: &World) -> DVec3 {
 
 /// Moves the world's state to `x` (velocities `v`), keeping its time, through a checkpoint.
 fn set_state(world: &mut World, x: Vec<DVec3>, v: Vec<DVec3>) {
-    let (frame, checkpoint) = world.checkpoint();
-    let mut state = checkpoint.state.clone();
+    let mut checkpoint = world.checkpoint();
+    let mut state = checkpoint.simulation.state.clone();
     state.particle_x = x;
     state.particle_v = v;
-    let checkpoint = SimulationCheckpoint { state, stats: checkpoint.stats, integrator: Vec::new() };
-    world.restore(frame, &checkpoint).unwrap();
+    checkpoint.simulation = SimulationCheckpoint { state, stats: checkpoint.simulation.stats, integrator: Vec::new() };
+    world.restore(&checkpoint).unwrap();
 }
 
 // ---------------------------------------------------------------------------------------------------------

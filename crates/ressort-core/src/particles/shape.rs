@@ -109,7 +109,7 @@ impl TriangleSampler {
             total += 0.5 * (vertices[b] - vertices[a]).cross(vertices[c] - vertices[a]).length();
             cumulative_area.push(total);
         }
-        if !(total > 0.0) {
+        if total.is_nan() || total <= 0.0 {
             return Err(MeshShapeError::NoArea);
         }
         let centroid = vertices.iter().copied().sum::<DVec3>() / vertices.len() as Real;
