@@ -294,6 +294,23 @@ impl Simulation {
         }
     }
 
+    /// Adds a step taken outside the integrator (a fused particle kernel) to the statistics.
+    pub fn record_step(&mut self, report: &StepReport) {
+        self.stats.merge(report);
+    }
+
+    /// [`Simulation::modify_particles`] with `change` running on the simulation's threads (for a kernel
+    /// that uses rayon), keeping the count the same.
+    pub fn modify_particles_in_pool(&mut self, change: impl FnOnce(&mut State, &mut ParticleDynamics) + Send) {
+        let Self { system, state, pool, integrator, .. } = self;
+        let Some(dynamics) = system.as_particles_mut() else { return };
+        match pool {
+            Some(pool) => pool.install(|| change(state, dynamics)),
+            None => change(state, dynamics),
+        }
+        integrator.state_changed();
+    }
+
     /// Runs kernels on `threads` threads (0 = every core) once the system may hold `particles` points,
     /// for systems that start small and grow (particle systems). Results do not depend on it.
     pub fn use_threads_for(&mut self, particles: usize, threads: usize) -> Result<(), SimulationError> {

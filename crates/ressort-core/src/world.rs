@@ -279,6 +279,10 @@ impl World {
                 let system = &mut rest[0];
                 let parent = system.spec().parent.map(|link| &before[link.parent]);
                 system.emit(start, h, parent);
+                if let Some(report) = system.run_fused(target, h, &self.colliders) {
+                    steps.merge(&report);
+                    continue;
+                }
                 match system.integrate(target) {
                     Ok(report) => steps.merge(&report),
                     Err(error) => {

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use glam::DVec3;
 use numpy::PyArray2;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -124,12 +125,18 @@ impl World {
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 
-    fn object_range(&self, name: &str) -> PyResult<std::ops::Range<usize>> {
+    /// The points of object `name`: a block of the mechanical state, or a particle system's state.
+    fn points(&self, name: &str) -> PyResult<(&[DVec3], &[DVec3])> {
+        if let Some(p) = self.world.particle_system(name) {
+            return Ok((&p.state().particle_x, &p.state().particle_v));
+        }
         let object = self.world.object(name).ok_or_else(|| {
-            let names: Vec<String> = self.world.objects().iter().map(|o| format!("{:?}", o.name)).collect();
+            let names: Vec<String> = self.objects().iter().map(|o| format!("{o:?}")).collect();
             parameter_error(format!("no object named {name:?}; objects: {}", names.join(", ")))
         })?;
-        Ok(object.first_particle..object.first_particle + object.particle_count)
+        let range = object.first_particle..object.first_particle + object.particle_count;
+        let state = self.world.state();
+        Ok((&state.particle_x[range.clone()], &state.particle_v[range]))
     }
 }
 
@@ -226,7 +233,8 @@ impl World {
     /// Object names, in order.
     #[getter]
     fn objects(&self) -> Vec<String> {
-        self.world.objects().iter().map(|o| o.name.clone()).collect()
+        let fixed = self.world.objects().iter().map(|o| o.name.clone());
+        fixed.chain(self.world.particle_systems().iter().map(|p| p.name.clone())).collect()
     }
 
     /// Warnings of the scene's validation.
@@ -237,12 +245,33 @@ impl World {
 
     /// Positions `(n, 3)` [m] of the object `name`.
     fn positions<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(points_to_numpy(py, &self.world.state().particle_x[self.object_range(name)?]))
+        Ok(points_to_numpy(py, self.points(name)?.0))
     }
 
     /// Velocities `(n, 3)` [m/s] of the object `name`.
     fn velocities<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(points_to_numpy(py, &self.world.state().particle_v[self.object_range(name)?]))
+        Ok(points_to_numpy(py, self.points(name)?.1))
+    }
+
+    /// Per-particle attributes of the particle system `name`: `ids` (uint64), `age` [s], `size` [m] and
+    /// `color` (n, 4) linear RGBA, in the order of `positions(name)`.
+    fn attributes<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+        let p = self.world.particle_system(name).ok_or_else(|| {
+            let names: Vec<String> = self.world.particle_systems().iter().map(|p| format!("{:?}", p.name)).collect();
+            parameter_error(format!("no particle system named {name:?}; particle systems: {}", names.join(", ")))
+        })?;
+        let a = p.attributes();
+        let totals = p.totals();
+        let d = PyDict::new(py);
+        d.set_item("ids", numpy::PyArray1::from_vec(py, a.ids))?;
+        d.set_item("age", numpy::PyArray1::from_vec(py, a.age))?;
+        d.set_item("size", numpy::PyArray1::from_vec(py, a.size))?;
+        let color: Vec<Vec<f64>> = a.color.iter().map(|c| c.to_vec()).collect();
+        d.set_item("color", numpy::PyArray2::from_vec2(py, &color).map_err(|e| parameter_error(e.to_string()))?)?;
+        d.set_item("born", totals.born)?;
+        d.set_item("died", totals.died)?;
+        d.set_item("dropped", totals.dropped)?;
+        Ok(d)
     }
 
     /// Bakes the scene from its initial state into `out_dir` (every frame; the world itself is not

@@ -210,7 +210,9 @@ shape = { plane = { normal = [0, 1, 0] } }
     assert!(message("cloth[0].pins[4].box").ends_with("(y: 1.0 > 0.0)"), "{err}");
     // An index of a grid with too many vertices is only checked for duplicates.
     assert_eq!(message("cloth[1].pins[2]"), "pin 5 is listed twice (also pins[1])");
-    assert!(message("force[0].objects[1]").contains("forces act on particles, spring networks, cloths and emitters only"));
+    assert!(
+        message("force[0].objects[1]").contains("forces act on particles, spring networks, cloths and emitters only")
+    );
     // The same problems in JSON (which has no nan or inf: other problems at the same paths).
     let json = r#"{"format": 1, "particles": [{"name": "sheet", "positions": [[0, 0, 0]], "mass": 1}],
   "cloth": [{"name": "sheet", "mesh": {"grid": {"size": [1.0, 0.0], "resolution": [4, 3], "normal": [0, 0, 0]},

@@ -18,10 +18,15 @@ use super::emitter::{EmitterSpec, ParentEvent, RateMode};
 use super::rng::Rng;
 use crate::collide::PlaneCollider;
 use crate::error::StepError;
-use crate::integrate::StepReport;
+use crate::integrate::{IntegratorKind, StepReport};
 use crate::math::{DVec3, Real};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
+use rayon::prelude::*;
+
+/// Particles from which the fused kernel runs in parallel chunks of `FUSED_CHUNK`.
+const FUSED_PARALLEL_MIN: usize = 8192;
+const FUSED_CHUNK: usize = 4096;
 
 /// Where something happened to a particle, for child systems.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,6 +91,8 @@ pub struct ParticleSystem {
     /// Events of the last substep, read by child systems.
     deaths: Vec<ParticleEvent>,
     collisions: Vec<ParticleEvent>,
+    /// Whether [`ParticleSystem::run_fused`] may run (on unless turned off, e.g. to compare with the phases).
+    fused: bool,
 }
 
 impl ParticleSystem {
@@ -113,7 +120,13 @@ impl ParticleSystem {
             totals: ParticleTotals::default(),
             deaths: Vec::new(),
             collisions: Vec::new(),
+            fused: true,
         }
+    }
+
+    /// Turns the fused symplectic kernel on or off (the results are the same; only the speed differs).
+    pub fn set_fused(&mut self, on: bool) {
+        self.fused = on;
     }
 
     pub fn spec(&self) -> &EmitterSpec {
@@ -304,7 +317,6 @@ impl ParticleSystem {
 
     /// The phase `retire`: ages advance by `h`; the dead are recorded as events and removed.
     pub fn retire(&mut self, h: Real) {
-        self.deaths.clear();
         let mut dead = Vec::new();
         for i in 0..self.len() {
             self.age[i] += h;
@@ -312,13 +324,19 @@ impl ParticleSystem {
                 dead.push(i);
             }
         }
+        self.remove(&dead);
+    }
+
+    /// Records the deaths of the slots `dead` (ascending) and removes them, from the highest slot down.
+    fn remove(&mut self, dead: &[usize]) {
+        self.deaths.clear();
         if dead.is_empty() {
             return;
         }
         self.totals.died += dead.len() as u64;
         let Self { ids, age, lifetime, doomed, deaths, .. } = self;
         self.simulation.modify_particles(|state, dynamics| {
-            for &i in &dead {
+            for &i in dead {
                 deaths.push(ParticleEvent { position: state.particle_x[i], velocity: state.particle_v[i] });
             }
             for &i in dead.iter().rev() {
@@ -331,6 +349,79 @@ impl ParticleSystem {
                 doomed.swap_remove(i);
             }
         });
+    }
+
+    /// `integrate`, `collide` and `retire` in one pass over the particles, when the integrator is symplectic
+    /// Euler, the acceleration a constant `g` and the step `h` one integrator step: per particle
+    /// `v ← v + h g`, `x ← x + h v`, each collider's response, `age ← age + h`, in the order and with the
+    /// arithmetic of the separate phases (the results are bitwise the same), in parallel chunks for large
+    /// systems. Returns `None` (nothing done) when it does not apply.
+    pub fn run_fused(&mut self, t: Real, h: Real, colliders: &[PlaneCollider]) -> Option<StepReport> {
+        let simulation = &self.simulation;
+        // The integrator's step is what is left to `t` (the simulation lands on `t` exactly), as in `advance_to`.
+        let step = t - simulation.state().time;
+        let fusable = self.fused
+            && simulation.integrator_kind() == IntegratorKind::SymplecticEuler
+            && step > 1e-9 * simulation.dt()
+            && step < simulation.dt() * (1.0 + 1e-6)
+            && !self.is_empty();
+        let g = simulation.system().as_particles().and_then(ParticleDynamics::constant_acceleration);
+        let (true, Some(g)) = (fusable, g) else { return None };
+        let spec = &self.spec;
+        let (age, lifetime) = (&mut self.age, &self.lifetime);
+        let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>)> = Vec::new();
+        self.simulation.modify_particles_in_pool(|state, _| {
+            let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], age: &mut [Real], lifetime: &[Real]| {
+                let (mut dead, mut hits) = (Vec::new(), Vec::new());
+                for i in 0..x.len() {
+                    v[i] += step * g;
+                    x[i] += step * v[i];
+                    let mut doomed = false;
+                    for c in colliders {
+                        if !c.is_inside(x[i], 0.0) {
+                            continue;
+                        }
+                        hits.push(ParticleEvent { position: x[i], velocity: v[i] });
+                        if spec.die_on_collision {
+                            doomed = true;
+                        } else {
+                            let mu = spec.friction.unwrap_or(c.friction);
+                            let e = spec.restitution.unwrap_or(c.restitution);
+                            c.respond(&mut x[i], &mut v[i], 0.0, mu, e, h);
+                        }
+                    }
+                    age[i] += h;
+                    if age[i] >= lifetime[i] || doomed {
+                        dead.push(offset + i);
+                    }
+                }
+                (dead, hits)
+            };
+            let n = state.particle_count();
+            if n >= FUSED_PARALLEL_MIN {
+                found = state
+                    .particle_x
+                    .par_chunks_mut(FUSED_CHUNK)
+                    .zip(state.particle_v.par_chunks_mut(FUSED_CHUNK))
+                    .zip(age.par_chunks_mut(FUSED_CHUNK).zip(lifetime.par_chunks(FUSED_CHUNK)))
+                    .enumerate()
+                    .map(|(k, ((x, v), (a, l)))| kernel(k * FUSED_CHUNK, x, v, a, l))
+                    .collect();
+            } else {
+                found.push(kernel(0, &mut state.particle_x, &mut state.particle_v, age, lifetime));
+            }
+            state.time = t;
+        });
+        self.collisions.clear();
+        let mut dead = Vec::new();
+        for (d, hits) in found {
+            dead.extend(d);
+            self.collisions.extend(hits);
+        }
+        self.remove(&dead);
+        let report = StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: step, ..Default::default() };
+        self.simulation.record_step(&report);
+        Some(report)
     }
 
     pub fn checkpoint(&self) -> ParticleSystemCheckpoint {

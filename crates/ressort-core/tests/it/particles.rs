@@ -387,3 +387,36 @@ fn bakes_are_bitwise_identical_for_any_thread_count_and_change_with_the_seed() {
     assert_eq!(one, run(3, 4));
     assert_ne!(one.1, run(1, 5).1);
 }
+
+#[test]
+fn the_fused_symplectic_kernel_gives_the_phases_results_bit_for_bit() {
+    let run = |fused: bool, threads: usize| {
+        let s = EmitterSpec {
+            rate: 40_000.0,
+            lifetime_mean: 0.6,
+            lifetime_spread: 0.2,
+            restitution: Some(0.5),
+            friction: Some(0.2),
+            velocity: VelocitySpec {
+                speed: 4.0,
+                speed_spread: 1.0,
+                cone: 0.6,
+                jitter: DVec3::splat(1.0),
+                ..spec().velocity
+            },
+            ..spec()
+        };
+        let mut p = system(s, vec![ParticleField::Gravity(G)], IntegratorKind::SymplecticEuler, 1.0 / 60.0, 8, threads);
+        p.set_fused(fused);
+        let mut w = world(vec![p], vec![ground(0.5)], 60.0, 1);
+        for _ in 0..60 {
+            w.step_frame().unwrap();
+        }
+        let p = &w.particle_systems()[0];
+        assert!(p.len() > 16_000 && p.totals().died > 1000);
+        (p.ids().to_vec(), p.ages().to_vec(), p.state().state_hash())
+    };
+    let phases = run(false, 1);
+    assert_eq!(phases, run(true, 1));
+    assert_eq!(phases, run(true, 2));
+}
