@@ -103,10 +103,10 @@ def run_numpy(seed: int = 1) -> tuple[float, int, int]:
             rows = np.flatnonzero(hit)
             v[rows[:, None], [0, 2]] = vt * keep[:, None]
             v[rows, 1] = np.where(down, -RESTITUTION * vn, vn)
-        particle_steps += len(x)
         age += dt
         alive = age < LIFETIME
         x, v, age = x[alive], v[alive], age[alive]
+        particle_steps += len(x)  # counted after deaths, as ressort's report counts the living
     return time.perf_counter() - started, particle_steps, len(x)
 
 
@@ -129,3 +129,21 @@ def bench(repeat: int = 5) -> dict:
         "alive_at_end": ours[0][2],
         "numpy_alive_at_end": theirs[0][2],
     }
+
+
+def main(out, repeats: int) -> int:
+    import json
+
+    r = bench(repeats)
+    print(
+        f"particles_fountain ({r['frames']} frames, median of {r['repeat']}): "
+        f"ressort {r['ressort_wall_s'] * 1e3:.1f} ms, "
+        f"numpy {r['numpy_wall_s'] * 1e3:.1f} ms — {r['speedup']:.1f}× numpy, "
+        f"{r['particle_steps_per_s'] / 1e6:.0f} million particle-steps/s ({r['particle_steps']:,} particle-steps, "
+        f"{r['alive_at_end']:,} alive at the end)"
+    )
+    if out is not None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(r, indent=2) + "\n")
+        print(f"  written to {out}")
+    return 0
