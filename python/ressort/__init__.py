@@ -17,13 +17,22 @@ import numpy as np
 
 from ressort._ressort import INTEGRATORS, LinearSystem, Simulation, SpringNetwork, World, __version__
 from ressort.bake import Bake, open_bake
-from ressort.errors import BakeError, ConvergenceError, ParameterError, RessortError, SceneError, StepError
+from ressort.errors import (
+    BakeError,
+    ConvergenceError,
+    ExportError,
+    ParameterError,
+    RessortError,
+    SceneError,
+    StepError,
+)
 
 __all__ = [
     "INTEGRATORS",
     "Bake",
     "BakeError",
     "ConvergenceError",
+    "ExportError",
     "LinearSystem",
     "ParameterError",
     "Particles",

@@ -10,31 +10,85 @@ import numpy as np
 
 from ressort.errors import BakeError, ParameterError
 
-BAKE_FORMAT_VERSION = 1
+BAKE_FORMAT_VERSION = 2
+"""Version 2 adds particle systems (per-frame rows and attributes); a bake without them is written as version 1."""
 
 
 class Bake:
     """A bake directory: ``manifest.json`` plus one float32 file per frame."""
 
-    def __init__(self, path: str | Path):
+    def __init__(self, path: str | Path, *, verify: bool = False):
+        """Opens ``path``. With ``verify``, every frame file read is also checked against its SHA-256 in the
+        manifest (a damaged frame is a BakeError instead of wrong positions)."""
         self.path = Path(path)
+        self.verify_reads = verify
+        self._cache: dict[str, tuple[int, np.ndarray]] = {}  # key → (frame, rows) of the last frame read
         manifest_path = self.path / "manifest.json"
-        if not self.path.is_dir():
+        if not self.path.exists():
             raise BakeError(f"{self.path}: not a bake directory (no such folder)")
+        if not self.path.is_dir():
+            raise BakeError(f"{self.path}: not a bake directory (it is a file; a bake is a folder with manifest.json)")
         try:
-            self.manifest = json.loads(manifest_path.read_text())
+            self.manifest = json.loads(manifest_path.read_bytes())
         except FileNotFoundError:
             raise BakeError(f"{self.path}: not a bake directory (no manifest.json)") from None
+        except PermissionError:
+            raise BakeError(f"{manifest_path}: cannot be read (permission denied)") from None
         except (json.JSONDecodeError, UnicodeDecodeError) as error:
             raise BakeError(f"{manifest_path}: not valid JSON ({error})") from None
+        except OSError as error:
+            raise BakeError(f"{manifest_path}: cannot be read ({error.strerror or error})") from None
         if not isinstance(self.manifest, dict) or self.manifest.get("format") != "ressort-bake":
             raise BakeError(f'{manifest_path}: not a ressort bake manifest (no "format": "ressort-bake")')
         version = self.manifest.get("format_version")
-        if version != BAKE_FORMAT_VERSION:
+        if isinstance(version, int) and not isinstance(version, bool) and version > BAKE_FORMAT_VERSION:
             raise BakeError(
-                f"{manifest_path}: bake format version {version}; this ressort reads version {BAKE_FORMAT_VERSION}"
+                f"{manifest_path}: bake format version {version} was written by a newer ressort "
+                f"({self.manifest.get('engine_version', 'unknown version')}); this one "
+                f"({_engine_version()}) reads version {BAKE_FORMAT_VERSION}; upgrade ressort to read it"
             )
+        if version not in range(1, BAKE_FORMAT_VERSION + 1):
+            raise BakeError(
+                f"{manifest_path}: bake format version {version!r} is not one this ressort reads "
+                f"(it reads versions 1 to {BAKE_FORMAT_VERSION})"
+            )
+        self._check_manifest(manifest_path)
         self._objects = {o["name"]: o for o in self.manifest["objects"]}
+
+    def _check_manifest(self, manifest_path: Path) -> None:
+        """The keys and types every reader relies on; a damaged or hand-edited manifest is one clear BakeError."""
+        m = self.manifest
+        problems = []
+        for key, kind in (
+            ("settings", dict),
+            ("point_count", int),
+            ("objects", list),
+            ("frames", list),
+            ("frames_complete", int),
+            ("frames_planned", int),
+        ):
+            if not isinstance(m.get(key), kind) or isinstance(m.get(key), bool):
+                problems.append(f"{key!r} missing or not {'an integer' if kind is int else 'a ' + kind.__name__}")
+        if not problems:
+            fps = m["settings"].get("fps")
+            if not isinstance(fps, int | float) or isinstance(fps, bool) or not fps > 0:
+                problems.append("'settings.fps' missing or not a positive number")
+            for k, obj in enumerate(m["objects"]):
+                if not (
+                    isinstance(obj, dict)
+                    and isinstance(obj.get("name"), str)
+                    and isinstance(obj.get("first_point"), int)
+                    and isinstance(obj.get("point_count"), int)
+                ):
+                    problems.append(f"objects[{k}] needs 'name', 'first_point' and 'point_count'")
+                    break
+            if len(m["frames"]) < m["frames_complete"]:
+                listed, complete = len(m["frames"]), m["frames_complete"]
+                problems.append(f"'frames' lists {listed} frames but 'frames_complete' is {complete}")
+            elif any(not isinstance(f, dict) or "positions" not in f for f in m["frames"][: m["frames_complete"]]):
+                problems.append("a frame entry has no 'positions' file")
+        if problems:
+            raise BakeError(f"{manifest_path}: damaged manifest: {'; '.join(problems)}")
 
     @property
     def fps(self) -> float:
@@ -61,6 +115,22 @@ class Bake:
     def point_count(self) -> int:
         return int(self.manifest["point_count"])
 
+    @property
+    def colliders(self) -> list[dict]:
+        """The static colliders of the scene as the manifest lists them (``name``, ``kind``, the shape's fields,
+        ``friction``, ``restitution``); empty for a bake written before colliders were listed."""
+        return [dict(c) for c in self.manifest.get("colliders", []) or []]
+
+    @property
+    def has_velocities(self) -> bool:
+        """Whether every frame has a velocities file ([output] velocities = true)."""
+        frames = self.manifest["frames"][: self.frame_count]
+        return bool(frames) and all(f.get("velocities") for f in frames)
+
+    def kind(self, name: str) -> str:
+        """The kind of object ``name``: ``particles``, ``spring_network``, ``cloth`` (and kinds of later formats)."""
+        return str(self._object(name).get("kind", "particles"))
+
     def times(self) -> np.ndarray:
         return np.array([f["time"] for f in self.manifest["frames"]], dtype=np.float64)
 
@@ -71,6 +141,8 @@ class Bake:
             raise ParameterError(f"no object named {name!r}; objects: {', '.join(map(repr, self._objects))}") from None
 
     def _frame_file(self, frame: int, key: str) -> Path:
+        if isinstance(frame, bool) or not isinstance(frame, int | np.integer):
+            raise ParameterError(f"frame must be an integer, got {frame!r}")
         if not 0 <= frame < self.frame_count:
             raise ParameterError(f"frame {frame} out of range: the bake has frames 0..{self.frame_count - 1}")
         entry = self.manifest["frames"][frame]
@@ -78,14 +150,59 @@ class Bake:
             raise ParameterError(f"the bake has no {key} (set [output] velocities = true in the scene)")
         return self.path / entry[key]
 
-    def _read(self, frame: int, key: str, name: str) -> np.ndarray:
-        obj = self._object(name)
+    def frame_rows(self, frame: int, key: str = "positions") -> np.ndarray:
+        """Every point of the scene at ``frame`` (``key`` = ``positions`` or ``velocities``): a read-only
+        (point_count, 3) float32 array. The last frame read of each key is kept, so reading the positions and
+        velocities of several objects of one frame reads each file once."""
+        cached = self._cache.get(key)
+        if cached is not None and cached[0] == frame:
+            return cached[1]
         path = self._frame_file(frame, key)
-        data = np.fromfile(path, dtype="<f4")
-        if data.size != 3 * self.point_count:
-            raise BakeError(f"{path}: truncated frame ({data.size} floats, expected {3 * self.point_count})")
-        rows = data.reshape(-1, 3)
-        return rows[obj["first_point"] : obj["first_point"] + obj["point_count"]]
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            raise BakeError(
+                f"{path}: frame file missing (frame {frame} is listed in the manifest; the bake is damaged)"
+            ) from None
+        except IsADirectoryError:
+            raise BakeError(f"{path}: frame file is a folder (the bake is damaged)") from None
+        except PermissionError:
+            raise BakeError(f"{path}: frame file cannot be read (permission denied)") from None
+        except OSError as error:
+            raise BakeError(f"{path}: frame file cannot be read ({error.strerror or error})") from None
+        rows_here = self.rows_at(frame)
+        expected = 12 * rows_here
+        if len(data) != expected:
+            raise BakeError(
+                f"{path}: truncated frame ({len(data) // 4} floats, expected {3 * rows_here}: "
+                f"{len(data)} bytes instead of {expected}; the bake is damaged)"
+            )
+        if self.verify_reads:
+            digest = self.manifest["frames"][frame].get(f"{key}_sha256")
+            if digest and hashlib.sha256(data).hexdigest() != digest:
+                raise BakeError(f"{path}: frame file does not match its checksum in the manifest (the bake is damaged)")
+        rows = np.frombuffer(data, dtype="<f4").reshape(-1, 3)
+        self._cache[key] = (frame, rows)
+        return rows
+
+    def rows_at(self, frame: int) -> int:
+        """Rows of the frame files of ``frame`` (particle systems change it every frame)."""
+        return int(self.manifest["frames"][frame].get("point_count", self.point_count))
+
+    def object_rows(self, name: str, frame: int) -> tuple[int, int]:
+        """(first row, row count) of object ``name`` in the files of ``frame``."""
+        obj = self._object(name)
+        if obj["kind"] == "particle_system":
+            entry = next((p for p in self.manifest["frames"][frame].get("particles", []) if p["object"] == name), None)
+            if entry is None:
+                raise BakeError(f"{self.path}: frame {frame} does not list the rows of {name!r} (the bake is damaged)")
+            return int(entry["first_point"]), int(entry["point_count"])
+        return int(obj["first_point"]), int(obj["point_count"])
+
+    def _read(self, frame: int, key: str, name: str) -> np.ndarray:
+        rows = self.frame_rows(frame, key)
+        first, count = self.object_rows(name, frame)
+        return rows[first : first + count].copy()
 
     def positions(self, name: str, frame: int) -> np.ndarray:
         """Positions of object ``name`` at ``frame``: a (points, 3) float32 array [m]."""
@@ -95,32 +212,77 @@ class Bake:
         """Velocities (only when the scene asked for them): (points, 3) float32 [m/s]."""
         return self._read(frame, "velocities", name)
 
+    def attributes(self, name: str, frame: int) -> dict[str, np.ndarray]:
+        """Per-point attributes of ``name`` at ``frame`` beyond its positions, one row per point of
+        ``positions(name, frame)``: for particle systems ``id`` (uint64), ``age`` [s], ``size`` (diameter, m),
+        ``color`` (linear RGB in [0, 1]). The kinds of format 1 store none: an empty dict."""
+        obj = self._object(name)
+        self._frame_file(frame, "positions")
+        if obj["kind"] != "particle_system":
+            return {}
+        first, count = self.object_rows(name, frame)
+        start = first - self.point_count  # attribute files hold the particle-system rows only
+        result = {}
+        widths = {"uint64": ("<u8", 1), "float32": ("<f4", 1), "float32x4": ("<f4", 4)}
+        for key, entry in self.manifest["frames"][frame].get("attributes", {}).items():
+            dtype, width = widths[entry["dtype"]]
+            path = self.path / entry["file"]
+            try:
+                data = np.fromfile(path, dtype=dtype)
+            except OSError as error:
+                raise BakeError(f"{path}: attribute file cannot be read ({error})") from None
+            rows = data.reshape(-1, width) if width > 1 else data
+            if len(rows) != self.rows_at(frame) - self.point_count:
+                raise BakeError(f"{path}: truncated attribute file ({len(rows)} rows; the bake is damaged)")
+            result[key] = rows[start : start + count].copy()
+        return result
+
     def springs(self, name: str) -> np.ndarray | None:
         """Spring end points of ``name`` as (springs, 2) uint32 object-local indices, or None."""
         topology = self._object(name).get("springs")
         if topology is None:
             return None
-        return np.fromfile(self.path / topology["file"], dtype="<u4").reshape(-1, 2)
+        return self._topology(name, topology, 2)
 
     def triangles(self, name: str) -> np.ndarray | None:
         """Surface triangles of ``name`` (cloth) as (triangles, 3) uint32 object-local indices, or None."""
         topology = self._object(name).get("triangles")
         if topology is None:
             return None
-        return np.fromfile(self.path / topology["file"], dtype="<u4").reshape(-1, 3)
+        return self._topology(name, topology, 3)
+
+    def _topology(self, name: str, topology: dict, width: int) -> np.ndarray:
+        """A topology file as (count, width) uint32, checked against the manifest's count and the point count."""
+        path = self.path / topology["file"]
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            raise BakeError(f"{path}: topology file missing (the bake is damaged)") from None
+        except OSError as error:
+            raise BakeError(f"{path}: topology file cannot be read ({error.strerror or error})") from None
+        count = topology.get("count")
+        if len(data) % (4 * width) or (isinstance(count, int) and len(data) != 4 * width * count):
+            raise BakeError(
+                f"{path}: truncated topology file ({len(data)} bytes for {count} entries of {width} indices)"
+            )
+        indices = np.frombuffer(data, dtype="<u4").reshape(-1, width)
+        points = int(self._object(name)["point_count"])
+        if indices.size and int(indices.max()) >= points:
+            raise BakeError(f"{path}: an index is out of range for the {points} points of {name!r}")
+        return indices.copy()
 
     def verify(self) -> list[int]:
         """Indices of frames whose files do not match their checksum."""
         bad = []
         for entry in self.manifest["frames"]:
-            for key in ("positions", "velocities"):
-                if entry.get(key) is None:
-                    continue
+            files = [(entry[key], entry[f"{key}_sha256"]) for key in ("positions", "velocities") if entry.get(key)]
+            files += [(a["file"], a["sha256"]) for a in entry.get("attributes", {}).values()]
+            for file, expected in files:
                 try:
-                    digest = hashlib.sha256((self.path / entry[key]).read_bytes()).hexdigest()
+                    digest = hashlib.sha256((self.path / file).read_bytes()).hexdigest()
                 except FileNotFoundError:
                     digest = ""
-                if digest != entry[f"{key}_sha256"]:
+                if digest != expected:
                     bad.append(int(entry["index"]))
                     break
         return bad
@@ -129,6 +291,12 @@ class Bake:
         return f"Bake({str(self.path)!r}, frames={self.frame_count}/{self.frames_planned}, objects={self.objects})"
 
 
-def open_bake(path: str | Path) -> Bake:
-    """Opens a bake directory for reading."""
-    return Bake(path)
+def _engine_version() -> str:
+    from ressort import __version__
+
+    return f"version {__version__}"
+
+
+def open_bake(path: str | Path, *, verify: bool = False) -> Bake:
+    """Opens a bake directory for reading (``verify``: check every frame read against its checksum)."""
+    return Bake(path, verify=verify)

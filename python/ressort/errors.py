@@ -26,3 +26,8 @@ class SceneError(RessortError, ValueError):
 
 class BakeError(RessortError):
     """A bake directory cannot be created, continued or read (the message says which file and why)."""
+
+
+class ExportError(RessortError):
+    """An export cannot write its output: the message names the path and why (exists, no such folder,
+    permission denied, a missing optional package)."""

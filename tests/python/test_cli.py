@@ -91,7 +91,7 @@ OWN_BAD_SCENES = [
     (
         "emitter.toml",
         'format = 1\n[[emitter]]\nname = "fountain"\n',
-        ["not supported yet", "emitter"],
+        ["emitter[0]", "missing field", "lifetime"],
     ),
     (
         "cloth_missing_mesh.toml",
