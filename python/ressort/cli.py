@@ -30,6 +30,10 @@ def _bench(args: argparse.Namespace) -> int:
         from ressort import bench_cloth
 
         return bench_cloth.main(out, args.repeat)
+    if args.name == "particles-fountain":
+        from ressort import bench_particles
+
+        return bench_particles.main(out, args.repeat)
     from ressort import bench
 
     return bench.main(args.name, out, args.repeat)
@@ -136,7 +140,9 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(run=_demo)
 
     bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
-    bench.add_argument("name", choices=["rk45-chain", "bake-cost", "cloth-hang"], help="which benchmark")
+    bench.add_argument(
+        "name", choices=["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain"], help="which benchmark"
+    )
     bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file")
     bench.add_argument(
         "--repeat", type=_bounded_int(1, 1000, "repetitions"), default=7, help="timed repetitions (median reported)"
