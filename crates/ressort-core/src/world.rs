@@ -292,7 +292,7 @@ impl World {
                     }
                 }
                 system.collide(&self.colliders, h);
-                system.retire(h);
+                system.retire(target);
             }
         }
         self.frame = frame;

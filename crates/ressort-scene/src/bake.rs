@@ -343,8 +343,8 @@ fn encode_checkpoint(c: &WorldCheckpoint) -> Vec<u8> {
         w.reals(&p.mass);
         w.count(p.ids.len() as u64);
         p.ids.iter().for_each(|&id| w.count(id));
-        w.reals(&p.age);
-        w.reals(&p.lifetime);
+        w.reals(&p.birth);
+        w.reals(&p.death);
         p.rng.iter().for_each(|&word| w.count(word));
         w.real(p.accumulator);
         w.real(p.trail_accumulator);
@@ -384,15 +384,15 @@ fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<WorldCheckpoint, BakeE
             return Err(r.corrupt());
         }
         let ids = (0..n).map(|_| r.count()).collect::<Result<Vec<_>, _>>()?;
-        let age = r.reals()?;
-        let lifetime = r.reals()?;
+        let birth = r.reals()?;
+        let death = r.reals()?;
         let rng = [r.count()?, r.count()?, r.count()?, r.count()?];
         particle_systems.push(ParticleSystemCheckpoint {
             simulation,
             mass,
             ids,
-            age,
-            lifetime,
+            birth,
+            death,
             rng,
             accumulator: r.real()?,
             trail_accumulator: r.real()?,

@@ -51,6 +51,11 @@ impl PlaneCollider {
         touched
     }
 
+    /// The point of the surface nearest to `x`: `x − (n·x − offset) n`.
+    pub fn closest_point(&self, x: DVec3) -> DVec3 {
+        x - (self.normal.dot(x) - self.offset) * self.normal
+    }
+
     /// Whether a point at `x` is inside (closer to the surface than `thickness`).
     pub fn is_inside(&self, x: DVec3, thickness: Real) -> bool {
         self.normal.dot(x) - self.offset - thickness < 0.0

@@ -115,7 +115,7 @@ impl EmitterSpec {
         }
     }
 
-    /// A birth velocity at `place` (the draws: cone 2, speed 1, jitter 3).
+    /// A birth velocity at `place` (the draws: cone 2 when it has a width, speed 1, jitter 3).
     pub fn sample_velocity(&self, place: &BirthPlace, center: DVec3, rng: &mut Rng) -> DVec3 {
         let spec = &self.velocity;
         let axis = match spec.direction {
@@ -123,11 +123,16 @@ impl EmitterSpec {
             Direction::Normal => place.normal,
             Direction::Radial => (place.position - center).try_normalize().unwrap_or(place.normal),
         };
-        let cos_theta = 1.0 - rng.uniform() * (1.0 - spec.cone.cos());
-        let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
-        let phi = std::f64::consts::TAU * rng.uniform();
-        let (t, b) = orthonormal_basis(axis);
-        let direction = cos_theta * axis + sin_theta * (phi.cos() * t + phi.sin() * b);
+        // A cone of zero width is its axis (no draws).
+        let direction = if spec.cone > 0.0 {
+            let cos_theta = 1.0 - rng.uniform() * (1.0 - spec.cone.cos());
+            let sin_theta = (1.0 - cos_theta * cos_theta).max(0.0).sqrt();
+            let phi = std::f64::consts::TAU * rng.uniform();
+            let (t, b) = orthonormal_basis(axis);
+            cos_theta * axis + sin_theta * (phi.cos() * t + phi.sin() * b)
+        } else {
+            axis
+        };
         let speed = spec.speed + rng.symmetric(spec.speed_spread);
         let jitter =
             DVec3::new(rng.symmetric(spec.jitter.x), rng.symmetric(spec.jitter.y), rng.symmetric(spec.jitter.z));

@@ -8,7 +8,7 @@
 //!            substep; ids counted up from 0; dropped when max_particles are alive
 //! integrate  the world's integrator on ẋ = v, v̇ = Σ a_f (restarted when the count changed)
 //! collide    colliders' response with the emitter's restitution and friction, or death
-//! retire     age += h; those with age ≥ lifetime (or that died on a collider) are removed by swap-remove
+//! retire     those whose death time (birth + lifetime) has come, or that died on a collider, are removed by swap-remove
 //!            from the highest slot down, after their death events are recorded in slot order
 //! ```
 //! Every random draw is made on one thread in this order, so a bake is the same for any thread count.
@@ -28,7 +28,8 @@ use rayon::prelude::*;
 const FUSED_PARALLEL_MIN: usize = 8192;
 const FUSED_CHUNK: usize = 4096;
 
-/// Where something happened to a particle, for child systems.
+/// Where something happened to a particle, for child systems: its place (on a collider's surface for a
+/// contact) and its velocity as it arrived.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ParticleEvent {
     pub position: DVec3,
@@ -50,8 +51,9 @@ pub struct ParticleSystemCheckpoint {
     pub simulation: SimulationCheckpoint,
     pub mass: Vec<Real>,
     pub ids: Vec<u64>,
-    pub age: Vec<Real>,
-    pub lifetime: Vec<Real>,
+    /// Birth and death times [s].
+    pub birth: Vec<Real>,
+    pub death: Vec<Real>,
     pub rng: [u64; 4],
     /// Accumulate mode: births owed; Poisson mode: time to the next birth [s].
     pub accumulator: Real,
@@ -78,8 +80,9 @@ pub struct ParticleSystem {
     spec: EmitterSpec,
     simulation: Simulation,
     ids: Vec<u64>,
-    age: Vec<Real>,
-    lifetime: Vec<Real>,
+    /// Birth time of each particle, and the time it dies (birth + lifetime) [s]: ages need no update per step.
+    birth: Vec<Real>,
+    death: Vec<Real>,
     /// Slots that touched a collider this substep with `die_on_collision`.
     doomed: Vec<bool>,
     rng: Rng,
@@ -109,8 +112,8 @@ impl ParticleSystem {
             spec,
             simulation,
             ids: Vec::new(),
-            age: Vec::new(),
-            lifetime: Vec::new(),
+            birth: Vec::new(),
+            death: Vec::new(),
             doomed: Vec::new(),
             rng,
             accumulator,
@@ -157,20 +160,31 @@ impl ParticleSystem {
         &self.ids
     }
 
-    pub fn ages(&self) -> &[Real] {
-        &self.age
+    /// Ages at the current time [s].
+    pub fn ages(&self) -> Vec<Real> {
+        let now = self.state().time;
+        self.birth.iter().map(|b| now - b).collect()
     }
 
-    pub fn lifetimes(&self) -> &[Real] {
-        &self.lifetime
+    /// Lifetimes drawn at birth [s] (death − birth, to rounding).
+    pub fn lifetimes(&self) -> Vec<Real> {
+        self.birth.iter().zip(&self.death).map(|(b, d)| d - b).collect()
     }
 
     /// Ids, ages, and the size and colour ramps at each particle's normalised age.
     pub fn attributes(&self) -> ParticleAttributes {
-        let life = |i: usize| if self.lifetime[i] > 0.0 { self.age[i] / self.lifetime[i] } else { 1.0 };
+        let age = self.ages();
+        let life = |i: usize| {
+            let lifetime = self.death[i] - self.birth[i];
+            if lifetime > 0.0 {
+                age[i] / lifetime
+            } else {
+                1.0
+            }
+        };
         ParticleAttributes {
             ids: self.ids.clone(),
-            age: self.age.clone(),
+            age: age.clone(),
             size: (0..self.len()).map(|i| self.spec.size.at(life(i))[0]).collect(),
             color: (0..self.len()).map(|i| self.spec.color.at(life(i))).collect(),
         }
@@ -187,7 +201,7 @@ impl ParticleSystem {
         if births.is_empty() {
             return;
         }
-        let Self { spec, rng, ids, age, lifetime, doomed, next_id, totals, .. } = self;
+        let Self { spec, rng, ids, birth, death, doomed, next_id, totals, .. } = self;
         let room = spec.max_particles.saturating_sub(ids.len());
         let kept = births.len().min(room);
         totals.dropped += (births.len() - kept) as u64;
@@ -196,8 +210,8 @@ impl ParticleSystem {
         for l in new_lifetimes {
             ids.push(*next_id);
             *next_id += 1;
-            age.push(0.0);
-            lifetime.push(l);
+            birth.push(t);
+            death.push(t + l);
             doomed.push(false);
         }
         let mass = spec.mass;
@@ -302,7 +316,7 @@ impl ParticleSystem {
                     if !c.is_inside(*x, 0.0) {
                         continue;
                     }
-                    collisions.push(ParticleEvent { position: *x, velocity: *v });
+                    let velocity = *v;
                     if spec.die_on_collision {
                         doomed[i] = true;
                     } else {
@@ -310,20 +324,16 @@ impl ParticleSystem {
                         let e = spec.restitution.unwrap_or(c.restitution);
                         c.respond(x, v, 0.0, mu, e, h);
                     }
+                    collisions.push(ParticleEvent { position: c.closest_point(*x), velocity });
                 }
             }
         });
     }
 
-    /// The phase `retire`: ages advance by `h`; the dead are recorded as events and removed.
-    pub fn retire(&mut self, h: Real) {
-        let mut dead = Vec::new();
-        for i in 0..self.len() {
-            self.age[i] += h;
-            if self.age[i] >= self.lifetime[i] || self.doomed[i] {
-                dead.push(i);
-            }
-        }
+    /// The phase `retire` at the end `t` of the substep: those with `t ≥ birth + lifetime` (or that died on a
+    /// collider) are recorded as events and removed.
+    pub fn retire(&mut self, t: Real) {
+        let dead: Vec<usize> = (0..self.len()).filter(|&i| t >= self.death[i] || self.doomed[i]).collect();
         self.remove(&dead);
     }
 
@@ -334,7 +344,7 @@ impl ParticleSystem {
             return;
         }
         self.totals.died += dead.len() as u64;
-        let Self { ids, age, lifetime, doomed, deaths, .. } = self;
+        let Self { ids, birth, death, doomed, deaths, .. } = self;
         self.simulation.modify_particles(|state, dynamics| {
             for &i in dead {
                 deaths.push(ParticleEvent { position: state.particle_x[i], velocity: state.particle_v[i] });
@@ -344,8 +354,8 @@ impl ParticleSystem {
                 state.particle_v.swap_remove(i);
                 dynamics.mass.swap_remove(i);
                 ids.swap_remove(i);
-                age.swap_remove(i);
-                lifetime.swap_remove(i);
+                birth.swap_remove(i);
+                death.swap_remove(i);
                 doomed.swap_remove(i);
             }
         });
@@ -353,7 +363,7 @@ impl ParticleSystem {
 
     /// `integrate`, `collide` and `retire` in one pass over the particles, when the integrator is symplectic
     /// Euler, the acceleration a constant `g` and the step `h` one integrator step: per particle
-    /// `v ← v + h g`, `x ← x + h v`, each collider's response, `age ← age + h`, in the order and with the
+    /// `v ← v + h g`, `x ← x + h v`, each collider's response, the death test, in the order and with the
     /// arithmetic of the separate phases (the results are bitwise the same), in parallel chunks for large
     /// systems. Returns `None` (nothing done) when it does not apply.
     pub fn run_fused(&mut self, t: Real, h: Real, colliders: &[PlaneCollider]) -> Option<StepReport> {
@@ -368,30 +378,36 @@ impl ParticleSystem {
         let g = simulation.system().as_particles().and_then(ParticleDynamics::constant_acceleration);
         let (true, Some(g)) = (fusable, g) else { return None };
         let spec = &self.spec;
-        let (age, lifetime) = (&mut self.age, &self.lifetime);
+        let death = &self.death;
+        let planes: Vec<(DVec3, Real)> = colliders.iter().map(|c| (c.normal, c.offset)).collect();
         let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>)> = Vec::new();
         self.simulation.modify_particles_in_pool(|state, _| {
-            let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], age: &mut [Real], lifetime: &[Real]| {
+            let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], death: &[Real]| {
                 let (mut dead, mut hits) = (Vec::new(), Vec::new());
-                for i in 0..x.len() {
-                    v[i] += step * g;
-                    x[i] += step * v[i];
+                for (i, ((x, v), &death)) in x.iter_mut().zip(v.iter_mut()).zip(death).enumerate() {
+                    let vi = *v + step * g;
+                    let xi = *x + step * vi;
+                    *v = vi;
+                    *x = xi;
+                    // `n·x − offset − 0 < 0` of `is_inside` is `n·x < offset`: the common case costs one test.
                     let mut doomed = false;
-                    for c in colliders {
-                        if !c.is_inside(x[i], 0.0) {
-                            continue;
-                        }
-                        hits.push(ParticleEvent { position: x[i], velocity: v[i] });
-                        if spec.die_on_collision {
-                            doomed = true;
-                        } else {
-                            let mu = spec.friction.unwrap_or(c.friction);
-                            let e = spec.restitution.unwrap_or(c.restitution);
-                            c.respond(&mut x[i], &mut v[i], 0.0, mu, e, h);
+                    if planes.iter().any(|&(n, o)| n.dot(xi) < o) {
+                        for c in colliders {
+                            if !c.is_inside(*x, 0.0) {
+                                continue;
+                            }
+                            let velocity = *v;
+                            if spec.die_on_collision {
+                                doomed = true;
+                            } else {
+                                let mu = spec.friction.unwrap_or(c.friction);
+                                let e = spec.restitution.unwrap_or(c.restitution);
+                                c.respond(x, v, 0.0, mu, e, h);
+                            }
+                            hits.push(ParticleEvent { position: c.closest_point(*x), velocity });
                         }
                     }
-                    age[i] += h;
-                    if age[i] >= lifetime[i] || doomed {
+                    if t >= death || doomed {
                         dead.push(offset + i);
                     }
                 }
@@ -403,12 +419,12 @@ impl ParticleSystem {
                     .particle_x
                     .par_chunks_mut(FUSED_CHUNK)
                     .zip(state.particle_v.par_chunks_mut(FUSED_CHUNK))
-                    .zip(age.par_chunks_mut(FUSED_CHUNK).zip(lifetime.par_chunks(FUSED_CHUNK)))
+                    .zip(death.par_chunks(FUSED_CHUNK))
                     .enumerate()
-                    .map(|(k, ((x, v), (a, l)))| kernel(k * FUSED_CHUNK, x, v, a, l))
+                    .map(|(k, ((x, v), d))| kernel(k * FUSED_CHUNK, x, v, d))
                     .collect();
             } else {
-                found.push(kernel(0, &mut state.particle_x, &mut state.particle_v, age, lifetime));
+                found.push(kernel(0, &mut state.particle_x, &mut state.particle_v, death));
             }
             state.time = t;
         });
@@ -429,8 +445,8 @@ impl ParticleSystem {
             simulation: self.simulation.checkpoint(),
             mass: self.simulation.system().particle_mass().map(<[Real]>::to_vec).unwrap_or_default(),
             ids: self.ids.clone(),
-            age: self.age.clone(),
-            lifetime: self.lifetime.clone(),
+            birth: self.birth.clone(),
+            death: self.death.clone(),
             rng: self.rng.state(),
             accumulator: self.accumulator,
             trail_accumulator: self.trail_accumulator,
@@ -443,7 +459,7 @@ impl ParticleSystem {
     /// Continues from a checkpoint of a system built from the same spec.
     pub fn restore(&mut self, c: &ParticleSystemCheckpoint) -> Result<(), crate::SimulationError> {
         let n = c.ids.len();
-        if [c.mass.len(), c.age.len(), c.lifetime.len(), c.simulation.state.particle_count()].iter().any(|&l| l != n) {
+        if [c.mass.len(), c.birth.len(), c.death.len(), c.simulation.state.particle_count()].iter().any(|&l| l != n) {
             return Err(crate::SimulationError::StateMismatch {
                 system: n,
                 state: c.simulation.state.particle_count(),
@@ -455,8 +471,8 @@ impl ParticleSystem {
         });
         self.simulation.restore(&c.simulation)?;
         self.ids.clone_from(&c.ids);
-        self.age.clone_from(&c.age);
-        self.lifetime.clone_from(&c.lifetime);
+        self.birth.clone_from(&c.birth);
+        self.death.clone_from(&c.death);
         self.doomed = vec![false; n];
         self.rng = Rng::from_state(c.rng);
         self.accumulator = c.accumulator;

@@ -143,7 +143,7 @@ fn lifetimes_speeds_and_cone_directions_follow_their_distributions() {
     p.emit(0.0, 1.0 / 60.0, None);
     let n = p.len();
     assert_eq!(n, 20_000);
-    let lifetimes = p.lifetimes().to_vec();
+    let lifetimes = p.lifetimes();
     let d = ks_statistic(lifetimes, |x| ((x - 1.5) / 1.0).clamp(0.0, 1.0));
     assert!(d < ks_critical(n), "lifetimes: D = {d}");
     let v = &p.state().particle_v;
@@ -188,7 +188,7 @@ fn ballistic_particles_follow_the_free_fall_recursions_of_every_integrator() {
         let (x0, v0) = (p.state().particle_x.clone(), p.state().particle_v.clone());
         for k in 1..=60 {
             p.integrate(k as Real * dt).unwrap();
-            p.retire(dt);
+            p.retire(k as Real * dt);
             let kf = k as Real;
             for i in 0..p.len() {
                 let expected = x0[i] + kf * dt * v0[i] + 0.5 * kf * (kf + offset) * dt * dt * G;
@@ -349,7 +349,7 @@ fn children_are_born_where_their_parents_die() {
         1,
     );
     twin.emit(0.0, dt, None);
-    let steps = (1..).find(|&k| (0..k).fold(0.0, |age: Real, _| age + dt) >= 0.5).unwrap();
+    let steps = (1..).find(|&k| k as Real / 60.0 >= 0.5).unwrap(); // the frame time reaches birth + lifetime
     let tau = steps as Real * dt;
     let places: Vec<DVec3> = twin.state().particle_v.iter().map(|&v0| v0 * tau + 0.5 * tau * tau * G).collect();
     // Children have no velocity and no field: they stay where a parent died, 7 at each place.
@@ -414,9 +414,55 @@ fn the_fused_symplectic_kernel_gives_the_phases_results_bit_for_bit() {
         }
         let p = &w.particle_systems()[0];
         assert!(p.len() > 16_000 && p.totals().died > 1000);
-        (p.ids().to_vec(), p.ages().to_vec(), p.state().state_hash())
+        (p.ids().to_vec(), p.ages(), p.state().state_hash())
     };
     let phases = run(false, 1);
     assert_eq!(phases, run(true, 1));
     assert_eq!(phases, run(true, 2));
+}
+
+#[test]
+fn keyframed_emitters_move_their_births_and_pass_on_their_velocity() {
+    // From x = 0 at t = 0 to x = 2 at t = 1: births at (2t, 0, 0) with v = 3 ŷ + 1.0 · (2, 0, 0).
+    let s = EmitterSpec {
+        rate: 60.0,
+        motion: vec![(0.0, DVec3::ZERO), (1.0, DVec3::new(2.0, 0.0, 0.0))],
+        inherit_velocity: 1.0,
+        velocity: VelocitySpec { speed: 3.0, ..spec().velocity },
+        ..spec()
+    };
+    let dt = 1.0 / 60.0;
+    let mut p = system(s, vec![], IntegratorKind::Midpoint, dt, 0, 1);
+    for k in 0..30 {
+        let t = k as Real * dt;
+        p.emit(t, dt, None);
+        let newest = p.len() - 1;
+        assert!((p.state().particle_x[newest] - DVec3::new(2.0 * t, 0.0, 0.0)).length() < 1e-12, "step {k}");
+        assert_eq!(p.state().particle_v[newest], DVec3::new(2.0, 3.0, 0.0));
+        p.integrate(t + dt).unwrap();
+        p.retire(t + dt);
+    }
+    assert_eq!(p.totals().born, 30);
+}
+
+#[test]
+fn radial_and_normal_directions_point_away_from_the_shape() {
+    let ring =
+        EmitterShape::Disc { center: DVec3::new(0.0, 1.0, 0.0), normal: DVec3::Y, radius: 2.0, inner_radius: 2.0 };
+    let sphere = EmitterShape::Sphere { center: DVec3::new(1.0, 0.0, 0.0), radius: 0.5, surface: true };
+    for (shape, direction) in [(ring, Direction::Radial), (sphere, Direction::Normal)] {
+        let center = shape.center();
+        let s = EmitterSpec {
+            burst: 500,
+            shape,
+            velocity: VelocitySpec { direction, speed: 1.0, ..spec().velocity },
+            ..spec()
+        };
+        let mut p = system(s, vec![], IntegratorKind::Rk4, 0.01, 0, 1);
+        p.emit(0.0, 0.01, None);
+        for (x, v) in p.state().particle_x.iter().zip(&p.state().particle_v) {
+            let away = (*x - center).normalize();
+            assert!((v.dot(away) - 1.0).abs() < 1e-12, "{direction:?}: v = {v}, away = {away}");
+        }
+    }
 }
