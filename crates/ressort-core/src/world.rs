@@ -315,12 +315,14 @@ impl World {
     /// The report of the current state (also valid for frame 0).
     pub fn report(&self, steps: StepReport) -> FrameReport {
         let state = self.simulation.state();
-        let min_height = state
-            .particle_x
+        // One plain loop per block of points (a comparison, not `f64::min`, so it vectorises).
+        let lowest =
+            |points: &[crate::math::DVec3]| points.iter().fold(Real::INFINITY, |m, x| if x.y < m { x.y } else { m });
+        let min_height = self
+            .particle_systems
             .iter()
-            .chain(self.particle_systems.iter().flat_map(|p| &p.state().particle_x))
-            .map(|x| x.y)
-            .fold(Real::INFINITY, Real::min);
+            .map(|p| lowest(&p.state().particle_x))
+            .fold(lowest(&state.particle_x), |a, b| if b < a { b } else { a });
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {
             for (&[i, j], rest) in object.springs.iter().zip(&object.rest_lengths) {

@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::build_particles::build_particle_systems;
 use crate::desc::{ClothDesc, PinDesc, SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
-use crate::grid::grid_vertex_positions;
+use crate::grid::{grid_axes, grid_vertex_positions};
 use crate::parse::ValidScene;
 
 /// Most frames a bake may have (the validator holds `duration × fps` to it too).
@@ -230,10 +230,17 @@ impl Assembly {
         pins.dedup();
         let damping = vec![cloth.spring_damping; springs.len()];
         self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
+        // Counter-clockwise seen from the side the grid's normal points to, so (b − a) × (c − a) ∥ n.
+        let (u, v, n) = grid_axes(grid.normal);
+        let right_handed = DVec3::from_array(u).cross(DVec3::from_array(v)).dot(DVec3::from_array(n)) > 0.0;
         let triangles = cells(1, 1)
             .flat_map(|(i, j)| {
                 let (a, b, c, d) = (index(i, j), index(i + 1, j), index(i, j + 1), index(i + 1, j + 1));
-                [[a, b, d], [a, d, c]]
+                if right_handed {
+                    [[a, b, d], [a, d, c]]
+                } else {
+                    [[a, d, b], [a, c, d]]
+                }
             })
             .collect();
         let mut object = WorldObject::points(&cloth.name, ObjectKind::Cloth, first, nx * ny);

@@ -537,3 +537,21 @@ fn a_cloth_on_an_incline_sticks_above_the_friction_angle_and_slides_below_it() {
         assert!((moved - 2.0 * exact).abs() < 0.1 * 2.0 * exact, "moved {moved} m");
     }
 }
+
+#[test]
+fn grid_triangles_face_the_way_the_grid_normal_points() {
+    for normal in ["[0.0, 1.0, 0.0]", "[0.0, -1.0, 0.0]", "[1.0, 0.0, 0.0]", "[0.0, 0.0, 1.0]", "[1.0, 2.0, -0.5]"] {
+        let w = world(&format!(
+            "format = 1\n[[cloth]]\nname = \"sheet\"\nmesh = {{ grid = {{ size = [1.0, 1.0], resolution = [4, 3], normal = {normal} }} }}\nareal_density = 0.1\nstretch_stiffness = 10.0\n"
+        ));
+        let n: Vec<f64> = normal.trim_matches(['[', ']']).split(',').map(|c| c.trim().parse().unwrap()).collect();
+        let n = DVec3::new(n[0], n[1], n[2]).normalize();
+        let x = &w.state().particle_x;
+        let triangles = &w.objects()[0].triangles;
+        assert_eq!(triangles.len(), 2 * 3 * 2);
+        for &[a, b, c] in triangles {
+            let face = (x[b] - x[a]).cross(x[c] - x[a]).normalize();
+            assert!((face - n).length() < 1e-12, "normal {normal}: face {face}");
+        }
+    }
+}

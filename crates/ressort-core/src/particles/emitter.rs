@@ -139,6 +139,11 @@ impl EmitterSpec {
         speed * direction + jitter
     }
 
+    /// Whether birth velocities use the shape's normal at the birth place.
+    pub fn needs_normal(&self) -> bool {
+        !matches!(self.velocity.direction, Direction::Fixed(_))
+    }
+
     /// A lifetime (one draw).
     pub fn sample_lifetime(&self, rng: &mut Rng) -> Real {
         (self.lifetime_mean + rng.symmetric(self.lifetime_spread)).max(0.0)

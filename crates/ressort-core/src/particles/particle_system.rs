@@ -251,7 +251,7 @@ impl ParticleSystem {
         let (translation, emitter_velocity) = spec.motion_at(t);
         let center = spec.shape.center() + translation;
         for _ in 0..count {
-            let mut place = spec.shape.sample(&mut self.rng);
+            let mut place = spec.shape.sample(&mut self.rng, spec.needs_normal());
             place.position += translation;
             let v = spec.sample_velocity(&place, center, &mut self.rng) + spec.inherit_velocity * emitter_velocity;
             births.push((place.position, v));
@@ -261,7 +261,7 @@ impl ParticleSystem {
     fn child_births(&mut self, event: ParentEvent, parent: &ParticleSystem, h: Real, births: &mut Vec<(DVec3, DVec3)>) {
         let spec = &self.spec;
         let mut born_at = |e: &ParticleEvent, rng: &mut Rng| {
-            let mut place = spec.shape.sample(rng);
+            let mut place = spec.shape.sample(rng, spec.needs_normal());
             place.position += e.position;
             let v = spec.sample_velocity(&place, e.position, rng) + spec.inherit_velocity * e.velocity;
             births.push((place.position, v));

@@ -48,10 +48,13 @@ impl EmitterShape {
         }
     }
 
-    /// A uniformly distributed birth place.
-    pub fn sample(&self, rng: &mut Rng) -> BirthPlace {
+    /// A uniformly distributed birth place. A point has no normal of its own: it gets a uniformly random
+    /// direction when `normal_needed` (two more draws), +y otherwise.
+    pub fn sample(&self, rng: &mut Rng, normal_needed: bool) -> BirthPlace {
         match self {
-            Self::Point(p) => BirthPlace { position: *p, normal: rng.unit_vector() },
+            Self::Point(p) => {
+                BirthPlace { position: *p, normal: if normal_needed { rng.unit_vector() } else { DVec3::Y } }
+            }
             Self::Sphere { center, radius, surface } => {
                 let direction = rng.unit_vector();
                 let r = if *surface { *radius } else { radius * rng.uniform().cbrt() };
@@ -136,7 +139,7 @@ mod tests {
 
     fn samples(shape: &EmitterShape, n: usize) -> Vec<BirthPlace> {
         let mut rng = Rng::seeded(11, 0);
-        (0..n).map(|_| shape.sample(&mut rng)).collect()
+        (0..n).map(|_| shape.sample(&mut rng, true)).collect()
     }
 
     #[test]
