@@ -11,6 +11,7 @@ use ressort_core::{
 use serde::{Deserialize, Serialize};
 
 use crate::build_particles::build_particle_systems;
+use crate::cloth_mesh::{load_cloth_mesh, lumped_masses, mesh_springs, ClothMesh};
 use crate::desc::{ClothDesc, PinDesc, SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::{grid_axes, grid_vertex_positions};
@@ -126,7 +127,7 @@ impl Assembly {
         first
     }
 
-    fn from_scene(desc: &SceneDesc) -> Self {
+    fn from_scene(desc: &SceneDesc, meshes: &[Option<ClothMesh>]) -> Self {
         let mut a = Self::default();
         for p in &desc.particles {
             let n = p.positions.len();
@@ -150,10 +151,42 @@ impl Assembly {
             object.rest_lengths = rest;
             a.objects.push(object);
         }
-        for cloth in &desc.cloth {
-            a.add_cloth(cloth);
+        for (cloth, mesh) in desc.cloth.iter().zip(meshes) {
+            match mesh {
+                Some(mesh) => a.add_mesh_cloth(cloth, mesh),
+                None => a.add_cloth(cloth),
+            }
         }
         a
+    }
+
+    /// A cloth from a triangle mesh (see [`crate::cloth_mesh`]): lumped masses, every edge a structural
+    /// spring (`stretch_stiffness`), every interior edge a bending spring between its opposite vertices
+    /// (`bend_stiffness`); `shear_stiffness` is for grids. Pins by index (checked when the mesh was loaded) and
+    /// by box.
+    fn add_mesh_cloth(&mut self, cloth: &ClothDesc, mesh: &ClothMesh) {
+        let mass = lumped_masses(&mesh.positions, &mesh.triangles, cloth.areal_density);
+        let first = self.add_points(&mesh.positions, None, mass);
+        let (structural, bending) = mesh_springs(&mesh.triangles);
+        let mut springs = Vec::new();
+        let mut stiffness = Vec::new();
+        for (family, k) in [(structural, cloth.stretch_stiffness), (bending, cloth.bend_stiffness)] {
+            if k > 0.0 {
+                stiffness.extend(std::iter::repeat_n(k, family.len()));
+                springs.extend(family);
+            }
+        }
+        let rest = initial_lengths(&mesh.positions, &springs);
+        let pins = pinned_vertices(&cloth.pins, &mesh.positions);
+        let damping = vec![cloth.spring_damping; springs.len()];
+        self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
+        let mut object = WorldObject::points(&cloth.name, ObjectKind::Cloth, first, mesh.positions.len());
+        object.springs = springs;
+        object.rest_lengths = rest;
+        object.triangles = mesh.triangles.clone();
+        object.thickness = cloth.thickness;
+        object.friction = Some(cloth.friction);
+        self.objects.push(object);
     }
 
     /// Springs with object-local indices from `first`, and pins (whose velocities are zeroed).
@@ -213,21 +246,7 @@ impl Assembly {
         family(&mut cells(2, 0).map(|(i, j)| [index(i, j), index(i + 2, j)]), cloth.bend_stiffness);
         family(&mut cells(0, 2).map(|(i, j)| [index(i, j), index(i, j + 2)]), cloth.bend_stiffness);
         let rest = initial_lengths(&positions, &springs);
-        let mut pins: Vec<usize> = Vec::new();
-        for pin in &cloth.pins {
-            match pin {
-                PinDesc::Index(i) => pins.push(*i as usize),
-                PinDesc::Box { min, max } => pins.extend(
-                    positions
-                        .iter()
-                        .enumerate()
-                        .filter(|(_, p)| (0..3).all(|c| min[c] <= p[c] && p[c] <= max[c]))
-                        .map(|(k, _)| k),
-                ),
-            }
-        }
-        pins.sort_unstable();
-        pins.dedup();
+        let pins = pinned_vertices(&cloth.pins, &positions);
         let damping = vec![cloth.spring_damping; springs.len()];
         self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
         // Counter-clockwise seen from the side the grid's normal points to, so (b − a) × (c − a) ∥ n.
@@ -266,6 +285,70 @@ impl Assembly {
     }
 }
 
+/// The vertices a cloth's pins hold: indices, and every vertex inside each box; sorted, once each.
+fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
+    let mut held: Vec<usize> = Vec::new();
+    for pin in pins {
+        match pin {
+            PinDesc::Index(i) => held.push(*i as usize),
+            PinDesc::Box { min, max } => held.extend(
+                positions
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, p)| (0..3).all(|c| min[c] <= p[c] && p[c] <= max[c]))
+                    .map(|(k, _)| k),
+            ),
+        }
+    }
+    held.sort_unstable();
+    held.dedup();
+    held
+}
+
+/// The meshes of the scene's file cloths (None for grids), loaded and checked; pin indices and boxes are
+/// checked against them.
+fn load_meshes(scene: &ValidScene) -> Result<Vec<Option<ClothMesh>>, SceneError> {
+    let mut meshes = Vec::new();
+    let mut issues = Vec::new();
+    for (i, cloth) in scene.desc.cloth.iter().enumerate() {
+        if cloth.mesh.file.is_none() {
+            meshes.push(None);
+            continue;
+        }
+        let issue = |path: String, message: String| SceneIssue { path, message, line: None, column: None };
+        match load_cloth_mesh(&scene.base_dir, &cloth.mesh) {
+            Ok(mesh) => {
+                let n = mesh.positions.len();
+                for (k, pin) in cloth.pins.iter().enumerate() {
+                    let path = format!("cloth[{i}].pins[{k}]");
+                    match pin {
+                        PinDesc::Index(p) if !(0..n as i64).contains(p) => issues.push(issue(
+                            path,
+                            format!("pin {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh)", n - 1),
+                        )),
+                        PinDesc::Box { .. }
+                            if pinned_vertices(std::slice::from_ref(pin), &mesh.positions).is_empty() =>
+                        {
+                            issues.push(issue(path, "the box holds no vertex of the mesh".into()))
+                        }
+                        _ => {}
+                    }
+                }
+                meshes.push(Some(mesh));
+            }
+            Err(message) => {
+                issues.push(issue(format!("cloth[{i}].mesh.file"), message));
+                meshes.push(None);
+            }
+        }
+    }
+    if issues.is_empty() {
+        Ok(meshes)
+    } else {
+        Err(SceneError { file: scene.file.clone(), issues })
+    }
+}
+
 /// Distance between the ends of each spring at `positions`.
 fn initial_lengths(positions: &[[f64; 3]], springs: &[[usize; 2]]) -> Vec<f64> {
     springs.iter().map(|&[i, j]| (DVec3::from_array(positions[j]) - DVec3::from_array(positions[i])).length()).collect()
@@ -275,7 +358,8 @@ fn initial_lengths(positions: &[[f64; 3]], springs: &[[usize; 2]]) -> Vec<f64> {
 pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, RunSettings), SceneError> {
     let settings = run_settings(scene, overrides)?;
     let desc = &scene.desc;
-    let assembly = Assembly::from_scene(desc);
+    let meshes = load_meshes(scene)?;
+    let assembly = Assembly::from_scene(desc, &meshes);
     let n = assembly.x.len();
     let internal = |message: String| override_error(&scene.file, "", message);
 

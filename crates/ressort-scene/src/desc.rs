@@ -274,21 +274,22 @@ pub struct ClothDesc {
     pub self_collision: bool,
 }
 
-/// `mesh = { grid = { … } }` (or `{ file = … }`, which comes with mesh files).
+/// `mesh = { grid = { … } }` or `mesh = { file = "flag.obj", scale, translate, rotate_deg }`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ClothMeshDesc {
     #[serde(default)]
     pub grid: Option<GridDesc>,
-    /// OBJ meshes: not supported yet.
+    /// An OBJ triangle mesh, relative to the scene file.
     #[serde(default)]
-    pub file: Option<IgnoredAny>,
+    pub file: Option<String>,
+    /// File meshes: `x ← R (scale · x) + translate`, R = Rz(γ) Ry(β) Rx(α) for rotate_deg = [α, β, γ].
     #[serde(default)]
-    pub scale: Option<IgnoredAny>,
+    pub scale: Option<f64>,
     #[serde(default)]
-    pub translate: Option<IgnoredAny>,
+    pub translate: Option<[f64; 3]>,
     #[serde(default)]
-    pub rotate_deg: Option<IgnoredAny>,
+    pub rotate_deg: Option<[f64; 3]>,
 }
 
 /// A rectangular grid of `resolution[0] × resolution[1]` vertices. Vertex (i, j) has index `j·nx + i`;

@@ -11,6 +11,7 @@
 pub mod bake;
 mod build;
 mod build_particles;
+pub mod cloth_mesh;
 mod desc;
 mod error;
 pub mod grid;

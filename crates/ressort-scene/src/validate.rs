@@ -78,9 +78,6 @@ const MAX_PARTICLES: i64 = 100_000_000;
 /// Most vertices a grid cloth may have (`resolution[0] × resolution[1]`).
 pub(crate) const MAX_GRID_VERTICES: i64 = 4_000_000;
 
-/// What a cloth mesh read from a file gets (every key of it: file, scale, translate, rotate_deg).
-const MESH_FILES: &str = "not supported yet: cloth meshes from files (OBJ) come later; use mesh = { grid = { ... } }";
-
 /// The words that name the vertices of a grid in the issues that depend on it (see [`depends_on_grid`]).
 const GRID_VERTICES: &str = " vertices of the ";
 
@@ -530,16 +527,28 @@ impl Checker {
             }
             _ => {}
         }
-        let file_keys = [
-            ("file", m.file.is_some()),
-            ("scale", m.scale.is_some()),
-            ("translate", m.translate.is_some()),
-            ("rotate_deg", m.rotate_deg.is_some()),
-        ];
-        for (key, present) in file_keys {
-            if present {
-                self.error(format!("{path}.{key}"), MESH_FILES);
+        if m.grid.is_some() {
+            for (key, present) in [
+                ("scale", m.scale.is_some()),
+                ("translate", m.translate.is_some()),
+                ("rotate_deg", m.rotate_deg.is_some()),
+            ] {
+                if present {
+                    self.error(
+                        format!("{path}.{key}"),
+                        format!("{key} applies to meshes from files; a grid is placed by its center and normal"),
+                    );
+                }
             }
+        }
+        if let Some(scale) = m.scale {
+            self.quantity(&format!("{path}.scale"), scale, Rule::Positive, "the scale");
+        }
+        if let Some(t) = &m.translate {
+            self.finite3(&format!("{path}.translate"), t, "the translation [m]");
+        }
+        if let Some(r) = &m.rotate_deg {
+            self.finite3(&format!("{path}.rotate_deg"), r, "the rotation [°]");
         }
         let grid = m.grid.as_ref()?;
         Some((grid, self.grid(&format!("{path}.grid"), grid)))

@@ -1,0 +1,134 @@
+//! Cloth from a triangle mesh file: vertices become point masses, every edge a structural spring, and
+//! every interior edge a bending spring between the two vertices opposite it (the usual mass–spring
+//! cloth on triangles, e.g. Bridson et al. 2003's "crossed" bending springs). Masses are lumped: each
+//! triangle gives a third of its area × areal density to each of its vertices.
+//!
+//! The mesh must be a surface a cloth can be: every triangle of non-zero area, every edge in at most two
+//! triangles (manifold), every vertex in some triangle; the errors name the triangle, edge or vertex.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glam::{DMat3, DVec3};
+
+use crate::desc::ClothMeshDesc;
+use crate::obj::read_obj;
+
+/// A mesh ready to become a cloth: placed vertices and triangles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClothMesh {
+    pub positions: Vec<[f64; 3]>,
+    pub triangles: Vec<[usize; 3]>,
+}
+
+/// Reads `desc.file` relative to `base_dir`, places it (`x ← R (scale · x) + translate`,
+/// `R = Rz(γ) Ry(β) Rx(α)`) and checks it.
+pub fn load_cloth_mesh(base_dir: &Path, desc: &ClothMeshDesc) -> Result<ClothMesh, String> {
+    let file = desc.file.as_deref().expect("a file mesh");
+    let mesh = read_obj(&base_dir.join(file)).map_err(|e| e.to_string())?;
+    let scale = desc.scale.unwrap_or(1.0);
+    let translate = DVec3::from_array(desc.translate.unwrap_or_default());
+    let [a, b, c] = desc.rotate_deg.unwrap_or_default().map(f64::to_radians);
+    let rotation = DMat3::from_rotation_z(c) * DMat3::from_rotation_y(b) * DMat3::from_rotation_x(a);
+    let positions: Vec<[f64; 3]> =
+        mesh.vertices.iter().map(|&v| (rotation * (scale * DVec3::from_array(v)) + translate).to_array()).collect();
+    check_surface(file, &positions, &mesh.triangles)?;
+    Ok(ClothMesh { positions, triangles: mesh.triangles })
+}
+
+fn check_surface(file: &str, x: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result<(), String> {
+    let p = |i: usize| DVec3::from_array(x[i]);
+    let extent = x.iter().fold(0.0_f64, |m, v| m.max(DVec3::from_array(*v).abs().max_element())).max(1e-300);
+    for (k, &[a, b, c]) in triangles.iter().enumerate() {
+        let area = 0.5 * (p(b) - p(a)).cross(p(c) - p(a)).length();
+        if area.is_nan() || area <= 1e-14 * extent * extent {
+            return Err(format!(
+                "{file}: triangle {k} (vertices {a}, {b}, {c}) has zero area; a cloth needs triangles of non-zero area"
+            ));
+        }
+    }
+    for (&[a, b], faces) in &edge_faces(triangles) {
+        if faces.len() > 2 {
+            return Err(format!(
+                "{file}: edge {a}–{b} is shared by {} triangles ({}); a cloth surface is manifold: at most 2 per edge",
+                faces.len(),
+                faces.iter().map(|f| f.to_string()).collect::<Vec<_>>().join(", ")
+            ));
+        }
+    }
+    let mut used = vec![false; x.len()];
+    triangles.iter().flatten().for_each(|&v| used[v] = true);
+    if let Some(v) = used.iter().position(|u| !u) {
+        return Err(format!("{file}: vertex {v} is in no triangle; every vertex of a cloth must belong to a face"));
+    }
+    Ok(())
+}
+
+/// The triangles around each edge `[low, high]`, in triangle order.
+fn edge_faces(triangles: &[[usize; 3]]) -> BTreeMap<[usize; 2], Vec<usize>> {
+    let mut edges: BTreeMap<[usize; 2], Vec<usize>> = BTreeMap::new();
+    for (k, &[a, b, c]) in triangles.iter().enumerate() {
+        for (i, j) in [(a, b), (b, c), (c, a)] {
+            edges.entry([i.min(j), i.max(j)]).or_default().push(k);
+        }
+    }
+    edges
+}
+
+/// Structural springs (every edge, in edge order) and bending springs (the opposite vertices of each interior
+/// edge), as vertex pairs.
+pub fn mesh_springs(triangles: &[[usize; 3]]) -> (Vec<[usize; 2]>, Vec<[usize; 2]>) {
+    let edges = edge_faces(triangles);
+    let opposite = |t: [usize; 3], [a, b]: [usize; 2]| t.into_iter().find(|&v| v != a && v != b).expect("a triangle");
+    let structural = edges.keys().copied().collect();
+    let bending = edges
+        .iter()
+        .filter(|(_, faces)| faces.len() == 2)
+        .map(|(&edge, faces)| {
+            let (c, d) = (opposite(triangles[faces[0]], edge), opposite(triangles[faces[1]], edge));
+            [c.min(d), c.max(d)]
+        })
+        .collect();
+    (structural, bending)
+}
+
+/// Lumped vertex masses: `ρ · area / 3` from each triangle.
+pub fn lumped_masses(x: &[[f64; 3]], triangles: &[[usize; 3]], areal_density: f64) -> Vec<f64> {
+    let mut mass = vec![0.0; x.len()];
+    let p = |i: usize| DVec3::from_array(x[i]);
+    for &[a, b, c] in triangles {
+        let share = areal_density * 0.5 * (p(b) - p(a)).cross(p(c) - p(a)).length() / 3.0;
+        for v in [a, b, c] {
+            mass[v] += share;
+        }
+    }
+    mass
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_square_of_two_triangles_has_five_edges_one_bend_and_its_mass_lumped_by_area() {
+        let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 0.0, 1.0]];
+        let t = [[0, 1, 2], [0, 2, 3]];
+        let (structural, bending) = mesh_springs(&t);
+        assert_eq!(structural, vec![[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]);
+        assert_eq!(bending, vec![[1, 3]]);
+        let m = lumped_masses(&x, &t, 0.3);
+        assert!((m.iter().sum::<f64>() - 0.3).abs() < 1e-15);
+        assert!((m[0] - 0.1).abs() < 1e-15 && (m[1] - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn degenerate_non_manifold_and_loose_meshes_are_refused_by_name() {
+        let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [2.0, 0.0, 0.0], [5.0, 5.0, 5.0]];
+        let err = check_surface("m.obj", &x, &[[0, 1, 4]]).unwrap_err();
+        assert!(err.contains("triangle 0") && err.contains("zero area"), "{err}");
+        let err = check_surface("m.obj", &x, &[[0, 1, 2], [0, 1, 3], [1, 0, 5]]).unwrap_err();
+        assert!(err.contains("edge 0–1 is shared by 3 triangles (0, 1, 2)"), "{err}");
+        let err = check_surface("m.obj", &x, &[[0, 1, 2]]).unwrap_err();
+        assert!(err.contains("vertex 3 is in no triangle"), "{err}");
+    }
+}
