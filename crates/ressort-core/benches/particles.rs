@@ -2,7 +2,7 @@
 //! 20,000 births/s, 2 s lives, ground bounce, symplectic Euler one step per frame, 300 frames.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use ressort_core::collide::PlaneCollider;
+use ressort_core::collide::Collider;
 use ressort_core::math::DVec3;
 use ressort_core::particles::{
     Direction, EmitterShape, EmitterSpec, ParticleDynamics, ParticleField, ParticleSystem, Ramp, RateMode, VelocitySpec,
@@ -46,8 +46,7 @@ fn fountain() -> World {
     let system = ParticleSystem::new("fountain".into(), spec, simulation, 1, 0);
     let empty = MechanicalSystem::new(Vec::new(), &[], Vec::new()).unwrap();
     let mechanical = Simulation::new(Box::new(empty), State::default(), kind, &options, dt, 1).unwrap();
-    let ground =
-        PlaneCollider { name: "ground".into(), normal: DVec3::Y, offset: 0.0, friction: 0.0, restitution: 0.5 };
+    let ground = Collider::plane("ground", DVec3::Y, 0.0, 0.0, 0.5);
     World::new(mechanical, Vec::new(), vec![ground], FrameSettings { fps: 60.0, substeps: 1 })
         .with_particle_systems(vec![system])
 }

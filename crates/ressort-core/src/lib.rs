@@ -29,8 +29,8 @@ mod world;
 pub use error::StepError;
 pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
 pub use integrate::{
-    build_integrator, ImplicitMethod, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind, StepLogEntry,
-    StepReport,
+    build_integrator, Contact, ImplicitMethod, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind,
+    StepLogEntry, StepReport,
 };
 pub use linear_system::{LinearSystem, LinearSystemError};
 pub use math::Real;

@@ -4,7 +4,7 @@
 
 use crate::error::StepError;
 use crate::integrate::{
-    build_integrator, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
+    build_integrator, Contact, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
 };
 use crate::math::Real;
 use crate::particles::ParticleDynamics;
@@ -292,6 +292,11 @@ impl Simulation {
         } else {
             self.integrator.state_changed();
         }
+    }
+
+    /// Resting contacts for the next steps (implicit Euler keeps them in its solve).
+    pub fn set_contacts(&mut self, contacts: &[Contact]) {
+        self.integrator.set_contacts(contacts);
     }
 
     /// Adds a step taken outside the integrator (a fused particle kernel) to the statistics.

@@ -13,9 +13,9 @@
 //! Particle systems have simulations of their own (their point count changes every substep); the same
 //! integrator and step size move them.
 
-use crate::collide::PlaneCollider;
+use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
-use crate::integrate::StepReport;
+use crate::integrate::{Contact, IntegratorKind, StepReport};
 use crate::math::Real;
 use crate::particles::{ParticleSystem, ParticleSystemCheckpoint};
 use crate::simulation::{Simulation, SimulationCheckpoint};
@@ -111,6 +111,12 @@ pub struct FrameReport {
     pub particles_alive: Vec<usize>,
 }
 
+/// A point this close to its collision distance counts as resting on the collider [m].
+const CONTACT_GAP: Real = 1e-6;
+
+/// Most passes over the colliders in one projection phase.
+const COLLISION_PASSES: usize = 8;
+
 /// Everything needed to continue a world bit for bit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WorldCheckpoint {
@@ -148,7 +154,7 @@ impl std::error::Error for WorldStepError {}
 pub struct World {
     simulation: Simulation,
     objects: Vec<WorldObject>,
-    colliders: Vec<PlaneCollider>,
+    colliders: Vec<Collider>,
     settings: FrameSettings,
     /// Per point: pinned, collision thickness and own friction (from its object).
     contact: ContactProperties,
@@ -169,7 +175,7 @@ impl World {
     pub fn new(
         simulation: Simulation,
         objects: Vec<WorldObject>,
-        colliders: Vec<PlaneCollider>,
+        colliders: Vec<Collider>,
         settings: FrameSettings,
     ) -> Self {
         let n = simulation.state().particle_count();
@@ -226,7 +232,7 @@ impl World {
         &self.objects
     }
 
-    pub fn colliders(&self) -> &[PlaneCollider] {
+    pub fn colliders(&self) -> &[Collider] {
         &self.colliders
     }
 
@@ -269,10 +275,17 @@ impl World {
                     false
                 });
             } else {
+                // Shapes other than planes push points out the way they came: keep where the step started.
+                if self.simulation.integrator_kind() == IntegratorKind::ImplicitEuler && !self.colliders.is_empty() {
+                    let contacts = self.resting_contacts();
+                    self.simulation.set_contacts(&contacts);
+                }
+                let curved = self.colliders.iter().any(|c| !matches!(c.shape, ColliderShape::Plane { .. }));
+                let start = curved.then(|| self.simulation.state().particle_x.clone());
                 let report =
                     self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
                 steps.merge(&report);
-                self.project_collisions(h);
+                self.project_collisions(start.as_deref(), h);
             }
             for k in 0..self.particle_systems.len() {
                 let (before, rest) = self.particle_systems.split_at_mut(k);
@@ -299,10 +312,44 @@ impl World {
         Ok(self.report(steps))
     }
 
-    fn project_collisions(&mut self, dt: Real) {
+    /// The points lying on a collider (within `CONTACT_GAP` of their thickness), with its normal there.
+    fn resting_contacts(&self) -> Vec<Contact> {
+        let state = self.simulation.state();
+        let mut contacts = Vec::new();
+        for (i, &x) in state.particle_x.iter().enumerate() {
+            if self.contact.pinned.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let thickness = self.contact.thickness.get(i).copied().unwrap_or(0.0);
+            for c in &self.colliders {
+                let (distance, normal) = c.shape.distance(x);
+                if distance - thickness <= CONTACT_GAP {
+                    let own = self.contact.friction.get(i).copied().flatten();
+                    let friction = own.map_or(c.friction, |own| (own * c.friction).sqrt());
+                    contacts.push(Contact { point: i, normal, friction });
+                }
+            }
+        }
+        contacts
+    }
+
+    /// Every collider's response, in passes over the colliders until a pass moves nothing (a point pushed
+    /// out of one collider into another, in the wedge where two meet, is taken out again), at most
+    /// `COLLISION_PASSES` passes.
+    fn project_collisions(&mut self, start: Option<&[crate::math::DVec3]>, dt: Real) {
         let (colliders, contact) = (&self.colliders, &self.contact);
         self.simulation.modify_state(|state, _| {
-            colliders.iter().fold(false, |touched, collider| collider.project(state, contact, dt) | touched)
+            let mut moved = false;
+            for _ in 0..COLLISION_PASSES {
+                let pass = colliders
+                    .iter()
+                    .fold(false, |touched, collider| collider.project(state, start, contact, dt) | touched);
+                moved |= pass;
+                if !pass || colliders.len() == 1 {
+                    break;
+                }
+            }
+            moved
         });
     }
 

@@ -19,6 +19,7 @@ use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use ressort_core::collide::{Collider, ColliderShape};
 use ressort_core::particles::{ParticleSystemCheckpoint, ParticleTotals};
 use ressort_core::{
     FrameReport, ObjectKind, SimulationCheckpoint, State, StepReport, World, WorldCheckpoint, WorldStepError,
@@ -167,7 +168,8 @@ pub struct ObjectEntry {
 }
 
 /// A static collider, for viewers and exporters: `kind` names the shape and decides which of the
-/// shape fields are present (`plane`: `normal`, `offset`).
+/// shape fields are present (`plane`: `normal`, `offset`; `sphere`: `center`, `radius`; `box`: `center`,
+/// `half_extents`, `rotation` (quaternion x, y, z, w); `capsule`: `a`, `b`, `radius`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ColliderEntry {
     pub name: String,
@@ -176,8 +178,57 @@ pub struct ColliderEntry {
     pub normal: Option<[f64; 3]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub offset: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub center: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub half_extents: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rotation: Option<[f64; 4]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a: Option<[f64; 3]>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b: Option<[f64; 3]>,
     pub friction: f64,
     pub restitution: f64,
+}
+
+impl ColliderEntry {
+    fn of(c: &Collider) -> Self {
+        let mut e = Self {
+            name: c.name.clone(),
+            kind: String::new(),
+            normal: None,
+            offset: None,
+            center: None,
+            radius: None,
+            half_extents: None,
+            rotation: None,
+            a: None,
+            b: None,
+            friction: c.friction,
+            restitution: c.restitution,
+        };
+        match &c.shape {
+            ColliderShape::Plane { normal, offset } => {
+                (e.kind, e.normal, e.offset) = ("plane".into(), Some(normal.to_array()), Some(*offset));
+            }
+            ColliderShape::Sphere { center, radius } => {
+                (e.kind, e.center, e.radius) = ("sphere".into(), Some(center.to_array()), Some(*radius));
+            }
+            ColliderShape::Box { center, half_extents, rotation } => {
+                e.kind = "box".into();
+                (e.center, e.half_extents) = (Some(center.to_array()), Some(half_extents.to_array()));
+                e.rotation = Some(rotation.to_array());
+            }
+            ColliderShape::Capsule { a, b, radius } => {
+                (e.kind, e.a, e.b, e.radius) =
+                    ("capsule".into(), Some(a.to_array()), Some(b.to_array()), Some(*radius));
+            }
+        }
+        e
+    }
 }
 
 /// Where the scene came from.
@@ -503,18 +554,7 @@ impl Baker {
             frames_planned: settings.frame_count + 1,
             settings,
             objects,
-            colliders: world
-                .colliders()
-                .iter()
-                .map(|c| ColliderEntry {
-                    name: c.name.clone(),
-                    kind: "plane".into(),
-                    normal: Some(c.normal.to_array()),
-                    offset: Some(c.offset),
-                    friction: c.friction,
-                    restitution: c.restitution,
-                })
-                .collect(),
+            colliders: world.colliders().iter().map(ColliderEntry::of).collect(),
             frames_complete: 0,
             status: "running".into(),
             failure: None,

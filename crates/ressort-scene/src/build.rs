@@ -1,8 +1,9 @@
 //! A validated scene becomes a `World`: objects concatenated into one mechanical system, forces and
 //! colliders, the integrator and its options. Command-line overrides apply here.
 
+use glam::DQuat;
 use glam::DVec3;
-use ressort_core::collide::PlaneCollider;
+use ressort_core::collide::{Collider, ColliderShape};
 use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{
     ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, MechanicalSystem,
@@ -12,7 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::build_particles::build_particle_systems;
 use crate::cloth_mesh::{load_cloth_mesh, lumped_masses, mesh_springs, ClothMesh};
-use crate::desc::{ClothDesc, PinDesc, SceneDesc, ShapeDesc};
+use crate::desc::{ClothDesc, ColliderDesc, PinDesc, SceneDesc, ShapeDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::{grid_axes, grid_vertex_positions};
 use crate::parse::ValidScene;
@@ -285,6 +286,41 @@ impl Assembly {
     }
 }
 
+/// A unit vector along a non-zero `v`, scaled by its largest component first so a huge (finite) vector does
+/// not overflow.
+pub(crate) fn unit(v: [f64; 3]) -> DVec3 {
+    let raw = DVec3::from_array(v);
+    let scaled = raw / raw.abs().max_element();
+    scaled / scaled.length()
+}
+
+/// The engine's collider for a validated `[[collider]]` (None for shapes that come later).
+fn collider(c: &ColliderDesc) -> Option<Collider> {
+    let shape = match &c.shape {
+        ShapeDesc::Plane(plane) => {
+            let raw = DVec3::from_array(plane.normal);
+            let scale = raw.abs().max_element();
+            let length = (raw / scale).length();
+            ColliderShape::Plane { normal: raw / scale / length, offset: plane.offset / scale / length }
+        }
+        ShapeDesc::Sphere(s) => ColliderShape::Sphere { center: DVec3::from_array(s.center), radius: s.radius },
+        ShapeDesc::Box(b) => {
+            let [x, y, z] = b.rotate_deg.map(f64::to_radians);
+            ColliderShape::Box {
+                center: DVec3::from_array(b.center),
+                half_extents: 0.5 * DVec3::from_array(b.size),
+                rotation: DQuat::from_rotation_z(z) * DQuat::from_rotation_y(y) * DQuat::from_rotation_x(x),
+            }
+        }
+        ShapeDesc::Capsule(k) => {
+            let (center, half) = (DVec3::from_array(k.center), 0.5 * k.height * unit(k.axis));
+            ColliderShape::Capsule { a: center - half, b: center + half, radius: k.radius }
+        }
+        ShapeDesc::Mesh(_) => return None,
+    };
+    Some(Collider { name: c.name.clone(), shape, friction: c.friction, restitution: c.restitution })
+}
+
 /// The vertices a cloth's pins hold: indices, and every vertex inside each box; sorted, once each.
 fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
     let mut held: Vec<usize> = Vec::new();
@@ -418,26 +454,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let state = State::new(assembly.x, assembly.v);
     let simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
         .map_err(|e| internal(e.to_string()))?;
-    let colliders = desc
-        .collider
-        .iter()
-        .filter_map(|c| match &c.shape {
-            ShapeDesc::Plane(plane) => {
-                // Scale by the largest component first so a huge (finite) normal does not overflow.
-                let raw = DVec3::from_array(plane.normal);
-                let scale = raw.abs().max_element();
-                let length = (raw / scale).length();
-                Some(PlaneCollider {
-                    name: c.name.clone(),
-                    normal: raw / scale / length,
-                    offset: plane.offset / scale / length,
-                    friction: c.friction,
-                    restitution: c.restitution,
-                })
-            }
-            _ => None,
-        })
-        .collect();
+    let colliders = desc.collider.iter().filter_map(collider).collect();
     let particle_systems = build_particle_systems(scene, &settings, kind, &options, threads)?;
     let world = World::new(
         simulation,

@@ -8,7 +8,7 @@ use ressort_core::particles::{
 };
 use ressort_core::{IntegratorKind, IntegratorOptions, Simulation, State};
 
-use crate::build::RunSettings;
+use crate::build::{unit, RunSettings};
 use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, RampDesc, SceneDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
@@ -21,12 +21,6 @@ fn ramp<const N: usize>(desc: &Option<RampDesc<N>>, default: [f64; N]) -> Ramp<N
         Some(RampDesc::Linear { start, end }) => Ramp::linear(*start, *end),
         Some(RampDesc::Keys(keys)) => Ramp::from_keys(keys.clone()).expect("validated key positions"),
     }
-}
-
-fn unit(v: [f64; 3]) -> DVec3 {
-    let raw = DVec3::from_array(v);
-    let scaled = raw / raw.abs().max_element();
-    scaled.normalize()
 }
 
 fn shape(scene: &ValidScene, path: &str, desc: Option<&EmitterShapeDesc>) -> Result<EmitterShape, SceneError> {

@@ -378,16 +378,53 @@ fn default_friction() -> f64 {
     0.5
 }
 
-/// Collider shapes. Only `plane` is supported in this version; the others are recognised so the
-/// validator can say they are not supported yet.
+/// Collider shapes: plane, sphere, box, capsule; `mesh` is recognised so the validator can say it is not
+/// supported yet.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ShapeDesc {
     Plane(PlaneDesc),
-    Sphere(IgnoredAny),
-    Box(IgnoredAny),
-    Capsule(IgnoredAny),
+    Sphere(SphereColliderDesc),
+    Box(BoxColliderDesc),
+    Capsule(CapsuleColliderDesc),
     Mesh(IgnoredAny),
+}
+
+/// A ball.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SphereColliderDesc {
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// [m], > 0.
+    pub radius: f64,
+}
+
+/// A box of edge lengths `size`, turned by `rotate_deg` (`R = Rz(γ) Ry(β) Rx(α)`) about its centre.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxColliderDesc {
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// [m], each > 0.
+    pub size: [f64; 3],
+    #[serde(default)]
+    pub rotate_deg: [f64; 3],
+}
+
+/// A segment of length `height` along `axis` through `center`, swept by a ball of `radius`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CapsuleColliderDesc {
+    #[serde(default)]
+    pub center: [f64; 3],
+    /// [m], > 0.
+    pub radius: f64,
+    /// Distance between the centres of the two end caps [m], ≥ 0.
+    pub height: f64,
+    /// Not zero; default y.
+    #[serde(default = "up")]
+    pub axis: [f64; 3],
 }
 
 /// The half-space `n·x ≥ offset` is outside the plane collider.

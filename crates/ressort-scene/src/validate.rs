@@ -666,7 +666,9 @@ impl Checker {
     }
 
     fn collider(&mut self, path: &str, c: &ColliderDesc) {
-        let shape = |name: &str| format!("not supported yet: collider shape `{name}` (comes with cloth); valid: plane");
+        let shape = |name: &str| {
+            format!("not supported yet: collider shape `{name}` (mesh colliders come later); valid: plane, sphere, box, capsule")
+        };
         match &c.shape {
             ShapeDesc::Plane(plane) => {
                 let npath = format!("{path}.shape.plane.normal");
@@ -681,9 +683,23 @@ impl Checker {
                 }
                 self.quantity(&format!("{path}.shape.plane.offset"), plane.offset, Rule::Finite, "the offset [m]");
             }
-            ShapeDesc::Sphere(_) => self.error(format!("{path}.shape"), shape("sphere")),
-            ShapeDesc::Box(_) => self.error(format!("{path}.shape"), shape("box")),
-            ShapeDesc::Capsule(_) => self.error(format!("{path}.shape"), shape("capsule")),
+            ShapeDesc::Sphere(b) => {
+                self.finite3(&format!("{path}.shape.sphere.center"), &b.center, "the centre [m]");
+                self.quantity(&format!("{path}.shape.sphere.radius"), b.radius, Rule::Positive, "the radius [m]");
+            }
+            ShapeDesc::Box(b) => {
+                self.finite3(&format!("{path}.shape.box.center"), &b.center, "the centre [m]");
+                for (k, &size) in b.size.iter().enumerate() {
+                    self.quantity(&format!("{path}.shape.box.size[{k}]"), size, Rule::Positive, "an edge length [m]");
+                }
+                self.finite3(&format!("{path}.shape.box.rotate_deg"), &b.rotate_deg, "the rotation [°]");
+            }
+            ShapeDesc::Capsule(c) => {
+                self.finite3(&format!("{path}.shape.capsule.center"), &c.center, "the centre [m]");
+                self.quantity(&format!("{path}.shape.capsule.radius"), c.radius, Rule::Positive, "the radius [m]");
+                self.quantity(&format!("{path}.shape.capsule.height"), c.height, Rule::NonNegative, "the height [m]");
+                self.direction(&format!("{path}.shape.capsule.axis"), &c.axis, "the axis");
+            }
             ShapeDesc::Mesh(_) => self.error(format!("{path}.shape"), shape("mesh")),
         }
         self.quantity(&format!("{path}.friction"), c.friction, Rule::NonNegative, "the friction coefficient");

@@ -555,3 +555,80 @@ fn grid_triangles_face_the_way_the_grid_normal_points() {
         }
     }
 }
+
+/// A cloth dropped over `shape` (a TOML collider shape) resting on the ground.
+fn drape_scene(integrator: &str, substeps: usize, shape: &str) -> String {
+    format!(
+        r#"format = 1
+[settings]
+fps = 60
+duration = 0.5
+integrator = "{integrator}"
+substeps = {substeps}
+[[cloth]]
+name = "sheet"
+mesh = {{ grid = {{ size = [0.6, 0.6], resolution = [10, 10], center = [0.02, 0.32, 0.01] }} }}
+areal_density = 0.2
+stretch_stiffness = 1000.0
+shear_stiffness = 200.0
+bend_stiffness = 20.0
+spring_damping = 0.5
+thickness = 0.005
+[[collider]]
+name = "obstacle"
+shape = {shape}
+friction = 0.3
+[[collider]]
+name = "ground"
+shape = {{ plane = {{ normal = [0.0, 1.0, 0.0], offset = 0.0 }} }}
+"#
+    )
+}
+
+#[test]
+fn a_cloth_draped_on_a_sphere_a_box_and_a_capsule_never_ends_a_frame_inside_them_under_any_integrator() {
+    let thickness = 0.005;
+    let shapes = [
+        "{ sphere = { center = [0.0, 0.1, 0.0], radius = 0.1 } }",
+        "{ box = { center = [0.0, 0.08, 0.0], size = [0.25, 0.16, 0.2], rotate_deg = [0.0, 30.0, 0.0] } }",
+        "{ capsule = { center = [0.0, 0.08, 0.0], radius = 0.06, height = 0.3, axis = [1.0, 0.0, 0.2] } }",
+    ];
+    for shape in shapes {
+        let probe = world(&drape_scene("implicit_euler", 1, shape));
+        let advice = probe.simulation().stability_advice().unwrap();
+        for kind in IntegratorKind::ALL {
+            let dt = match kind {
+                IntegratorKind::ImplicitEuler => 1.0 / 60.0,
+                _ => {
+                    0.5 * advice
+                        .max_stable_dt(kind)
+                        .unwrap_or(2.0 / advice.omega_max)
+                        .min(2.0 / advice.damping_rate_max)
+                }
+            };
+            let substeps = (1.0 / 60.0 / dt).ceil() as usize;
+            let mut w = world(&drape_scene(kind.name(), substeps, shape));
+            let mut touched = false;
+            for frame in 1..=30 {
+                step(&mut w);
+                for c in w.colliders() {
+                    let closest =
+                        w.state().particle_x.iter().map(|&x| c.shape.distance(x).0).fold(f64::INFINITY, f64::min);
+                    assert!(
+                        closest >= thickness - 1e-9,
+                        "{kind} on {shape}, frame {frame}: a vertex {closest} m from {}",
+                        c.name
+                    );
+                    touched |= c.name == "obstacle" && closest < thickness + 1e-6;
+                }
+            }
+            assert!(touched, "{kind} on {shape}: the cloth never reached the obstacle");
+            if kind == IntegratorKind::ImplicitEuler {
+                // Resting contacts are kept in the solve: the cloth slides over edges instead of being pushed
+                // back out around them every step, which would leave it stretched across them.
+                let stretch = step(&mut w).max_stretch.unwrap();
+                assert!(stretch < 1.3, "{shape}: springs stretched {stretch}× at rest");
+            }
+        }
+    }
+}

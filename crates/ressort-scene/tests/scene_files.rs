@@ -7,6 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
+use ressort_core::collide::ColliderShape;
 use ressort_scene::grid::grid_vertex_positions;
 use ressort_scene::{
     build_world, load_scene_file, load_scene_str, Overrides, PinDesc, SceneError, SceneFormat, ShapeDesc,
@@ -577,8 +578,8 @@ fn a_huge_plane_normal_is_normalised_without_overflow() {
     let scene = load_scene_file(&path).unwrap_or_else(|e| panic!("{e}"));
     assert!(matches!(&scene.desc.collider[0].shape, ShapeDesc::Plane(p) if p.normal == [0.0, 1e308, 0.0]));
     let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(world.colliders()[0].normal.to_array(), [0.0, 1.0, 0.0]);
-    assert_eq!(world.colliders()[0].offset, 0.0);
+    let ColliderShape::Plane { normal, offset } = world.colliders()[0].shape else { panic!("a plane") };
+    assert_eq!((normal.to_array(), offset), ([0.0, 1.0, 0.0], 0.0));
     let mut lowest = f64::INFINITY;
     for _ in 0..settings.frame_count {
         lowest = lowest.min(world.step_frame().unwrap_or_else(|e| panic!("{e:?}")).min_height);

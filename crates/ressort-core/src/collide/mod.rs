@@ -1,5 +1,7 @@
 //! Collision response against static colliders, applied between integrator steps (the `project` phase).
 
-mod plane;
+mod collider;
+mod shape;
 
-pub use plane::PlaneCollider;
+pub use collider::Collider;
+pub use shape::ColliderShape;

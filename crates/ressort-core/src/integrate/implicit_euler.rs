@@ -24,7 +24,7 @@
 
 use ressort_sparse::{solve_cg, BlockCholesky, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter};
 
-use super::{ImplicitMethod, Integrator, IntegratorOptions, LinearSolverKind, ProjectiveSolver, StepReport};
+use super::{Contact, ImplicitMethod, Integrator, IntegratorOptions, LinearSolverKind, ProjectiveSolver, StepReport};
 use crate::dense::{DenseLu, DenseMatrix};
 use crate::error::StepError;
 use crate::force_model::{ForceJacobian, JacobianMode};
@@ -46,6 +46,8 @@ pub struct ImplicitEuler {
     linear: Option<(Real, DenseLu)>,
     /// A warm start restored from a checkpoint, used by the next mechanical step.
     restored_warm_start: Option<Vec<DVec3>>,
+    /// Resting contacts of the next step (see [`Integrator::set_contacts`]).
+    contacts: Vec<Contact>,
 }
 
 struct MechanicalScratch {
@@ -53,6 +55,10 @@ struct MechanicalScratch {
     matrix: BlockMatrix,
     preconditioner: BlockJacobi,
     filter: Filter,
+    /// The pins alone; `filter` adds this step's contacts to it.
+    pin_filter: Filter,
+    /// Whether `filter` holds contacts (and must be rebuilt from `pin_filter`).
+    filter_has_contacts: bool,
     workspace: CgWorkspace,
     cholesky: Option<BlockCholesky>,
     force: Vec<DVec3>,
@@ -72,6 +78,7 @@ impl ImplicitEuler {
             mechanical: None,
             linear: None,
             restored_warm_start: None,
+            contacts: Vec::new(),
         }
     }
 
@@ -127,7 +134,9 @@ impl ImplicitEuler {
                 jacobian: system.new_jacobian(JacobianMode::Definite),
                 matrix: BlockMatrix::zeros(system.pattern().clone()),
                 preconditioner: BlockJacobi::default(),
+                pin_filter: filter.clone(),
                 filter,
+                filter_has_contacts: false,
                 workspace: CgWorkspace::default(),
                 cholesky: None,
                 force: vec![DVec3::ZERO; n],
@@ -141,6 +150,27 @@ impl ImplicitEuler {
         }
         system.total_forces(state, &mut scratch.force);
         system.assemble_jacobian(state, &mut scratch.jacobian);
+        // Resting contacts (not moving away, pushed into the collider) keep Δv·n = 0: the point slides on
+        // the surface during the solve instead of being pushed back out after it.
+        // Their friction acts after the solve (below).
+        let mut resting: Vec<(Contact, Real)> = Vec::new();
+        if scratch.filter_has_contacts || !self.contacts.is_empty() {
+            scratch.filter.clone_from(&scratch.pin_filter);
+            scratch.filter_has_contacts = false;
+            for c in &self.contacts {
+                if c.point >= n || system.is_pinned(c.point) {
+                    continue;
+                }
+                let (v, f) = (state.particle_v[c.point], scratch.force[c.point]);
+                if v.dot(c.normal) <= 0.0 && f.dot(c.normal) < 0.0 {
+                    scratch.filter.constrain_to_plane(c.point, c.normal);
+                    let warm = scratch.dv[c.point];
+                    scratch.dv[c.point] = warm - warm.dot(c.normal) * c.normal;
+                    scratch.filter_has_contacts = true;
+                    resting.push((*c, 0.0));
+                }
+            }
+        }
 
         // A = M + Δt D + Δt² K
         scratch.matrix.set_linear_combination(dt, &scratch.jacobian.damping, dt * dt, &scratch.jacobian.stiffness);
@@ -185,11 +215,33 @@ impl ImplicitEuler {
         };
 
         for i in 0..n {
-            if system.is_pinned(i) {
-                continue;
+            if !system.is_pinned(i) {
+                state.particle_v[i] += scratch.dv[i];
             }
-            state.particle_v[i] += scratch.dv[i];
-            state.particle_x[i] += dt * state.particle_v[i];
+        }
+        // Coulomb friction on resting contacts, with the impulse the constraint applied in the solve,
+        // `J = (A Δv − b)·n` (Baraff & Witkin 1998, §5.3: what the filter removed from the residual): the
+        // tangential velocity loses at most μ J / m, and stops when that is enough (static friction); the
+        // normal velocity (≤ 0: the constraint kept it) is removed.
+        if !resting.is_empty() {
+            ressort_sparse::LinearOperator::apply(&scratch.matrix, &scratch.dv, &mut scratch.kv);
+            for (c, impulse) in &mut resting {
+                *impulse = ((scratch.kv[c.point] - scratch.rhs[c.point]).dot(c.normal)).max(0.0);
+            }
+        }
+        for (c, impulse) in &resting {
+            let v = state.particle_v[c.point];
+            let vt = v - v.dot(c.normal) * c.normal;
+            let speed = vt.length();
+            let budget = c.friction * impulse / masses[c.point];
+            let keep = if speed > 0.0 { (1.0 - budget / speed).max(0.0) } else { 0.0 };
+            // The contact is inelastic: what is left of the approaching normal velocity goes too.
+            state.particle_v[c.point] = keep * vt;
+        }
+        for i in 0..n {
+            if !system.is_pinned(i) {
+                state.particle_x[i] += dt * state.particle_v[i];
+            }
         }
         state.time += dt;
         Ok(StepReport {
@@ -231,6 +283,11 @@ impl Integrator for ImplicitEuler {
                      U' = AU + b"
                 .into(),
         })
+    }
+
+    fn set_contacts(&mut self, contacts: &[Contact]) {
+        self.contacts.clear();
+        self.contacts.extend_from_slice(contacts);
     }
 
     fn reset(&mut self) {

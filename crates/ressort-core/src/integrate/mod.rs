@@ -82,6 +82,15 @@ pub struct StepLogEntry {
     pub accepted: bool,
 }
 
+/// A point resting on a collider: its index, the collider's outward unit normal there and the Coulomb
+/// coefficient of the pair.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    pub point: usize,
+    pub normal: crate::math::DVec3,
+    pub friction: Real,
+}
+
 /// A time integrator.
 ///
 /// An instance serves one system: it may cache what it learned of it (implicit Euler's factorisation and
@@ -105,6 +114,11 @@ pub trait Integrator: Send + Sync {
     /// The state was changed outside the integrator (collision response) but its layout was not: drop
     /// what was derived from the old state (Dormand–Prince's first stage), keep the step size.
     fn state_changed(&mut self) {}
+
+    /// Resting contacts for the next step: point `i` lies on a collider whose outward normal there is `n`.
+    /// Implicit Euler keeps such a point's normal velocity in its solve (Baraff–Witkin constraint
+    /// filtering); the other schemes leave contacts to the collision phase.
+    fn set_contacts(&mut self, _contacts: &[Contact]) {}
 
     /// What the integrator carries from one call to the next (step size, warm start), as numbers, so a
     /// resumed run continues bit for bit like an uninterrupted one.

@@ -16,7 +16,7 @@
 use super::dynamics::ParticleDynamics;
 use super::emitter::{EmitterSpec, ParentEvent, RateMode};
 use super::rng::Rng;
-use crate::collide::PlaneCollider;
+use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
 use crate::integrate::{IntegratorKind, StepReport};
 use crate::math::{DVec3, Real};
@@ -304,7 +304,7 @@ impl ParticleSystem {
     }
 
     /// The phase `collide`: every collider's response after a step of `h` (or death on contact).
-    pub fn collide(&mut self, colliders: &[PlaneCollider], h: Real) {
+    pub fn collide(&mut self, colliders: &[Collider], h: Real) {
         self.collisions.clear();
         if colliders.is_empty() || self.is_empty() {
             return;
@@ -366,7 +366,7 @@ impl ParticleSystem {
     /// `v ← v + h g`, `x ← x + h v`, each collider's response, the death test, in the order and with the
     /// arithmetic of the separate phases (the results are bitwise the same), in parallel chunks for large
     /// systems. Returns `None` (nothing done) when it does not apply.
-    pub fn run_fused(&mut self, t: Real, h: Real, colliders: &[PlaneCollider]) -> Option<StepReport> {
+    pub fn run_fused(&mut self, t: Real, h: Real, colliders: &[Collider]) -> Option<StepReport> {
         let simulation = &self.simulation;
         // The integrator's step is what is left to `t` (the simulation lands on `t` exactly), as in `advance_to`.
         let step = t - simulation.state().time;
@@ -379,7 +379,15 @@ impl ParticleSystem {
         let (true, Some(g)) = (fusable, g) else { return None };
         let spec = &self.spec;
         let death = &self.death;
-        let planes: Vec<(DVec3, Real)> = colliders.iter().map(|c| (c.normal, c.offset)).collect();
+        // Planes are tested inline; a particle near any other shape takes the general path.
+        let planes: Vec<(DVec3, Real)> = colliders
+            .iter()
+            .filter_map(|c| match c.shape {
+                ColliderShape::Plane { normal, offset } => Some((normal, offset)),
+                _ => None,
+            })
+            .collect();
+        let others = planes.len() < colliders.len();
         let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>)> = Vec::new();
         self.simulation.modify_particles_in_pool(|state, _| {
             let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], death: &[Real]| {
@@ -391,7 +399,7 @@ impl ParticleSystem {
                     *x = xi;
                     // `n·x − offset − 0 < 0` of `is_inside` is `n·x < offset`: the common case costs one test.
                     let mut doomed = false;
-                    if planes.iter().any(|&(n, o)| n.dot(xi) < o) {
+                    if others || planes.iter().any(|&(n, o)| n.dot(xi) < o) {
                         for c in colliders {
                             if !c.is_inside(*x, 0.0) {
                                 continue;

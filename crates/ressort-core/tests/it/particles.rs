@@ -2,7 +2,7 @@
 //! lecture's free-fall recursions for every integrator, restitution, capacity, hierarchy, determinism
 //! and adaptive restarts when the particle count changes.
 
-use ressort_core::collide::PlaneCollider;
+use ressort_core::collide::Collider;
 use ressort_core::math::{DVec3, Real};
 use ressort_core::particles::{
     CurlNoise, Direction, EmitterShape, EmitterSpec, ParentEvent, ParentLink, ParticleDynamics, ParticleField,
@@ -56,7 +56,7 @@ fn system(
     ParticleSystem::new("p".into(), spec, simulation, seed, 0)
 }
 
-fn world(systems: Vec<ParticleSystem>, colliders: Vec<PlaneCollider>, fps: Real, substeps: usize) -> World {
+fn world(systems: Vec<ParticleSystem>, colliders: Vec<Collider>, fps: Real, substeps: usize) -> World {
     let empty = MechanicalSystem::new(Vec::new(), &[], Vec::new()).unwrap();
     let options = IntegratorOptions::default();
     let dt = 1.0 / (fps * substeps as Real);
@@ -65,8 +65,8 @@ fn world(systems: Vec<ParticleSystem>, colliders: Vec<PlaneCollider>, fps: Real,
     World::new(simulation, Vec::new(), colliders, FrameSettings { fps, substeps }).with_particle_systems(systems)
 }
 
-fn ground(restitution: Real) -> PlaneCollider {
-    PlaneCollider { name: "ground".into(), normal: DVec3::Y, offset: 0.0, friction: 0.0, restitution }
+fn ground(restitution: Real) -> Collider {
+    Collider::plane("ground", DVec3::Y, 0.0, 0.0, restitution)
 }
 
 /// Kolmogorov–Smirnov statistic of `samples` against the CDF `cdf`.

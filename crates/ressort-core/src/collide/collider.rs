@@ -1,0 +1,221 @@
+//! A static collider (any [`ColliderShape`]) with restitution and Coulomb friction.
+//!
+//! Applied after each integrator call (contacts are frozen during the call, which keeps the right-hand
+//! side smooth across Runge–Kutta stages). For a point that ended inside, with `φ` the shape's signed
+//! distance minus the point's collision thickness and `n` the shape's outward normal there:
+//!
+//! Its friction is the collider's, or `sqrt(μ_point · μ_collider)` when the point's object has a
+//! coefficient of its own.
+//!
+//! ```text
+//! x ← x − φ n                                 projected onto the surface
+//! v_n = v·n < 0:  v ← v_t + (−e v_n) n        restitution e on the approaching normal velocity
+//!                 v_t ← v_t · max(0, 1 − μ (1 + e)|v_n| / |v_t|)
+//! ```
+//! The friction line is Coulomb's law for the impulse `(1 + e) m |v_n|` of the normal response: it removes
+//! at most `μ` times that impulse from the tangential momentum, and sticks the point when that is enough.
+//! The slide of the step that friction removed from the velocity is taken back from the position too,
+//! `x ← x − Δt (1 − keep) v_t`, so static friction holds a point in place at any step size.
+
+use super::shape::ColliderShape;
+use crate::math::{DVec3, Real};
+use crate::state::State;
+use crate::world::ContactProperties;
+
+/// A static collider.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Collider {
+    pub name: String,
+    pub shape: ColliderShape,
+    /// Coulomb coefficient μ ≥ 0.
+    pub friction: Real,
+    /// Restitution e ∈ [0, 1].
+    pub restitution: Real,
+}
+
+/// Steps of the push-out along the approach normal (each closes the remaining gap; convex shapes converge
+/// in a few).
+const APPROACH_ITERATIONS: usize = 8;
+
+impl Collider {
+    /// A plane `n·x = offset` (unit `normal`) with the given coefficients.
+    pub fn plane(name: &str, normal: DVec3, offset: Real, friction: Real, restitution: Real) -> Self {
+        Self { name: name.into(), shape: ColliderShape::Plane { normal, offset }, friction, restitution }
+    }
+
+    /// Pushes every free point that is inside (closer than its thickness) back to the surface and applies
+    /// the velocity response, after a step of `dt`. Returns whether any point was touched.
+    /// `start` holds the points' positions at the start of the step, when known: a point that entered a
+    /// curved or cornered shape is pushed back out the way it came (see [`Collider::respond_from`]).
+    pub fn project(&self, state: &mut State, start: Option<&[DVec3]>, contact: &ContactProperties, dt: Real) -> bool {
+        let mut touched = false;
+        for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
+            if contact.pinned.get(i).copied().unwrap_or(false) {
+                continue;
+            }
+            let thickness = contact.thickness.get(i).copied().unwrap_or(0.0);
+            let mu =
+                contact.friction.get(i).copied().flatten().map_or(self.friction, |own| (own * self.friction).sqrt());
+            let from = start.and_then(|s| s.get(i).copied());
+            touched |= self.respond_from(x, v, from, thickness, mu, self.restitution, dt);
+        }
+        touched
+    }
+
+    /// The point of the surface nearest to `x`.
+    pub fn closest_point(&self, x: DVec3) -> DVec3 {
+        self.shape.closest_point(x)
+    }
+
+    /// Whether a point at `x` is inside (closer to the surface than `thickness`).
+    pub fn is_inside(&self, x: DVec3, thickness: Real) -> bool {
+        self.shape.distance(x).0 - thickness < 0.0
+    }
+
+    /// The response of one point with friction `mu` and restitution `e` (the formulas above). Returns
+    /// whether the point was inside.
+    pub fn respond(&self, x: &mut DVec3, v: &mut DVec3, thickness: Real, mu: Real, e: Real, dt: Real) -> bool {
+        self.respond_from(x, v, None, thickness, mu, e, dt)
+    }
+
+    /// [`Collider::respond`] for a point that was at `from` at the start of the step. When `from` was outside,
+    /// the point leaves along the normal `n₀` there (the face, edge or corner it came through), to the first
+    /// distance `thickness` along `n₀`: `x ← x + t n₀` with `t ← t + (thickness − φ(x + t n₀))` from
+    /// `t = thickness − φ(x)` (monotone for convex shapes, since `∇φ·n₀ ≤ 1`). The nearest face of a deep
+    /// point can be another one, which would move it around a corner and stretch the cloth there. Planes need
+    /// no `from` (their normal is the same everywhere).
+    #[allow(clippy::too_many_arguments)]
+    pub fn respond_from(
+        &self,
+        x: &mut DVec3,
+        v: &mut DVec3,
+        from: Option<DVec3>,
+        thickness: Real,
+        mu: Real,
+        e: Real,
+        dt: Real,
+    ) -> bool {
+        let (distance, mut n) = self.shape.distance(*x);
+        let phi = distance - thickness;
+        if phi >= 0.0 {
+            return false;
+        }
+        let approach = match (&self.shape, from) {
+            (ColliderShape::Plane { .. }, _) | (_, None) => None,
+            (_, Some(from)) => {
+                let (d0, n0) = self.shape.distance(from);
+                (d0 >= thickness).then_some(n0)
+            }
+        };
+        match approach {
+            Some(n0) => {
+                let mut t = -phi;
+                for _ in 0..APPROACH_ITERATIONS {
+                    let gap = thickness - self.shape.distance(*x + t * n0).0;
+                    if gap <= 0.0 {
+                        break;
+                    }
+                    t += gap;
+                }
+                *x += t * n0;
+                n = n0;
+            }
+            None => *x -= phi * n,
+        }
+        let vn = v.dot(n);
+        if vn < 0.0 {
+            let vt = *v - vn * n;
+            let speed_t = vt.length();
+            let keep = if speed_t > 0.0 { (1.0 - mu * (1.0 + e) * (-vn) / speed_t).max(0.0) } else { 0.0 };
+            // The step moved the point by dt·v_t along the surface; friction takes back the part of that
+            // slide it removes from the velocity, so a stuck point does not creep by g sin θ dt² per step.
+            *x -= dt * (1.0 - keep) * vt;
+            *v = vt * keep - e * vn * n;
+        }
+        true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ground(friction: Real, restitution: Real) -> Collider {
+        Collider::plane("ground", DVec3::Y, 0.0, friction, restitution)
+    }
+
+    #[test]
+    fn a_point_that_entered_a_box_through_its_top_leaves_through_the_top() {
+        // Moved 0.3 down into a 1 m box (top at y = 0.5) near the edge x = 0.5: the nearest face is the side,
+        // but it came from above.
+        let b = Collider {
+            name: "box".into(),
+            shape: ColliderShape::Box {
+                center: DVec3::ZERO,
+                half_extents: DVec3::splat(0.5),
+                rotation: glam::DQuat::IDENTITY,
+            },
+            friction: 0.0,
+            restitution: 0.0,
+        };
+        let from = DVec3::new(0.45, 0.6, 0.0);
+        let (mut x, mut v) = (DVec3::new(0.45, 0.2, 0.0), DVec3::new(0.0, -4.0, 0.0));
+        assert!(b.respond_from(&mut x, &mut v, Some(from), 0.01, 0.0, 0.0, 0.1));
+        assert!((x - DVec3::new(0.45, 0.51, 0.0)).length() < 1e-12, "{x}");
+        assert_eq!(v, DVec3::ZERO);
+        let (mut x, mut v) = (DVec3::new(0.45, 0.2, 0.0), DVec3::new(0.0, -4.0, 0.0));
+        b.respond(&mut x, &mut v, 0.01, 0.0, 0.0, 0.1);
+        assert!((x - DVec3::new(0.51, 0.2, 0.0)).length() < 1e-12, "without the start: the nearest face, {x}");
+    }
+
+    fn free(n: usize) -> ContactProperties {
+        ContactProperties { pinned: vec![false; n], thickness: vec![0.0; n], friction: vec![None; n] }
+    }
+
+    #[test]
+    fn a_point_inside_is_projected_and_bounces_with_restitution() {
+        let mut s = State::new(vec![DVec3::new(0.0, -0.1, 0.0)], vec![DVec3::new(0.0, -2.0, 0.0)]);
+        assert!(ground(0.0, 0.5).project(&mut s, None, &free(1), 0.0));
+        assert_eq!(s.particle_x[0], DVec3::ZERO);
+        assert_eq!(s.particle_v[0], DVec3::new(0.0, 1.0, 0.0));
+    }
+
+    #[test]
+    fn friction_removes_at_most_mu_times_the_normal_impulse_and_sticks_below_it() {
+        let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(3.0, -1.0, 0.0)]);
+        ground(0.5, 0.0).project(&mut s, None, &free(1), 0.0);
+        assert!((s.particle_v[0] - DVec3::new(2.5, 0.0, 0.0)).length() < 1e-15);
+        let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(0.3, -1.0, 0.0)]);
+        ground(0.5, 0.0).project(&mut s, None, &free(1), 0.0);
+        assert_eq!(s.particle_v[0], DVec3::ZERO);
+    }
+
+    #[test]
+    fn points_outside_and_pinned_points_are_left_alone() {
+        let mut s = State::new(vec![DVec3::new(0.0, 0.1, 0.0), DVec3::new(0.0, -1.0, 0.0)], vec![DVec3::NEG_Y; 2]);
+        let before = s.clone();
+        let mut contact = free(2);
+        contact.pinned[1] = true;
+        assert!(!ground(0.5, 0.5).project(&mut s, None, &contact, 0.0));
+        assert_eq!(s, before);
+    }
+
+    #[test]
+    fn thickness_keeps_points_off_the_surface_and_own_friction_is_mixed() {
+        let mut s = State::new(vec![DVec3::new(0.0, 0.001, 0.0)], vec![DVec3::new(1.0, -1.0, 0.0)]);
+        let contact = ContactProperties { pinned: vec![false], thickness: vec![0.002], friction: vec![Some(0.25)] };
+        assert!(ground(1.0, 0.0).project(&mut s, None, &contact, 0.0));
+        assert_eq!(s.particle_x[0].y, 0.002);
+        // μ = sqrt(0.25 · 1.0) = 0.5: the tangential speed loses 0.5 · |v_n| = 0.5.
+        assert!((s.particle_v[0] - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
+    }
+
+    #[test]
+    fn a_stuck_point_gives_back_the_slide_of_the_step() {
+        // Slid 0.01 m during a step of 0.01 s at 1 m/s; friction stops it: the slide is undone.
+        let mut s = State::new(vec![DVec3::new(0.01, -0.001, 0.0)], vec![DVec3::new(1.0, -5.0, 0.0)]);
+        ground(1.0, 0.0).project(&mut s, None, &free(1), 0.01);
+        assert!((s.particle_x[0] - DVec3::ZERO).length() < 1e-15);
+        assert_eq!(s.particle_v[0], DVec3::ZERO);
+    }
+}
