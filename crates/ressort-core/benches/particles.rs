@@ -7,12 +7,14 @@ use ressort_core::math::DVec3;
 use ressort_core::particles::{
     Direction, EmitterShape, EmitterSpec, ParticleDynamics, ParticleField, ParticleSystem, Ramp, RateMode, VelocitySpec,
 };
-use ressort_core::{FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation, State, World};
+use ressort_core::{
+    FrameSettings, IntegratorKind, IntegratorOptions, Keyframes, MechanicalSystem, Simulation, State, World,
+};
 
 fn fountain() -> World {
     let spec = EmitterSpec {
         shape: EmitterShape::Point(DVec3::new(0.0, 0.1, 0.0)),
-        motion: Vec::new(),
+        motion: Keyframes::default(),
         rate: 20_000.0,
         rate_mode: RateMode::Accumulate,
         burst: 0,

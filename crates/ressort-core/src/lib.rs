@@ -15,6 +15,7 @@ pub mod dense;
 mod error;
 mod force_model;
 pub mod integrate;
+mod keyframes;
 mod linear_system;
 pub mod math;
 mod mechanical_system;
@@ -32,6 +33,7 @@ pub use integrate::{
     build_integrator, Contact, ImplicitMethod, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind,
     StepLogEntry, StepReport,
 };
+pub use keyframes::Keyframes;
 pub use linear_system::{LinearSystem, LinearSystemError};
 pub use math::Real;
 pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};
@@ -40,5 +42,6 @@ pub use stability::StabilityAdvice;
 pub use state::{flat, NonFiniteAt, State, StateDot};
 pub use system::{Energy, System};
 pub use world::{
-    ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldCheckpoint, WorldObject, WorldStepError,
+    AnimatedPin, ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldCheckpoint, WorldObject,
+    WorldStepError,
 };

@@ -16,7 +16,8 @@
 use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
 use crate::integrate::{Contact, IntegratorKind, StepReport};
-use crate::math::Real;
+use crate::keyframes::Keyframes;
+use crate::math::{DVec3, Real};
 use crate::particles::{ParticleSystem, ParticleSystemCheckpoint};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
@@ -159,7 +160,17 @@ pub struct World {
     /// Per point: pinned, collision thickness and own friction (from its object).
     contact: ContactProperties,
     particle_systems: Vec<ParticleSystem>,
+    animated_pins: Vec<AnimatedPin>,
     frame: usize,
+}
+
+/// A pinned point that follows keyframes: at time t it is at `origin + motion(t)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnimatedPin {
+    /// Index in the world's state (the point must be pinned).
+    pub point: usize,
+    pub origin: DVec3,
+    pub motion: Keyframes,
 }
 
 /// What collision response needs to know of each point.
@@ -187,7 +198,37 @@ impl World {
                 contact.friction[i] = o.friction;
             }
         }
-        Self { simulation, objects, colliders, settings, contact, particle_systems: Vec::new(), frame: 0 }
+        Self {
+            simulation,
+            objects,
+            colliders,
+            settings,
+            contact,
+            particle_systems: Vec::new(),
+            animated_pins: Vec::new(),
+            frame: 0,
+        }
+    }
+
+    /// Moves pinned points along keyframes.
+    pub fn with_animated_pins(mut self, pins: Vec<AnimatedPin>) -> Self {
+        self.animated_pins = pins;
+        self
+    }
+
+    /// Puts the animated pins where their keyframes say at `start`, moving at the velocity that takes them
+    /// to their place at `end` (integrators hold pinned points still; the pins' velocity reaches their
+    /// neighbours through the springs' damping and implicit Euler's `Δt K v` term).
+    fn place_animated_pins(&mut self, start: Real, end: Real) {
+        let pins = &self.animated_pins;
+        self.simulation.modify_state(|state, _| {
+            for pin in pins {
+                let (a, b) = (pin.motion.at(start).0, pin.motion.at(end).0);
+                state.particle_x[pin.point] = pin.origin + a;
+                state.particle_v[pin.point] = (b - a) / (end - start);
+            }
+            !pins.is_empty()
+        });
     }
 
     /// Adds particle systems (a child's parent must come before it).
@@ -275,17 +316,29 @@ impl World {
                     false
                 });
             } else {
-                // Shapes other than planes push points out the way they came: keep where the step started.
+                if !self.animated_pins.is_empty() {
+                    self.place_animated_pins(start, target);
+                }
                 if self.simulation.integrator_kind() == IntegratorKind::ImplicitEuler && !self.colliders.is_empty() {
                     let contacts = self.resting_contacts();
                     self.simulation.set_contacts(&contacts);
                 }
+                // Shapes other than planes push points out the way they came: keep where the step started.
                 let curved = self.colliders.iter().any(|c| !matches!(c.shape, ColliderShape::Plane { .. }));
-                let start = curved.then(|| self.simulation.state().particle_x.clone());
+                let step_start = curved.then(|| self.simulation.state().particle_x.clone());
                 let report =
                     self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
                 steps.merge(&report);
-                self.project_collisions(start.as_deref(), h);
+                self.project_collisions(step_start.as_deref(), h);
+                if !self.animated_pins.is_empty() {
+                    let pins = &self.animated_pins;
+                    self.simulation.modify_state(|state, _| {
+                        for pin in pins {
+                            state.particle_x[pin.point] = pin.origin + pin.motion.at(target).0;
+                        }
+                        true
+                    });
+                }
             }
             for k in 0..self.particle_systems.len() {
                 let (before, rest) = self.particle_systems.split_at_mut(k);

@@ -6,8 +6,8 @@ use glam::DVec3;
 use ressort_core::collide::{Collider, ColliderShape};
 use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{
-    ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, MechanicalSystem,
-    ObjectKind, Simulation, State, World, WorldObject,
+    AnimatedPin, ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, Keyframes,
+    LinearSolverKind, MechanicalSystem, ObjectKind, Simulation, State, World, WorldObject,
 };
 use serde::{Deserialize, Serialize};
 
@@ -114,9 +114,24 @@ struct Assembly {
     rest: Vec<f64>,
     stiffness: Vec<f64>,
     damping: Vec<f64>,
+    animated: Vec<AnimatedPin>,
 }
 
 impl Assembly {
+    /// The pins of a cloth that move, as animated pins of the world (`first` is the cloth's first point).
+    fn add_animated_pins(&mut self, first: usize, pins: &[PinDesc], positions: &[[f64; 3]]) {
+        for pin in pins {
+            if let PinDesc::Moving { pin, keyframes } = pin {
+                let motion =
+                    Keyframes::new(keyframes.iter().map(|k| (k.time, DVec3::from_array(k.position))).collect());
+                for v in pinned_vertices(std::slice::from_ref(pin), positions) {
+                    let origin = DVec3::from_array(positions[v]);
+                    self.animated.push(AnimatedPin { point: first + v, origin, motion: motion.clone() });
+                }
+            }
+        }
+    }
+
     fn add_points(&mut self, positions: &[[f64; 3]], velocities: Option<&Vec<[f64; 3]>>, mass: Vec<f64>) -> usize {
         let first = self.x.len();
         self.x.extend(positions.iter().map(|p| DVec3::from_array(*p)));
@@ -181,6 +196,7 @@ impl Assembly {
         let pins = pinned_vertices(&cloth.pins, &mesh.positions);
         let damping = vec![cloth.spring_damping; springs.len()];
         self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
+        self.add_animated_pins(first, &cloth.pins, &mesh.positions);
         let mut object = WorldObject::points(&cloth.name, ObjectKind::Cloth, first, mesh.positions.len());
         object.springs = springs;
         object.rest_lengths = rest;
@@ -248,6 +264,7 @@ impl Assembly {
         family(&mut cells(0, 2).map(|(i, j)| [index(i, j), index(i, j + 2)]), cloth.bend_stiffness);
         let rest = initial_lengths(&positions, &springs);
         let pins = pinned_vertices(&cloth.pins, &positions);
+        self.add_animated_pins(first, &cloth.pins, &positions);
         let damping = vec![cloth.spring_damping; springs.len()];
         self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
         // Counter-clockwise seen from the side the grid's normal points to, so (b − a) × (c − a) ∥ n.
@@ -325,7 +342,8 @@ fn collider(c: &ColliderDesc) -> Option<Collider> {
 fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
     let mut held: Vec<usize> = Vec::new();
     for pin in pins {
-        match pin {
+        match pin.still() {
+            PinDesc::Moving { .. } => unreachable!("still() takes the motion off"),
             PinDesc::Index(i) => held.push(*i as usize),
             PinDesc::Box { min, max } => held.extend(
                 positions
@@ -357,7 +375,7 @@ fn load_meshes(scene: &ValidScene) -> Result<Vec<Option<ClothMesh>>, SceneError>
                 let n = mesh.positions.len();
                 for (k, pin) in cloth.pins.iter().enumerate() {
                     let path = format!("cloth[{i}].pins[{k}]");
-                    match pin {
+                    match pin.still() {
                         PinDesc::Index(p) if !(0..n as i64).contains(p) => issues.push(issue(
                             path,
                             format!("pin {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh)", n - 1),
@@ -395,7 +413,8 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let settings = run_settings(scene, overrides)?;
     let desc = &scene.desc;
     let meshes = load_meshes(scene)?;
-    let assembly = Assembly::from_scene(desc, &meshes);
+    let mut assembly = Assembly::from_scene(desc, &meshes);
+    let animated = std::mem::take(&mut assembly.animated);
     let n = assembly.x.len();
     let internal = |message: String| override_error(&scene.file, "", message);
 
@@ -462,6 +481,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         colliders,
         FrameSettings { fps: settings.fps, substeps: settings.substeps },
     )
-    .with_particle_systems(particle_systems);
+    .with_particle_systems(particle_systems)
+    .with_animated_pins(animated);
     Ok((world, settings))
 }

@@ -6,7 +6,7 @@ use ressort_core::particles::{
     CurlNoise, Direction, EmitterShape, EmitterSpec, ParentEvent, ParentLink, ParticleDynamics, ParticleField,
     ParticleSystem, Ramp, RateMode, TriangleSampler, VelocitySpec,
 };
-use ressort_core::{IntegratorKind, IntegratorOptions, Simulation, State};
+use ressort_core::{IntegratorKind, IntegratorOptions, Keyframes, Simulation, State};
 
 use crate::build::{unit, RunSettings};
 use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, RampDesc, SceneDesc};
@@ -71,7 +71,9 @@ fn spec(scene: &ValidScene, path: &str, e: &EmitterDesc, emitters: &[EmitterDesc
     });
     Ok(EmitterSpec {
         shape: shape(scene, &format!("{path}.shape"), e.shape.as_ref())?,
-        motion: e.motion.iter().flat_map(|m| &m.keyframes).map(|k| (k.time, DVec3::from_array(k.position))).collect(),
+        motion: Keyframes::new(
+            e.motion.iter().flat_map(|m| &m.keyframes).map(|k| (k.time, DVec3::from_array(k.position))).collect(),
+        ),
         rate: e.rate,
         rate_mode: if e.rate_mode == "poisson" { RateMode::Poisson } else { RateMode::Accumulate },
         burst: e.burst as usize,

@@ -315,11 +315,24 @@ fn default_grid_normal() -> [f64; 3] {
     [0.0, 1.0, 0.0]
 }
 
-/// A pin: a vertex index, or every vertex inside an axis-aligned box.
+/// A pin: a vertex index, or every vertex inside an axis-aligned box; either may move by keyframes
+/// (`{ index = 3, motion = { keyframes = [{ time, position }, …] } }`, `{ box = { … }, motion = … }`), the
+/// keyframes' `position` being the translation of the pinned vertices from where they start.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PinDesc {
     Index(i64),
     Box { min: [f64; 3], max: [f64; 3] },
+    Moving { pin: Box<PinDesc>, keyframes: Vec<KeyframeDesc> },
+}
+
+impl PinDesc {
+    /// The pin without its motion.
+    pub fn still(&self) -> &PinDesc {
+        match self {
+            Self::Moving { pin, .. } => pin,
+            other => other,
+        }
+    }
 }
 
 impl<'de> Deserialize<'de> for PinDesc {
@@ -333,14 +346,21 @@ impl<'de> Deserialize<'de> for PinDesc {
         #[derive(Deserialize)]
         #[serde(deny_unknown_fields)]
         struct Region {
-            #[serde(rename = "box")]
-            region: BoxRegion,
+            #[serde(rename = "box", default)]
+            region: Option<BoxRegion>,
+            #[serde(default)]
+            index: Option<i64>,
+            #[serde(default)]
+            motion: Option<MotionDesc>,
         }
         struct PinVisitor;
         impl<'de> Visitor<'de> for PinVisitor {
             type Value = PinDesc;
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("a vertex index, or a region { box = { min = [x, y, z], max = [x, y, z] } }")
+                f.write_str(
+                    "a vertex index, or a region { box = { min = [x, y, z], max = [x, y, z] } } (either may add motion \
+                     = { keyframes = [...] })",
+                )
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<PinDesc, E> {
                 Ok(PinDesc::Index(v))
@@ -349,8 +369,17 @@ impl<'de> Deserialize<'de> for PinDesc {
                 i64::try_from(v).map(PinDesc::Index).map_err(|_| E::custom(format!("vertex index {v} is too large")))
             }
             fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<PinDesc, A::Error> {
-                let region = Region::deserialize(de::value::MapAccessDeserializer::new(map))?;
-                Ok(PinDesc::Box { min: region.region.min, max: region.region.max })
+                let r = Region::deserialize(de::value::MapAccessDeserializer::new(map))?;
+                let pin = match (r.region, r.index) {
+                    (Some(b), None) => PinDesc::Box { min: b.min, max: b.max },
+                    (None, Some(i)) => PinDesc::Index(i),
+                    (Some(_), Some(_)) => return Err(de::Error::custom("a pin holds one of box or index, not both")),
+                    (None, None) => return Err(de::Error::custom("a pin table needs box = { min, max } or index")),
+                };
+                Ok(match r.motion {
+                    Some(motion) => PinDesc::Moving { pin: Box::new(pin), keyframes: motion.keyframes },
+                    None => pin,
+                })
             }
         }
         deserializer.deserialize_any(PinVisitor)
@@ -786,7 +815,7 @@ pub struct MotionDesc {
     pub keyframes: Vec<KeyframeDesc>,
 }
 
-#[derive(Debug, Clone, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct KeyframeDesc {
     /// [s]

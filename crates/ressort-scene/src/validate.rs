@@ -9,8 +9,8 @@ use ressort_core::IntegratorKind;
 
 use crate::desc::{
     AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc, ExpectDesc,
-    ForceDesc, GridDesc, ImplicitDesc, LinearSolverDesc, ParticlesDesc, PerItem, PinDesc, RampDesc, SceneDesc,
-    SettingsDesc, ShapeDesc, SpringNetworkDesc,
+    ForceDesc, GridDesc, ImplicitDesc, KeyframeDesc, LinearSolverDesc, ParticlesDesc, PerItem, PinDesc, RampDesc,
+    SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
 };
 use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;
@@ -600,7 +600,11 @@ impl Checker {
         let mut pinned: HashMap<i64, usize> = HashMap::new();
         for (k, pin) in pins.iter().enumerate() {
             let ppath = format!("{path}.pins[{k}]");
-            match *pin {
+            if let PinDesc::Moving { keyframes, .. } = pin {
+                self.keyframes(&format!("{ppath}.motion.keyframes"), keyframes);
+            }
+            match *pin.still() {
+                PinDesc::Moving { .. } => unreachable!("still() takes the motion off"),
                 PinDesc::Index(i) => {
                     match count {
                         Some((n, [nx, ny])) if !(0..n).contains(&i) => {
@@ -979,25 +983,7 @@ impl Checker {
             self.quantity(&format!("{path}.friction"), mu, Rule::NonNegative, "the friction coefficient");
         }
         if let Some(motion) = &e.motion {
-            if motion.keyframes.is_empty() {
-                self.error(
-                    format!("{path}.motion.keyframes"),
-                    "the list is empty; give at least one { time, position }",
-                );
-            }
-            for (k, key) in motion.keyframes.iter().enumerate() {
-                let kpath = format!("{path}.motion.keyframes[{k}]");
-                let previous = if k > 0 { motion.keyframes[k - 1].time } else { f64::NEG_INFINITY };
-                if self.quantity(&format!("{kpath}.time"), key.time, Rule::Finite, "the time [s]")
-                    && key.time <= previous
-                {
-                    self.error(
-                        format!("{kpath}.time"),
-                        format!("{} is not valid; keyframe times must increase", num(key.time)),
-                    );
-                }
-                self.finite3(&format!("{kpath}.position"), &key.position, "a position [m]");
-            }
+            self.keyframes(&format!("{path}.motion.keyframes"), &motion.keyframes);
         }
         if let Some(parent) = &e.parent {
             let ppath = format!("{path}.parent");
@@ -1025,6 +1011,24 @@ impl Checker {
                     format!("{other:?} is not valid; valid: \"death\", \"collision\", \"life\""),
                 ),
             }
+        }
+    }
+
+    /// Keyframes `{ time, position }`: at least one, finite, times increasing.
+    fn keyframes(&mut self, path: &str, keys: &[KeyframeDesc]) {
+        if keys.is_empty() {
+            self.error(path, "the list is empty; give at least one { time, position }");
+        }
+        for (k, key) in keys.iter().enumerate() {
+            let kpath = format!("{path}[{k}]");
+            let previous = if k > 0 { keys[k - 1].time } else { f64::NEG_INFINITY };
+            if self.quantity(&format!("{kpath}.time"), key.time, Rule::Finite, "the time [s]") && key.time <= previous {
+                self.error(
+                    format!("{kpath}.time"),
+                    format!("{} is not valid; keyframe times must increase", num(key.time)),
+                );
+            }
+            self.finite3(&format!("{kpath}.position"), &key.position, "a position [m]");
         }
     }
 

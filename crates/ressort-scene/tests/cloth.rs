@@ -632,3 +632,42 @@ fn a_cloth_draped_on_a_sphere_a_box_and_a_capsule_never_ends_a_frame_inside_them
         }
     }
 }
+
+#[test]
+fn an_animated_pin_follows_its_keyframes_under_every_integrator() {
+    for kind in IntegratorKind::ALL {
+        // Explicit Euler and midpoint need dt ≤ d/ω² on the damped springs; the others far less.
+        let substeps = match kind {
+            IntegratorKind::ImplicitEuler => 1,
+            IntegratorKind::ExplicitEuler | IntegratorKind::Midpoint => 600,
+            _ => 40,
+        };
+        let mut w = world(&format!(
+            r#"format = 1
+[settings]
+duration = 1.0
+integrator = "{}"
+substeps = {substeps}
+[[cloth]]
+name = "sheet"
+mesh = {{ grid = {{ size = [0.2, 0.2], resolution = [5, 5] }} }}
+areal_density = 0.2
+stretch_stiffness = 200.0
+spring_damping = 0.2
+pins = [{{ index = 0, motion = {{ keyframes = [{{ time = 0.0, position = [0.0, 0.0, 0.0] }}, {{ time = 0.5, position = [0.0, 0.4, 0.1] }}] }} }}, 4]
+"#,
+            kind.name()
+        ));
+        let origin = w.state().particle_x[0];
+        let still = w.state().particle_x[4];
+        for frame in 1..=45 {
+            step(&mut w);
+            let t = frame as f64 / 60.0;
+            let expected = origin + DVec3::new(0.0, 0.4, 0.1) * (t / 0.5).min(1.0);
+            assert!((w.state().particle_x[0] - expected).length() < 1e-12, "{kind}, frame {frame}");
+            assert_eq!(w.state().particle_x[4], still, "{kind}: the still pin moved");
+        }
+        // The cloth follows the corner up: its centre of mass has risen although gravity pulls it down.
+        assert!(com(&w).y > -0.05, "{kind}: centre of mass at {}", com(&w).y);
+    }
+}

@@ -16,6 +16,7 @@
 use super::ramp::Ramp;
 use super::rng::Rng;
 use super::shape::{orthonormal_basis, BirthPlace, EmitterShape};
+use crate::keyframes::Keyframes;
 use crate::math::{DVec3, Real};
 
 /// How the number of births per step is chosen.
@@ -71,8 +72,8 @@ pub struct ParentLink {
 pub struct EmitterSpec {
     /// Where own births happen (children are born where their parent's event happened).
     pub shape: EmitterShape,
-    /// Keyframes `(time [s], translation [m])` of the shape, linear between keys, held before and after.
-    pub motion: Vec<(Real, DVec3)>,
+    /// Keyframed translation of the shape [m].
+    pub motion: Keyframes,
     /// [1/s]
     pub rate: Real,
     pub rate_mode: RateMode,
@@ -99,20 +100,9 @@ pub struct EmitterSpec {
 }
 
 impl EmitterSpec {
-    /// The shape's translation and velocity at time `t` (piecewise-linear keyframes).
+    /// The shape's translation and velocity at time `t`.
     pub fn motion_at(&self, t: Real) -> (DVec3, DVec3) {
-        let keys = &self.motion;
-        let next = keys.partition_point(|&(time, _)| time <= t);
-        match (next, keys.len()) {
-            (_, 0) => (DVec3::ZERO, DVec3::ZERO),
-            (0, _) => (keys[0].1, DVec3::ZERO),
-            (k, n) if k == n => (keys[n - 1].1, DVec3::ZERO),
-            (k, _) => {
-                let ((t0, a), (t1, b)) = (keys[k - 1], keys[k]);
-                let velocity = (b - a) / (t1 - t0);
-                (a + (t - t0) * velocity, velocity)
-            }
-        }
+        self.motion.at(t)
     }
 
     /// A birth velocity at `place` (the draws: cone 2 when it has a width, speed 1, jitter 3).

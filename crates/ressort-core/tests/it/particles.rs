@@ -8,14 +8,16 @@ use ressort_core::particles::{
     CurlNoise, Direction, EmitterShape, EmitterSpec, ParentEvent, ParentLink, ParticleDynamics, ParticleField,
     ParticleSystem, Ramp, RateMode, VelocitySpec,
 };
-use ressort_core::{FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation, State, World};
+use ressort_core::{
+    FrameSettings, IntegratorKind, IntegratorOptions, Keyframes, MechanicalSystem, Simulation, State, World,
+};
 
 const G: DVec3 = DVec3::new(0.0, -9.81, 0.0);
 
 fn spec() -> EmitterSpec {
     EmitterSpec {
         shape: EmitterShape::Point(DVec3::ZERO),
-        motion: Vec::new(),
+        motion: Keyframes::default(),
         rate: 0.0,
         rate_mode: RateMode::Accumulate,
         burst: 0,
@@ -426,7 +428,7 @@ fn keyframed_emitters_move_their_births_and_pass_on_their_velocity() {
     // From x = 0 at t = 0 to x = 2 at t = 1: births at (2t, 0, 0) with v = 3 ŷ + 1.0 · (2, 0, 0).
     let s = EmitterSpec {
         rate: 60.0,
-        motion: vec![(0.0, DVec3::ZERO), (1.0, DVec3::new(2.0, 0.0, 0.0))],
+        motion: Keyframes::new(vec![(0.0, DVec3::ZERO), (1.0, DVec3::new(2.0, 0.0, 0.0))]),
         inherit_velocity: 1.0,
         velocity: VelocitySpec { speed: 3.0, ..spec().velocity },
         ..spec()
