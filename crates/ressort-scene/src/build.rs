@@ -4,7 +4,8 @@
 use glam::DQuat;
 use glam::DVec3;
 use ressort_core::collide::{Collider, ColliderShape};
-use ressort_core::model::{Gravity, LinearDrag, Springs};
+use ressort_core::model::{Gravity, LinearDrag, Springs, Turbulence};
+use ressort_core::particles::CurlNoise;
 use ressort_core::{
     AnimatedPin, ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, Keyframes,
     LinearSolverKind, MechanicalSystem, ObjectKind, Simulation, State, World, WorldObject,
@@ -13,7 +14,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::build_particles::build_particle_systems;
 use crate::cloth_mesh::{load_cloth_mesh, lumped_masses, mesh_springs, ClothMesh};
-use crate::desc::{ClothDesc, ColliderDesc, PinDesc, SceneDesc, ShapeDesc};
+use crate::desc::{ClothDesc, ColliderDesc, PinDesc, SceneDesc, ShapeDesc, WindDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::{grid_axes, grid_vertex_positions};
 use crate::parse::ValidScene;
@@ -338,6 +339,20 @@ fn collider(c: &ColliderDesc) -> Option<Collider> {
     Some(Collider { name: c.name.clone(), shape, friction: c.friction, restitution: c.restitution })
 }
 
+/// The seed of the noise of `[[force]]` number `k` (cloths, networks and particle systems feel the same field).
+pub(crate) fn noise_seed(seed: u64, k: usize) -> u64 {
+    seed ^ (0x5EED_0000 + k as u64)
+}
+
+/// The turbulent part of wind `k`, when it has one.
+fn wind_turbulence(seed: u64, k: usize, w: &WindDesc) -> Option<Turbulence> {
+    (w.turbulence > 0.0).then(|| Turbulence {
+        intensity: w.turbulence,
+        carried_by: DVec3::from_array(w.velocity),
+        noise: CurlNoise::new(noise_seed(seed, k), w.scale, w.frequency),
+    })
+}
+
 /// The vertices a cloth's pins hold: indices, and every vertex inside each box; sorted, once each.
 fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
     let mut held: Vec<usize> = Vec::new();
@@ -423,27 +438,33 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     if gravity != DVec3::ZERO {
         models.push(Box::new(Gravity { acceleration: gravity }));
     }
+    let seed = settings.seed as u64;
     for cloth in desc.cloth.iter().filter(|c| c.air_drag > 0.0) {
         // f = −air_drag · A (v − w) with A = m / ρ: a linear drag of coefficient air_drag / ρ [1/s] relative to
-        // the wind that blows on this cloth.
+        // the wind that blows on this cloth (the sum of the winds acting on it, with their turbulence).
         let object = assembly.objects.iter().find(|o| o.name == cloth.name).expect("every cloth is an object");
-        let wind = desc
+        let winds: Vec<(usize, &WindDesc)> = desc
             .force
             .iter()
-            .filter(|f| f.objects.as_ref().is_none_or(|names| names.contains(&cloth.name)))
-            .filter_map(|f| f.wind.as_ref())
-            .fold(DVec3::ZERO, |w, wind| w + DVec3::from_array(wind.velocity));
+            .enumerate()
+            .filter(|(_, f)| f.objects.as_ref().is_none_or(|names| names.contains(&cloth.name)))
+            .filter_map(|(k, f)| f.wind.as_ref().map(|w| (k, w)))
+            .collect();
+        let wind = winds.iter().fold(DVec3::ZERO, |w, (_, wind)| w + DVec3::from_array(wind.velocity));
+        let turbulence = winds.iter().filter_map(|&(k, w)| wind_turbulence(seed, k, w)).collect();
         let particles = Some(object.first_particle..object.first_particle + object.particle_count);
-        models.push(Box::new(LinearDrag { coefficient: cloth.air_drag / cloth.areal_density, wind, particles }));
+        let coefficient = cloth.air_drag / cloth.areal_density;
+        models.push(Box::new(LinearDrag { coefficient, wind, particles, turbulence }));
     }
-    for force in &desc.force {
-        let (coefficient, wind) = match (&force.drag, &force.wind) {
-            (Some(drag), _) => (drag.coefficient, DVec3::ZERO),
-            (None, Some(wind)) => (wind.coefficient, DVec3::from_array(wind.velocity)),
+    for (k, force) in desc.force.iter().enumerate() {
+        let (coefficient, wind, turbulence) = match (&force.drag, &force.wind) {
+            (Some(drag), _) => (drag.coefficient, DVec3::ZERO, None),
+            (None, Some(wind)) => (wind.coefficient, DVec3::from_array(wind.velocity), wind_turbulence(seed, k, wind)),
             (None, None) => continue,
         };
         for particles in assembly.ranges_of(force.objects.as_ref()) {
-            models.push(Box::new(LinearDrag { coefficient, wind, particles }));
+            let turbulence = turbulence.iter().cloned().collect();
+            models.push(Box::new(LinearDrag { coefficient, wind, particles, turbulence }));
         }
     }
     if !assembly.ends.is_empty() {

@@ -8,7 +8,7 @@ use ressort_core::particles::{
 };
 use ressort_core::{IntegratorKind, IntegratorOptions, Keyframes, Simulation, State};
 
-use crate::build::{unit, RunSettings};
+use crate::build::{noise_seed, unit, RunSettings};
 use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, RampDesc, SceneDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
@@ -109,7 +109,7 @@ fn fields(desc: &SceneDesc, e: &EmitterDesc, gravity: DVec3, seed: u64) -> Vec<P
         if !f.objects.as_ref().is_none_or(|names| names.contains(&e.name)) {
             continue;
         }
-        let noise_seed = seed ^ (0x5EED_0000 + k as u64);
+        let noise_seed = noise_seed(seed, k);
         if let Some(drag) = &f.drag {
             fields.push(ParticleField::Air {
                 coefficient: drag.coefficient,

@@ -758,9 +758,6 @@ impl Checker {
             );
             self.quantity(&format!("{path}.wind.scale"), wind.scale, Rule::Positive, "the eddy size [m]");
             self.quantity(&format!("{path}.wind.frequency"), wind.frequency, Rule::NonNegative, "the frequency [Hz]");
-            if wind.turbulence > 0.0 {
-                self.particles_only(path, "wind.turbulence", f, desc);
-            }
             self.quantity(
                 &format!("{path}.wind.coefficient"),
                 wind.coefficient,

@@ -1,10 +1,14 @@
-//! Linear (Stokes-like) air drag relative to a wind velocity: `fᵢ = −c mᵢ (vᵢ − w)`.
+//! Linear (Stokes-like) air drag relative to a wind velocity: `fᵢ = −c mᵢ (vᵢ − w(xᵢ, t))`.
 //!
 //! The coefficient `c` [1/s] is an acceleration per unit relative speed, so every point slows at the same
 //! rate whatever its mass (a free point's relative velocity decays as `e^{−c t}`). `D = −∂f/∂v = c mᵢ I`.
+//! A turbulent wind adds seeded curl noise carried along by its wind: `w = w₀ + Σₖ τₖ uₖ(x − wₖ t, t)`
+//! (see [`CurlNoise`]); then `K = −∂f/∂x = −c mᵢ Σₖ τₖ ∇uₖ` (not symmetric, so the solver-safe
+//! [`JacobianMode::Definite`] form leaves it out: the turbulence is explicit in position).
 
-use crate::force_model::{ForceContext, ForceJacobian, ForceModel};
+use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{DMat3, DVec3, Real};
+use crate::particles::CurlNoise;
 use crate::state::State;
 
 /// Linear drag towards the wind velocity.
@@ -16,12 +20,29 @@ pub struct LinearDrag {
     pub wind: DVec3,
     /// The points it acts on (`None`: all).
     pub particles: Option<std::ops::Range<usize>>,
+    /// Turbulent parts of the wind.
+    pub turbulence: Vec<Turbulence>,
+}
+
+/// Seeded turbulence of intensity `intensity` [m/s], carried along at `carried_by` [m/s].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Turbulence {
+    pub intensity: Real,
+    pub carried_by: DVec3,
+    pub noise: CurlNoise,
+}
+
+impl LinearDrag {
+    /// The wind at `x` and time `t`.
+    pub fn wind_at(&self, x: DVec3, t: Real) -> DVec3 {
+        self.turbulence.iter().fold(self.wind, |w, k| w + k.intensity * k.noise.velocity(x - k.carried_by * t, t))
+    }
 }
 
 impl LinearDrag {
     /// Drag on every point.
     pub fn everywhere(coefficient: Real, wind: DVec3) -> Self {
-        Self { coefficient, wind, particles: None }
+        Self { coefficient, wind, particles: None, turbulence: Vec::new() }
     }
 
     fn range(&self, n: usize) -> std::ops::Range<usize> {
@@ -35,16 +56,27 @@ impl ForceModel for LinearDrag {
     }
 
     fn add_forces(&self, ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
+        let t = state.time;
         for i in self.range(f.len()) {
-            f[i] -= self.coefficient * ctx.particle_mass[i] * (state.particle_v[i] - self.wind);
+            let w = if self.turbulence.is_empty() { self.wind } else { self.wind_at(state.particle_x[i], t) };
+            f[i] -= self.coefficient * ctx.particle_mass[i] * (state.particle_v[i] - w);
         }
     }
 
-    fn add_jacobian(&self, ctx: &ForceContext, _state: &State, jac: &mut ForceJacobian) {
+    fn add_jacobian(&self, ctx: &ForceContext, state: &State, jac: &mut ForceJacobian) {
         let pattern = jac.damping.pattern().clone();
+        let exact = jac.mode == JacobianMode::Exact && !self.turbulence.is_empty();
         for i in self.range(ctx.particle_mass.len()) {
-            let block = DMat3::from_diagonal(DVec3::splat(self.coefficient * ctx.particle_mass[i]));
-            jac.damping.add_at(pattern.diagonal_slot(i), block);
+            let cm = self.coefficient * ctx.particle_mass[i];
+            jac.damping.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(cm)));
+            if exact {
+                let (x, t) = (state.particle_x[i], state.time);
+                let grad = self
+                    .turbulence
+                    .iter()
+                    .fold(DMat3::ZERO, |g, k| g + k.intensity * k.noise.gradient(x - k.carried_by * t, t));
+                jac.stiffness.add_at(pattern.diagonal_slot(i), -cm * grad);
+            }
         }
     }
 

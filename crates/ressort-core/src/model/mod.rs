@@ -4,6 +4,6 @@ mod drag;
 mod gravity;
 mod springs;
 
-pub use drag::LinearDrag;
+pub use drag::{LinearDrag, Turbulence};
 pub use gravity::Gravity;
 pub use springs::{SpringError, Springs};

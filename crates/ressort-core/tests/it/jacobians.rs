@@ -259,3 +259,18 @@ fn definite_stiffness_is_symmetric_positive_semidefinite_under_heavy_compression
         assert!(quadratic(&d, &x) >= -1e-12 * norm, "D must be positive semi-definite");
     }
 }
+
+#[test]
+fn turbulent_wind_drag_jacobians_match_finite_differences() {
+    let net = network(7);
+    let mut drag = drag();
+    drag.turbulence.push(ressort_core::model::Turbulence {
+        intensity: 1.5,
+        carried_by: WIND,
+        noise: ressort_core::particles::CurlNoise::new(3, 0.3, 0.7),
+    });
+    let system = net.system(vec![Box::new(drag)]);
+    let mut state = net.state(net.v.clone());
+    state.time = 0.37;
+    check_jacobians("turbulent drag", &system, &state);
+}
