@@ -177,17 +177,21 @@ impl Assembly {
         a
     }
 
-    /// A cloth from a triangle mesh (see [`crate::cloth_mesh`]): lumped masses, every edge a structural
-    /// spring (`stretch_stiffness`), every interior edge a bending spring between its opposite vertices
-    /// (`bend_stiffness`); `shear_stiffness` is for grids. Pins by index (checked when the mesh was loaded) and
-    /// by box.
+    /// A cloth from a mesh (see [`crate::cloth_mesh`]): lumped masses, face edges as structural springs
+    /// (`stretch_stiffness`), quad diagonals as shear springs (`shear_stiffness`), interior face edges as
+    /// bending springs between their opposite vertices (`bend_stiffness`). Pins by index (checked when the
+    /// mesh was loaded) and by box.
     fn add_mesh_cloth(&mut self, cloth: &ClothDesc, mesh: &ClothMesh) {
         let mass = lumped_masses(&mesh.positions, &mesh.triangles, cloth.areal_density);
         let first = self.add_points(&mesh.positions, None, mass);
-        let (structural, bending) = mesh_springs(&mesh.triangles);
+        let families = mesh_springs(&mesh.triangles, &mesh.faces);
         let mut springs = Vec::new();
         let mut stiffness = Vec::new();
-        for (family, k) in [(structural, cloth.stretch_stiffness), (bending, cloth.bend_stiffness)] {
+        for (family, k) in [
+            (families.structural, cloth.stretch_stiffness),
+            (families.shear, cloth.shear_stiffness),
+            (families.bending, cloth.bend_stiffness),
+        ] {
             if k > 0.0 {
                 stiffness.extend(std::iter::repeat_n(k, family.len()));
                 springs.extend(family);

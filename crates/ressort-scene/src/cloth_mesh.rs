@@ -1,7 +1,8 @@
-//! Cloth from a triangle mesh file: vertices become point masses, every edge a structural spring, and
-//! every interior edge a bending spring between the two vertices opposite it (the usual mass–spring
-//! cloth on triangles, e.g. Bridson et al. 2003's "crossed" bending springs). Masses are lumped: each
-//! triangle gives a third of its area × areal density to each of its vertices.
+//! Cloth from a mesh file of triangles and quads (other polygons are split into fans): vertices become
+//! point masses; every edge of a face a structural spring (the lecture's K1); both diagonals of each quad
+//! shear springs (K2), as on a grid; and every interior face edge a bending spring between the two
+//! vertices opposite it in the triangles beside it (K3, the "crossed" bending springs of mass–spring cloth).
+//! Masses are lumped: each triangle gives a third of its area × areal density to each of its vertices.
 //!
 //! The mesh must be a surface a cloth can be: every triangle of non-zero area, every edge in at most two
 //! triangles (manifold), every vertex in some triangle; the errors name the triangle, edge or vertex.
@@ -19,6 +20,8 @@ use crate::obj::read_obj;
 pub struct ClothMesh {
     pub positions: Vec<[f64; 3]>,
     pub triangles: Vec<[usize; 3]>,
+    /// Faces as written in the file.
+    pub faces: Vec<Vec<usize>>,
 }
 
 /// Reads `desc.file` relative to `base_dir`, places it (`x ← R (scale · x) + translate`,
@@ -33,7 +36,7 @@ pub fn load_cloth_mesh(base_dir: &Path, desc: &ClothMeshDesc) -> Result<ClothMes
     let positions: Vec<[f64; 3]> =
         mesh.vertices.iter().map(|&v| (rotation * (scale * DVec3::from_array(v)) + translate).to_array()).collect();
     check_surface(file, &positions, &mesh.triangles)?;
-    Ok(ClothMesh { positions, triangles: mesh.triangles })
+    Ok(ClothMesh { positions, triangles: mesh.triangles, faces: mesh.faces })
 }
 
 fn check_surface(file: &str, x: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result<(), String> {
@@ -75,21 +78,35 @@ fn edge_faces(triangles: &[[usize; 3]]) -> BTreeMap<[usize; 2], Vec<usize>> {
     edges
 }
 
-/// Structural springs (every edge, in edge order) and bending springs (the opposite vertices of each interior
-/// edge), as vertex pairs.
-pub fn mesh_springs(triangles: &[[usize; 3]]) -> (Vec<[usize; 2]>, Vec<[usize; 2]>) {
-    let edges = edge_faces(triangles);
+/// Springs of a mesh cloth as vertex pairs, each family in a fixed order: structural (the edges of the
+/// faces), shear (quad diagonals) and bending (the opposite vertices of each interior face edge).
+pub struct MeshSprings {
+    pub structural: Vec<[usize; 2]>,
+    pub shear: Vec<[usize; 2]>,
+    pub bending: Vec<[usize; 2]>,
+}
+
+/// The three spring families of a mesh (see the module documentation).
+pub fn mesh_springs(triangles: &[[usize; 3]], faces: &[Vec<usize>]) -> MeshSprings {
+    let pair = |a: usize, b: usize| [a.min(b), a.max(b)];
+    let mut face_edges: std::collections::BTreeSet<[usize; 2]> = Default::default();
+    let mut shear = Vec::new();
+    for face in faces {
+        for k in 0..face.len() {
+            face_edges.insert(pair(face[k], face[(k + 1) % face.len()]));
+        }
+        if let [a, b, c, d] = face[..] {
+            shear.push(pair(a, c));
+            shear.push(pair(b, d));
+        }
+    }
     let opposite = |t: [usize; 3], [a, b]: [usize; 2]| t.into_iter().find(|&v| v != a && v != b).expect("a triangle");
-    let structural = edges.keys().copied().collect();
-    let bending = edges
+    let bending = edge_faces(triangles)
         .iter()
-        .filter(|(_, faces)| faces.len() == 2)
-        .map(|(&edge, faces)| {
-            let (c, d) = (opposite(triangles[faces[0]], edge), opposite(triangles[faces[1]], edge));
-            [c.min(d), c.max(d)]
-        })
+        .filter(|(edge, around)| around.len() == 2 && face_edges.contains(*edge))
+        .map(|(&edge, around)| pair(opposite(triangles[around[0]], edge), opposite(triangles[around[1]], edge)))
         .collect();
-    (structural, bending)
+    MeshSprings { structural: face_edges.into_iter().collect(), shear, bending }
 }
 
 /// Lumped vertex masses: `ρ · area / 3` from each triangle.
@@ -110,12 +127,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_square_of_two_triangles_has_five_edges_one_bend_and_its_mass_lumped_by_area() {
+    fn a_quad_has_four_edges_two_shear_diagonals_and_its_mass_lumped_by_area() {
         let x = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 1.0], [0.0, 0.0, 1.0]];
         let t = [[0, 1, 2], [0, 2, 3]];
-        let (structural, bending) = mesh_springs(&t);
-        assert_eq!(structural, vec![[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]);
-        assert_eq!(bending, vec![[1, 3]]);
+        let springs = mesh_springs(&t, &[vec![0, 1, 2, 3]]);
+        assert_eq!(springs.structural, vec![[0, 1], [0, 3], [1, 2], [2, 3]]);
+        assert_eq!(springs.shear, vec![[0, 2], [1, 3]]);
+        assert!(springs.bending.is_empty(), "the diagonal is not an edge of a face");
+        // Written as two triangles, the diagonal is an edge and bends.
+        let springs = mesh_springs(&t, &[vec![0, 1, 2], vec![0, 2, 3]]);
+        assert_eq!(springs.structural, vec![[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]);
+        assert_eq!((springs.shear.len(), springs.bending), (0, vec![[1, 3]]));
         let m = lumped_masses(&x, &t, 0.3);
         assert!((m.iter().sum::<f64>() - 0.3).abs() < 1e-15);
         assert!((m[0] - 0.1).abs() < 1e-15 && (m[1] - 0.05).abs() < 1e-15);

@@ -9,6 +9,8 @@ use std::path::Path;
 pub struct ObjMesh {
     pub vertices: Vec<[f64; 3]>,
     pub triangles: Vec<[usize; 3]>,
+    /// The faces as written (polygons of 3 or more vertices), before the split into triangles.
+    pub faces: Vec<Vec<usize>>,
 }
 
 /// `file:line: message`.
@@ -44,7 +46,7 @@ pub fn read_obj(path: &Path) -> Result<ObjMesh, ObjError> {
 
 /// Parses OBJ text; errors carry the 1-based line.
 pub fn parse_obj(text: &str) -> Result<ObjMesh, (usize, String)> {
-    let mut mesh = ObjMesh { vertices: Vec::new(), triangles: Vec::new() };
+    let mut mesh = ObjMesh { vertices: Vec::new(), triangles: Vec::new(), faces: Vec::new() };
     for (k, raw) in text.lines().enumerate() {
         let line = k + 1;
         let content = raw.split('#').next().unwrap_or("").trim();
@@ -87,6 +89,7 @@ pub fn parse_obj(text: &str) -> Result<ObjMesh, (usize, String)> {
                 for w in 1..ids.len() - 1 {
                     mesh.triangles.push([ids[0], ids[w], ids[w + 1]]);
                 }
+                mesh.faces.push(ids);
             }
             _ => {}
         }

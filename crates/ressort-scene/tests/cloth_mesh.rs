@@ -54,10 +54,11 @@ fn a_mesh_cloth_has_its_area_as_mass_its_edges_as_springs_and_hangs_on_its_pins(
     );
     let mut world = build(&d, &text).unwrap();
     let object = &world.objects()[0];
-    // (n−1)² quads → 2 triangles each; edges: 2n(n−1) + (n−1)² diagonals; one bend per interior edge.
+    // (n−1)² quads → 2 triangles each; face edges 2n(n−1) (structural); no shear springs (stiffness 0); one
+    // bend per interior face edge.
     let quads = (n - 1) * (n - 1);
     assert_eq!(object.triangles.len(), 2 * quads);
-    let edges = 2 * n * (n - 1) + quads;
+    let edges = 2 * n * (n - 1);
     let interior = edges - 4 * (n - 1);
     assert_eq!(object.springs.len(), edges + interior);
     let m = world.simulation().system().particle_mass().unwrap().to_vec();
@@ -102,4 +103,26 @@ fn bad_meshes_and_pins_are_named() {
     fs::remove_file(d.join("sheet.obj")).unwrap();
     let error = build(&d, &scene("{ file = \"sheet.obj\" }", "[0]")).err().unwrap();
     assert!(error.contains("cloth[0].mesh.file") && error.contains("sheet.obj"), "{error}");
+}
+
+/// Every file of `tests/meshes/bad/` is a broken cloth mesh whose first line, `# expect: …`, is a part of the
+/// message building a cloth from it must give (binary files: "not a text file").
+#[test]
+fn every_broken_obj_file_gives_its_message() {
+    let bad = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/meshes/bad");
+    let d = dir("folder");
+    let mut files: Vec<PathBuf> = fs::read_dir(&bad).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    assert!(files.len() >= 8);
+    for file in files {
+        let bytes = fs::read(&file).unwrap();
+        let expected = String::from_utf8(bytes.clone())
+            .ok()
+            .and_then(|t| t.lines().next().and_then(|l| l.strip_prefix("# expect: ")).map(str::to_string))
+            .unwrap_or_else(|| "not a text file".into());
+        fs::write(d.join("sheet.obj"), &bytes).unwrap();
+        let error = build(&d, &scene("{ file = \"sheet.obj\" }", "[]")).err().unwrap_or_default();
+        assert!(error.contains(&expected), "{}: expected {expected:?} in {error:?}", file.display());
+        assert!(error.contains("cloth[0].mesh.file"), "{error}");
+    }
 }
