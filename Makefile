@@ -7,7 +7,7 @@ export PYO3_PYTHON := $(abspath $(PY))
 export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: demo test lint rust-test python-test build bench study clean
+.PHONY: demo test lint rust-test python-test build bench study clean viewer chromium
 
 $(STAMP): requirements-dev.txt
 	python3 -m venv $(VENV)
@@ -15,9 +15,25 @@ $(STAMP): requirements-dev.txt
 	$(PY) -m pip install --quiet -r requirements-dev.txt
 	touch $(STAMP)
 
-## build: compile the Rust engine and install the Python package into .venv (release)
-build: $(STAMP)
+## build: compile the Rust engine and install the Python package into .venv (release), with the viewer's page
+build: $(STAMP) viewer chromium
 	maturin develop --release --quiet
+
+## viewer: bundle the viewer's page (viewer/src + three.js from npm, versions pinned by viewer/package-lock.json)
+## into python/ressort/viewer/dist, which `ressort view` serves and the wheel ships
+VIEWER_DIST := python/ressort/viewer/dist
+viewer: $(VIEWER_DIST)/viewer.js
+
+viewer/node_modules/.package-lock.json: viewer/package.json viewer/package-lock.json
+	@command -v npm >/dev/null || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends nodejs npm)
+	npm ci --prefix viewer --ignore-scripts --no-audit --no-fund   # esbuild's binary comes as a package: no script needed
+
+$(VIEWER_DIST)/viewer.js: viewer/node_modules/.package-lock.json viewer/build.mjs $(wildcard viewer/src/*)
+	node viewer/build.mjs
+
+## chromium: Debian's Chromium, which `ressort render` and the viewer tests drive headless (installed when missing)
+chromium:
+	@test -x /usr/bin/chromium || (apt-get update && DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends chromium)
 
 ## demo: install everything and run the main job
 demo: build
@@ -44,6 +60,8 @@ bench: build
 	cargo bench -p ressort-core --bench integrators
 	ressort bench rk45-chain -o benchmarks/results/rk45_chain.json
 	ressort bench bake-cost -o benchmarks/results/bake_cost.json
+	ressort bench export-usd -o benchmarks/results/export_usd.json
+	ressort bench viewer-cloth --repeat 3 -o benchmarks/results/viewer_cloth.json
 
 clean:
 	rm -rf target $(VENV) out

@@ -34,6 +34,14 @@ def _bench(args: argparse.Namespace) -> int:
         from ressort import bench_particles
 
         return bench_particles.main(out, args.repeat)
+    if args.name == "viewer-cloth":
+        from ressort import bench_viewer
+
+        return bench_viewer.main(out, args.repeat)
+    if args.name == "export-usd":
+        from ressort import bench_export
+
+        return bench_export.main(out, args.repeat)
     from ressort import bench
 
     return bench.main(args.name, out, args.repeat)
@@ -83,6 +91,55 @@ def _demo(args: argparse.Namespace) -> int:
             f"or with numpy alone: see docs/bake-format.md"
         )
     return code
+
+
+def _view(args: argparse.Namespace) -> int:
+    from ressort.viewer import view
+
+    return view(Path(args.bake), open_browser=not args.no_browser, port=args.port)
+
+
+def _render(args: argparse.Namespace) -> int:
+    from ressort import render
+
+    camera = render.parse_camera(args.camera) if args.camera else render.Camera()
+    for key in ("azimuth", "elevation", "distance", "fov"):
+        if getattr(args, key) is not None:
+            setattr(camera, key, getattr(args, key))
+    if args.target:
+        camera.target = render.parse_target(args.target)
+    options = render.RenderOptions(
+        size=render.parse_size(args.size),
+        fps=args.fps,
+        frames=args.frames,
+        camera=camera,
+        trails=not args.no_trails,
+        wireframe=args.wireframe,
+        hide=tuple(args.hide or ()),
+        quiet=args.quiet,
+    )
+    return render.render(Path(args.bake), args.to, options)
+
+
+def _export(args: argparse.Namespace) -> int:
+    from ressort import export
+
+    return export.main(
+        args.bake,
+        args.to,
+        format=args.format,
+        frames=args.frames,
+        objects=args.objects,
+        point_width=args.point_width,
+        force=args.force,
+        quiet=args.quiet,
+    )
+
+
+def _plot(args: argparse.Namespace) -> int:
+    from ressort import plot
+
+    return plot.main(Path(args.bake), Path(args.output) if args.output else None, quiet=args.quiet)
 
 
 def _bounded_int(low: int, high: int, meaning: str):
@@ -139,9 +196,65 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--quiet", action="store_true", help="no progress line")
     demo.set_defaults(run=_demo)
 
+    view = commands.add_parser("view", help="look at a bake in the browser (a local three.js page, works offline)")
+    view.add_argument("bake", help="bake folder (what ressort run -o wrote)")
+    view.add_argument("--no-browser", action="store_true", help="print the URL only, open no browser")
+    view.add_argument(
+        "--port", type=_bounded_int(0, 65535, "TCP port, 0 = any free one"), default=0, help="default: a free port"
+    )
+    view.set_defaults(run=_view)
+
+    render = commands.add_parser("render", help="render a bake to MP4, GIF or PNG frames (headless Chromium)")
+    render.add_argument("bake", help="bake folder")
+    render.add_argument("--to", required=True, help="anim.mp4, anim.gif, or a folder/ for PNG frames")
+    render.add_argument("--size", default="960x540", help="WIDTHxHEIGHT in pixels (default 960x540)")
+    render.add_argument("--fps", type=float, default=None, help="frames per second of the video (default: the bake's)")
+    render.add_argument("--frames", default=None, metavar="A:B[:STEP]", help="frames A to B included (default: all)")
+    render.add_argument(
+        "--camera", metavar="AZ,EL[,DIST]", help="azimuth, elevation (°), distance (m); --camera=-30,20 if negative"
+    )
+    render.add_argument("--azimuth", type=float, default=None, help="degrees about +y, 0 = from +z (default 25)")
+    render.add_argument("--elevation", type=float, default=None, help="degrees above the horizon (default 16)")
+    render.add_argument("--distance", type=float, default=None, help="metres from the target (default: fit the scene)")
+    render.add_argument("--target", default=None, metavar="X,Y,Z", help="point looked at (default: the scene's centre)")
+    render.add_argument("--fov", type=float, default=None, help="vertical field of view in degrees (default 40)")
+    render.add_argument("--no-trails", action="store_true", help="no motion trails behind particles")
+    render.add_argument("--wireframe", action="store_true", help="draw meshes' wireframes")
+    render.add_argument("--hide", action="append", metavar="OBJECT", help="leave this object out (repeatable)")
+    render.add_argument("--quiet", action="store_true", help="no progress line")
+    render.set_defaults(run=_render)
+
+    export = commands.add_parser("export", help="write a bake as USD, Alembic, or OBJ/PLY sequences (docs/export.md)")
+    export.add_argument("bake", metavar="OUT", help="bake folder (what ressort run -o wrote)")
+    export.add_argument(
+        "--to",
+        required=True,
+        metavar="FILE",
+        help="scene.usd|.usdc|.usda|.abc (every frame), frame.obj|.ply (one frame), seq_####.obj|.ply or folder/",
+    )
+    export.add_argument(
+        "--format", choices=["usd", "usda", "usdc", "abc", "obj", "ply"], help="format (default: from --to)"
+    )
+    export.add_argument("--frames", metavar="A:B[:STEP]", help="frames A to B included, every STEP-th (default: all)")
+    export.add_argument("--objects", metavar="NAME,...", help="objects and colliders to export (default: all)")
+    export.add_argument(
+        "--point-width", type=float, metavar="M", help="diameter of points (default: 1%% of the scene's size)"
+    )
+    export.add_argument("--force", action="store_true", help="replace an existing output")
+    export.add_argument("--quiet", action="store_true", help="no progress line and no summary")
+    export.set_defaults(run=_export)
+
+    plot = commands.add_parser("plot", help="plot a bake's report: energy, stretch, steps over time (PNG)")
+    plot.add_argument("bake", metavar="OUT", help="bake folder with report.json")
+    plot.add_argument("-o", "--output", default=None, help="folder for the PNGs (default: OUT-plots beside OUT)")
+    plot.add_argument("--quiet", action="store_true", help="print nothing")
+    plot.set_defaults(run=_plot)
+
     bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
     bench.add_argument(
-        "name", choices=["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain"], help="which benchmark"
+        "name",
+        choices=["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "viewer-cloth"],
+        help="which benchmark",
     )
     bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file")
     bench.add_argument(

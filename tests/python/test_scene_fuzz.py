@@ -21,7 +21,24 @@ from hypothesis import strategies as st
 import ressort
 from ressort import _ressort
 
-BASES = [tomllib.loads(p.read_text()) for p in canonical_scenes()] + [net_scene(3, integrator="step_doubling")]
+
+def with_absolute_meshes(scene: dict, folder: Path) -> dict:
+    """The scene with its mesh files given relative to ``folder`` made absolute (a dict has no file of its own
+    to resolve them against)."""
+    for cloth in scene.get("cloth", []):
+        mesh = cloth.get("mesh", {})
+        if "file" in mesh:
+            mesh["file"] = str(folder / mesh["file"])
+    for emitter in scene.get("emitter", []):
+        mesh = emitter.get("shape", {}).get("mesh")
+        if mesh and "file" in mesh:
+            mesh["file"] = str(folder / mesh["file"])
+    return scene
+
+
+BASES = [with_absolute_meshes(tomllib.loads(p.read_text()), p.parent) for p in canonical_scenes()] + [
+    net_scene(3, integrator="step_doubling")
+]
 TEXTS = [p.read_text() for p in canonical_scenes()] + [json.dumps(net_scene(3), indent=1)]
 # The field names of each table, so that made-up scenes get past the unknown-key check now and then.
 SECTION_FIELDS = {

@@ -1,0 +1,45 @@
+"""Static colliders as finite meshes that show where they are: a plane becomes a square sized to the scene."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ressort.errors import BakeError
+
+MIN_HALF_SIZE = 0.5  # m
+
+
+def plane_basis(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(n, u, v)``: the unit normal and two unit tangents with ``u × v = n`` (a right-handed frame)."""
+    n = np.asarray(normal, dtype=np.float64)
+    length = float(np.linalg.norm(n))
+    if not np.isfinite(length) or length == 0.0:
+        raise BakeError(f"a plane collider has the normal {list(map(float, n))}, which has no direction")
+    n = n / length
+    helper = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 0.9 else np.array([0.0, 0.0, 1.0])
+    u = np.cross(n, helper)
+    u /= np.linalg.norm(u)
+    v = np.cross(n, u)  # u × v = u × (n × u) = n (u·u) − u (u·n) = n
+    return n, u, v
+
+
+def plane_quad(collider: dict, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The plane ``n·x = offset`` as one quad: ``(points (4, 3) float32, faces (1, 4), normal (3,) float32)``.
+
+    Centred on the projection ``c = m − (n·m − offset) n`` of the centre m of the scene bounds [lo, hi] onto
+    the plane, with half side ``max(0.75 |hi − lo|, 0.5 m)`` (more than the radius ½|hi − lo| of the bounds, so
+    everything in the scene stands over it). Wound counter-clockwise seen from the outside, so its
+    right-handed face normal is n."""
+    n, u, v = plane_basis(collider.get("normal", (0.0, 1.0, 0.0)))
+    offset = float(collider.get("offset", 0.0))
+    lo = np.asarray(lo, dtype=np.float64)
+    hi = np.asarray(hi, dtype=np.float64)
+    centre = 0.5 * (lo + hi)
+    centre = centre - (float(n @ centre) - offset) * n
+    half = max(0.75 * float(np.linalg.norm(hi - lo)), MIN_HALF_SIZE)
+    corners = np.array([-u - v, u - v, u + v, -u + v]) * half + centre
+    return corners.astype(np.float32), np.array([[0, 1, 2, 3]], dtype=np.uint32), n.astype(np.float32)
+
+
+# Collider kind of the manifest → the function that builds its static mesh from the collider and the scene bounds.
+MESHES = {"plane": plane_quad}

@@ -1,0 +1,41 @@
+"""The one place where a kind of the bake format meets the exporters.
+
+Every exporter writes *geometries*, never bake kinds: each format module has one writer function per geometry
+in its ``WRITERS`` table (``usd.WRITERS["mesh"]`` writes a mesh to USD, ``ply.WRITERS["mesh"]`` to PLY, …).
+A new object kind of the bake plugs in here, by naming the geometry it is exported as; a kind that needs a
+geometry no format writes yet (rigid bodies: a time-sampled transform of a fixed shape) adds it to
+``GEOMETRIES`` and one writer to every format's table (``tests/python/test_export.py`` checks every table is
+complete).
+
+Geometries:
+
+- ``mesh``: a fixed polygon topology (the bake's ``triangles``) and moving points; vertex normals per frame.
+- ``network``: moving points and fixed two-point segments (the springs).
+- ``points``: moving points with per-point attributes (``attributes.py``); with ``varying`` the point count
+  and the attributes change from frame to frame (emitters), so formats time-sample ids, sizes and colours too.
+- ``static_mesh``: a fixed polygon mesh that never moves (colliders).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+GEOMETRIES = ("mesh", "network", "points", "static_mesh")
+
+
+@dataclass(frozen=True)
+class Kind:
+    """How an object kind of the bake is exported."""
+
+    geometry: str
+    varying: bool = False  # point count and per-point attributes change from frame to frame
+
+
+OBJECT_KINDS: dict[str, Kind] = {
+    "particles": Kind("points"),
+    "spring_network": Kind("network"),
+    "cloth": Kind("mesh"),
+    "particle_system": Kind("points", varying=True),
+}
+
+# Collider kinds are exported as ``static_mesh``; colliders.MESHES builds the mesh of each kind.

@@ -1,0 +1,205 @@
+"""What an exporter writes: the bake's objects and colliders as shapes of one geometry each (kinds.py), read
+frame by frame as samples.
+
+A bake is anything with the reading interface of ``ressort.Bake`` (``BakeLike``): the exporters never open
+files of the bake themselves, so a new kind that the reader learns is exported without touching them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from ressort.errors import BakeError, ParameterError
+from ressort.export import colliders as collider_meshes
+from ressort.export.attributes import normalise
+from ressort.export.kinds import OBJECT_KINDS
+from ressort.export.normals import vertex_normals
+
+# Display colours of the objects in order (linear RGB; the viewer's palette, decoded from sRGB).
+PALETTE_SRGB = ["#e4572e", "#3b82f6", "#22a06b", "#f2b134", "#9b5de5", "#00a6c7", "#d6457a", "#7a8b99"]
+COLLIDER_COLOR = (0.18, 0.18, 0.2)
+WIDTH_FRACTION = 0.01  # default point width: this fraction of the diagonal of the scene bounds
+SPRING_WIDTH_FRACTION = 0.25  # springs drawn as curves this fraction of the point width
+
+
+class BakeLike(Protocol):
+    """The reading interface of ``ressort.Bake`` that exporters use."""
+
+    path: object
+
+    @property
+    def fps(self) -> float: ...
+    @property
+    def frame_count(self) -> int: ...
+    @property
+    def objects(self) -> list[str]: ...
+    @property
+    def colliders(self) -> list[dict]: ...
+    @property
+    def has_velocities(self) -> bool: ...
+    def kind(self, name: str) -> str: ...
+    def times(self) -> np.ndarray: ...
+    def positions(self, name: str, frame: int) -> np.ndarray: ...
+    def velocities(self, name: str, frame: int) -> np.ndarray: ...
+    def attributes(self, name: str, frame: int) -> dict[str, np.ndarray]: ...
+    def springs(self, name: str) -> np.ndarray | None: ...
+    def triangles(self, name: str) -> np.ndarray | None: ...
+
+
+def srgb_to_linear(hex_color: str) -> tuple[float, float, float]:
+    """``#rrggbb`` (sRGB) → linear RGB: ``c ≤ 0.04045 ? c / 12.92 : ((c + 0.055) / 1.055)^2.4`` per channel."""
+    channels = [int(hex_color[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
+    return tuple(c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in channels)  # type: ignore[return-value]
+
+
+@dataclass
+class Sample:
+    """One shape at one frame."""
+
+    points: np.ndarray  # (n, 3) float32, m
+    normals: np.ndarray | None = None  # (n, 3) float32 unit vertex normals (meshes)
+    attributes: dict[str, np.ndarray] = field(default_factory=dict)  # canonical names (attributes.py)
+
+
+@dataclass
+class Shape:
+    """One object or collider of the bake, as the geometry it is exported as (kinds.py)."""
+
+    name: str
+    kind: str  # the bake's kind: particles, spring_network, cloth, particle_system, plane, …
+    geometry: str  # mesh, network, points, static_mesh
+    read: Callable[[int], Sample]  # frame → sample
+    color: tuple[float, float, float]
+    width: float  # point width (diameter) for points and networks [m]
+    faces: np.ndarray | None = None  # (F, k) uint32 polygon vertex indices (mesh, static_mesh)
+    segments: np.ndarray | None = None  # (S, 2) uint32 (network)
+    varying: bool = False  # point count and attributes change per frame
+    collider: bool = False
+
+    @property
+    def static(self) -> bool:
+        return self.geometry == "static_mesh"
+
+    def sample(self, frame: int) -> Sample:
+        return self.read(frame)
+
+
+def scene_bounds(bake: BakeLike, frames: list[int], samples: int = 9) -> tuple[np.ndarray, np.ndarray]:
+    """Axis-aligned bounds of every object's finite points over up to ``samples`` of ``frames`` spread evenly
+    (first and last included); the unit cube about the origin when there are none."""
+    picks = sorted({frames[round(i * (len(frames) - 1) / max(samples - 1, 1))] for i in range(samples)})
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for frame in picks:
+        for name in bake.objects:
+            if bake.kind(name) not in OBJECT_KINDS:
+                continue
+            x = np.asarray(bake.positions(name, frame), dtype=np.float64).reshape(-1, 3)
+            x = x[np.all(np.isfinite(x), axis=1)]
+            if len(x):
+                lo = np.minimum(lo, x.min(axis=0))
+                hi = np.maximum(hi, x.max(axis=0))
+    if not np.all(np.isfinite(lo)):
+        return np.full(3, -0.5), np.full(3, 0.5)
+    return lo, hi
+
+
+def _object_reader(bake: BakeLike, name: str, geometry: str, faces: np.ndarray | None) -> Callable[[int], Sample]:
+    velocities = bake.has_velocities
+
+    def read(frame: int) -> Sample:
+        points = np.ascontiguousarray(bake.positions(name, frame), dtype=np.float32).reshape(-1, 3)
+        where = f"object {name!r}, frame {frame}"
+        attributes = normalise(bake.attributes(name, frame) or {}, len(points), where)
+        if velocities and "velocity" not in attributes:
+            attributes["velocity"] = np.ascontiguousarray(bake.velocities(name, frame), dtype=np.float32)
+        normals = vertex_normals(points, faces) if geometry == "mesh" and faces is not None else None
+        return Sample(points, normals, attributes)
+
+    return read
+
+
+def build_shapes(
+    bake: BakeLike,
+    objects: list[str],
+    collider_names: list[str],
+    explicit: bool,
+    frames: list[int],
+    point_width: float | None = None,
+    warn: Callable[[str], None] | None = None,
+) -> list[Shape]:
+    """The shapes of the selected objects and colliders, in the bake's order (objects first).
+
+    An object of a kind no exporter knows is skipped with a warning, or a ParameterError when it was named
+    in ``--objects``."""
+    if point_width is not None and not (np.isfinite(point_width) and point_width > 0):
+        raise ParameterError(f"--point-width {point_width} must be a positive number of metres")
+    needs_bounds = bool(collider_names) or point_width is None
+    lo, hi = scene_bounds(bake, frames) if needs_bounds else (np.zeros(3), np.ones(3))
+    width = point_width if point_width is not None else max(WIDTH_FRACTION * float(np.linalg.norm(hi - lo)), 1e-4)
+    shapes: list[Shape] = []
+    for index, name in enumerate(bake.objects):
+        if name not in objects:
+            continue
+        kind_name = bake.kind(name)
+        kind = OBJECT_KINDS.get(kind_name)
+        if kind is None:
+            message = (
+                f"object {name!r} is of kind {kind_name!r}, which this ressort cannot export yet "
+                f"(it exports {', '.join(OBJECT_KINDS)})"
+            )
+            if explicit:
+                raise ParameterError(message)
+            if warn is not None:
+                warn(message + "; left out")
+            continue
+        faces = bake.triangles(name) if kind.geometry == "mesh" else None
+        if kind.geometry == "mesh" and faces is None:
+            raise BakeError(f"object {name!r} is a {kind_name} without triangles in the manifest")
+        segments = bake.springs(name) if kind.geometry == "network" else None
+        if kind.geometry == "network" and segments is None:
+            segments = np.empty((0, 2), dtype=np.uint32)
+        shapes.append(
+            Shape(
+                name=name,
+                kind=kind_name,
+                geometry=kind.geometry,
+                read=_object_reader(bake, name, kind.geometry, faces),
+                color=srgb_to_linear(PALETTE_SRGB[index % len(PALETTE_SRGB)]),
+                width=width,
+                faces=None if faces is None else np.ascontiguousarray(faces, dtype=np.uint32),
+                segments=None if segments is None else np.ascontiguousarray(segments, dtype=np.uint32),
+                varying=kind.varying,
+            )
+        )
+    for collider in bake.colliders:
+        name = str(collider.get("name"))
+        if name not in collider_names:
+            continue
+        kind_name = str(collider.get("kind"))
+        if kind_name not in collider_meshes.MESHES:
+            message = f"collider {name!r} is of kind {kind_name!r}, which this ressort cannot export yet"
+            if explicit:
+                raise ParameterError(message)
+            if warn is not None:
+                warn(message + "; left out")
+            continue
+        points, faces, normal = collider_meshes.MESHES[kind_name](collider, lo, hi)
+        sample = Sample(points, np.tile(normal, (len(points), 1)), {})
+        shapes.append(
+            Shape(
+                name=name,
+                kind=kind_name,
+                geometry="static_mesh",
+                read=lambda _frame, s=sample: s,
+                color=COLLIDER_COLOR,
+                width=width,
+                faces=faces,
+                collider=True,
+            )
+        )
+    return shapes
