@@ -224,11 +224,17 @@ def main(name: str, out: Path | None, repeats: int) -> int:
         )
     else:
         raise ressort.ParameterError(f"unknown benchmark {name!r}; valid: {', '.join(BENCHMARKS)}")
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps({"benchmark": name, **asdict(result)}, indent=2) + "\n")
-        print(f"  written to {out}")
+    write_results(out, {"benchmark": name, **asdict(result)})
     return 0
+
+
+def write_results(out: Path | None, figures: dict) -> None:
+    """Writes a benchmark's figures as JSON to ``out`` (when given) and says where."""
+    if out is None:
+        return
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(figures, indent=2) + "\n")
+    print(f"  written to {out}")
 
 
 BENCHMARKS = ("rk45-chain", "bake-cost")

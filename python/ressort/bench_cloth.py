@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 import ressort
+from ressort.bench import write_results
 
 SIZE = 1.0  # m
 TOTAL_MASS = 0.2  # kg
@@ -172,8 +173,5 @@ def main(out: Path | None, repeats: int) -> int:
                 f"lowest {r['lowest_point_m']:.3f} m"
                 + (f"  {r['speedup_vs_numpy']:.1f}× numpy" if "speedup_vs_numpy" in r else "")
             )
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps({"benchmark": "cloth-hang", "results": results}, indent=2) + "\n")
-        print(f"  written to {out}")
+    write_results(out, {"benchmark": "cloth-hang", "results": results})
     return 0

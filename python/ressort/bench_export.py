@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ressort import _ressort
+from ressort.bench import write_results
 from ressort.bench_cloth import cloth_hang_scene
 
 N = 128
@@ -117,8 +118,5 @@ def main(out: Path | None, repeats: int) -> int:
         f"  the whole command in a new process (start-up, import of pxr)   median {result.command_median_s:.3f} s   "
         f"({result.machine})"
     )
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps({"benchmark": "export-usd", **asdict(result)}, indent=2) + "\n")
-        print(f"  written to {out}")
+    write_results(out, {"benchmark": "export-usd", **asdict(result)})
     return 0

@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 import ressort
+from ressort.bench import write_results
 
 RATE = 20_000.0  # births per second
 LIFETIME = 2.0  # s
@@ -132,7 +133,6 @@ def bench(repeat: int = 5) -> dict:
 
 
 def main(out, repeats: int) -> int:
-    import json
 
     r = bench(repeats)
     print(
@@ -142,8 +142,5 @@ def main(out, repeats: int) -> int:
         f"{r['particle_steps_per_s'] / 1e6:.0f} million particle-steps/s ({r['particle_steps']:,} particle-steps, "
         f"{r['alive_at_end']:,} alive at the end)"
     )
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(r, indent=2) + "\n")
-        print(f"  written to {out}")
+    write_results(out, r)
     return 0

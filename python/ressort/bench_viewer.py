@@ -17,6 +17,7 @@ from pathlib import Path
 
 from ressort import browser
 from ressort.bake import open_bake
+from ressort.bench import write_results
 from ressort.bench_cloth import cloth_hang_scene
 
 N = 128
@@ -132,8 +133,5 @@ def main(out: Path | None, repeat: int) -> int:
             f"({summary['fps']:.1f} fps at the median, {summary['mean_fps']:.1f} on average); "
             f"target 60 fps {'met' if summary['target_met'] else 'NOT met'}"
         )
-    if out is not None:
-        out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(json.dumps(result, indent=2) + "\n")
-        print(f"  written to {out}")
+    write_results(out, result)
     return 0

@@ -84,7 +84,10 @@ def _demo(args: argparse.Namespace) -> int:
     if code == 0:
         print(
             f"demo baked into {out}/ from {scene}\n"
-            f"look at it from Python:\n"
+            f"watch it:          ressort view {out}\n"
+            f"render a GIF:      ressort render {out} --to {out}.gif\n"
+            f"export it to USD:  ressort export {out} --to {out}.usd\n"
+            f"read it from Python:\n"
             f"  import ressort\n"
             f"  bake = ressort.open_bake({str(out)!r})\n"
             f"  bake.positions('sheet', bake.frame_count - 1)   # (576, 3) float32, metres\n"
