@@ -421,7 +421,7 @@ impl World {
         let min_height = self
             .particle_systems
             .iter()
-            .map(|p| lowest(&p.state().particle_x))
+            .map(ParticleSystem::lowest_height)
             .fold(lowest(&state.particle_x), |a, b| if b < a { b } else { a });
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {

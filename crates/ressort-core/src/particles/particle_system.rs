@@ -45,6 +45,37 @@ pub struct ParticleTotals {
     pub dropped: u64,
 }
 
+/// The collision phase of the fused kernel, out of its loop (most particles touch nothing).
+struct FusedContacts<'a> {
+    colliders: &'a [Collider],
+    spec: &'a EmitterSpec,
+    h: Real,
+}
+
+impl FusedContacts<'_> {
+    /// Every collider's response to one particle, recording the contacts; whether it dies of one.
+    #[cold]
+    #[inline(never)]
+    fn respond(&self, x: &mut DVec3, v: &mut DVec3, hits: &mut Vec<ParticleEvent>) -> bool {
+        let mut doomed = false;
+        for c in self.colliders {
+            if !c.is_inside(*x, 0.0) {
+                continue;
+            }
+            let velocity = *v;
+            if self.spec.die_on_collision {
+                doomed = true;
+            } else {
+                let mu = self.spec.friction.unwrap_or(c.friction);
+                let e = self.spec.restitution.unwrap_or(c.restitution);
+                c.respond(x, v, 0.0, mu, e, self.h);
+            }
+            hits.push(ParticleEvent { position: c.closest_point(*x), velocity });
+        }
+        doomed
+    }
+}
+
 /// Everything needed to continue a particle system bit for bit.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParticleSystemCheckpoint {
@@ -94,6 +125,8 @@ pub struct ParticleSystem {
     /// Events of the last substep, read by child systems.
     deaths: Vec<ParticleEvent>,
     collisions: Vec<ParticleEvent>,
+    /// The lowest height of the living particles, when the fused kernel found it and nothing moved since.
+    lowest: Option<Real>,
     /// Whether [`ParticleSystem::run_fused`] may run (on unless turned off, e.g. to compare with the phases).
     fused: bool,
 }
@@ -123,8 +156,16 @@ impl ParticleSystem {
             totals: ParticleTotals::default(),
             deaths: Vec::new(),
             collisions: Vec::new(),
+            lowest: None,
             fused: true,
         }
+    }
+
+    /// The lowest y of the living particles [m] (∞ with none).
+    pub fn lowest_height(&self) -> Real {
+        self.lowest.unwrap_or_else(|| {
+            self.state().particle_x.iter().fold(Real::INFINITY, |m, x| if x.y < m { x.y } else { m })
+        })
     }
 
     /// Turns the fused symplectic kernel on or off (the results are the same; only the speed differs).
@@ -193,6 +234,7 @@ impl ParticleSystem {
     /// The phase `emit` for the substep starting at `t` of length `h`; `parent` is the parent system when
     /// the spec has one.
     pub fn emit(&mut self, t: Real, h: Real, parent: Option<&ParticleSystem>) {
+        self.lowest = None;
         let mut births: Vec<(DVec3, DVec3)> = Vec::new(); // (position, velocity)
         match (self.spec.parent, parent) {
             (Some(link), Some(parent)) => self.child_births(link.event, parent, h, &mut births),
@@ -296,6 +338,7 @@ impl ParticleSystem {
 
     /// The phase `integrate`: up to time `t`.
     pub fn integrate(&mut self, t: Real) -> Result<StepReport, StepError> {
+        self.lowest = None;
         if self.is_empty() {
             self.simulation.modify_particles(|state, _| state.time = t);
             return Ok(StepReport::default());
@@ -305,6 +348,7 @@ impl ParticleSystem {
 
     /// The phase `collide`: every collider's response after a step of `h` (or death on contact).
     pub fn collide(&mut self, colliders: &[Collider], h: Real) {
+        self.lowest = None;
         self.collisions.clear();
         if colliders.is_empty() || self.is_empty() {
             return;
@@ -333,6 +377,7 @@ impl ParticleSystem {
     /// The phase `retire` at the end `t` of the substep: those with `t ≥ birth + lifetime` (or that died on a
     /// collider) are recorded as events and removed.
     pub fn retire(&mut self, t: Real) {
+        self.lowest = None;
         let dead: Vec<usize> = (0..self.len()).filter(|&i| t >= self.death[i] || self.doomed[i]).collect();
         self.remove(&dead);
     }
@@ -388,38 +433,24 @@ impl ParticleSystem {
             })
             .collect();
         let others = planes.len() < colliders.len();
-        let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>)> = Vec::new();
+        let contacts = FusedContacts { colliders, spec, h };
+        let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>, Real)> = Vec::new();
         self.simulation.modify_particles_in_pool(|state, _| {
             let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], death: &[Real]| {
-                let (mut dead, mut hits) = (Vec::new(), Vec::new());
+                let (mut dead, mut hits, mut lowest) = (Vec::new(), Vec::new(), Real::INFINITY);
                 for (i, ((x, v), &death)) in x.iter_mut().zip(v.iter_mut()).zip(death).enumerate() {
-                    let vi = *v + step * g;
-                    let xi = *x + step * vi;
-                    *v = vi;
-                    *x = xi;
+                    *v += step * g;
+                    *x += step * *v;
                     // `n·x − offset − 0 < 0` of `is_inside` is `n·x < offset`: the common case costs one test.
-                    let mut doomed = false;
-                    if others || planes.iter().any(|&(n, o)| n.dot(xi) < o) {
-                        for c in colliders {
-                            if !c.is_inside(*x, 0.0) {
-                                continue;
-                            }
-                            let velocity = *v;
-                            if spec.die_on_collision {
-                                doomed = true;
-                            } else {
-                                let mu = spec.friction.unwrap_or(c.friction);
-                                let e = spec.restitution.unwrap_or(c.restitution);
-                                c.respond(x, v, 0.0, mu, e, h);
-                            }
-                            hits.push(ParticleEvent { position: c.closest_point(*x), velocity });
-                        }
-                    }
+                    let near = others || planes.iter().any(|&(n, o)| n.dot(*x) < o);
+                    let doomed = near && contacts.respond(x, v, &mut hits);
                     if t >= death || doomed {
                         dead.push(offset + i);
+                    } else if x.y < lowest {
+                        lowest = x.y;
                     }
                 }
-                (dead, hits)
+                (dead, hits, lowest)
             };
             let n = state.particle_count();
             if n >= FUSED_PARALLEL_MIN {
@@ -438,11 +469,14 @@ impl ParticleSystem {
         });
         self.collisions.clear();
         let mut dead = Vec::new();
-        for (d, hits) in found {
+        let mut lowest = Real::INFINITY;
+        for (d, hits, low) in found {
             dead.extend(d);
             self.collisions.extend(hits);
+            lowest = if low < lowest { low } else { lowest };
         }
         self.remove(&dead);
+        self.lowest = Some(lowest);
         let report = StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: step, ..Default::default() };
         self.simulation.record_step(&report);
         Some(report)
@@ -466,6 +500,7 @@ impl ParticleSystem {
 
     /// Continues from a checkpoint of a system built from the same spec.
     pub fn restore(&mut self, c: &ParticleSystemCheckpoint) -> Result<(), crate::SimulationError> {
+        self.lowest = None;
         let n = c.ids.len();
         if [c.mass.len(), c.birth.len(), c.death.len(), c.simulation.state.particle_count()].iter().any(|&l| l != n) {
             return Err(crate::SimulationError::StateMismatch {

@@ -411,12 +411,12 @@ fn the_fused_symplectic_kernel_gives_the_phases_results_bit_for_bit() {
         let mut p = system(s, vec![ParticleField::Gravity(G)], IntegratorKind::SymplecticEuler, 1.0 / 60.0, 8, threads);
         p.set_fused(fused);
         let mut w = world(vec![p], vec![ground(0.5)], 60.0, 1);
-        for _ in 0..60 {
-            w.step_frame().unwrap();
-        }
+        let lowest: Vec<Real> = (0..60).map(|_| w.step_frame().unwrap().min_height).collect();
         let p = &w.particle_systems()[0];
         assert!(p.len() > 16_000 && p.totals().died > 1000);
-        (p.ids().to_vec(), p.ages(), p.state().state_hash())
+        let exact = p.state().particle_x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
+        assert_eq!(lowest[59], exact, "the reported lowest point is the lowest living particle");
+        (p.ids().to_vec(), p.ages(), p.state().state_hash(), lowest)
     };
     let phases = run(false, 1);
     assert_eq!(phases, run(true, 1));
