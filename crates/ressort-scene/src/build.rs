@@ -4,7 +4,7 @@
 use glam::DQuat;
 use glam::DVec3;
 use ressort_core::collide::{Collider, ColliderShape};
-use ressort_core::model::{Gravity, LinearDrag, Springs, Turbulence};
+use ressort_core::model::{Gravity, LinearDrag, QuadraticBending, Springs, Turbulence};
 use ressort_core::particles::CurlNoise;
 use ressort_core::{
     AnimatedPin, ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, Keyframes,
@@ -13,7 +13,7 @@ use ressort_core::{
 use serde::{Deserialize, Serialize};
 
 use crate::build_particles::build_particle_systems;
-use crate::cloth_mesh::{load_cloth_mesh, lumped_masses, mesh_springs, ClothMesh};
+use crate::cloth_mesh::{bending_stencils, load_cloth_mesh, lumped_masses, mesh_springs, ClothMesh};
 use crate::desc::{ClothDesc, ColliderDesc, PinDesc, SceneDesc, ShapeDesc, WindDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::{grid_axes, grid_vertex_positions};
@@ -190,7 +190,7 @@ impl Assembly {
         for (family, k) in [
             (families.structural, cloth.stretch_stiffness),
             (families.shear, cloth.shear_stiffness),
-            (families.bending, cloth.bend_stiffness),
+            (families.bending, if cloth.bend_model == "springs" { cloth.bend_stiffness } else { 0.0 }),
         ] {
             if k > 0.0 {
                 stiffness.extend(std::iter::repeat_n(k, family.len()));
@@ -265,8 +265,9 @@ impl Assembly {
         family(&mut cells(0, 1).map(|(i, j)| [index(i, j), index(i, j + 1)]), cloth.stretch_stiffness);
         family(&mut cells(1, 1).map(|(i, j)| [index(i, j), index(i + 1, j + 1)]), cloth.shear_stiffness);
         family(&mut cells(1, 1).map(|(i, j)| [index(i + 1, j), index(i, j + 1)]), cloth.shear_stiffness);
-        family(&mut cells(2, 0).map(|(i, j)| [index(i, j), index(i + 2, j)]), cloth.bend_stiffness);
-        family(&mut cells(0, 2).map(|(i, j)| [index(i, j), index(i, j + 2)]), cloth.bend_stiffness);
+        let bend_springs = if cloth.bend_model == "springs" { cloth.bend_stiffness } else { 0.0 };
+        family(&mut cells(2, 0).map(|(i, j)| [index(i, j), index(i + 2, j)]), bend_springs);
+        family(&mut cells(0, 2).map(|(i, j)| [index(i, j), index(i, j + 2)]), bend_springs);
         let rest = initial_lengths(&positions, &springs);
         let pins = pinned_vertices(&cloth.pins, &positions);
         self.add_animated_pins(first, &cloth.pins, &positions);
@@ -470,6 +471,13 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
             let turbulence = turbulence.iter().cloned().collect();
             models.push(Box::new(LinearDrag { coefficient, wind, particles, turbulence }));
         }
+    }
+    for cloth in desc.cloth.iter().filter(|c| c.bend_model == "quadratic" && c.bend_stiffness > 0.0) {
+        let object = assembly.objects.iter().find(|o| o.name == cloth.name).expect("every cloth is an object");
+        let first = object.first_particle;
+        let stencils: Vec<[usize; 4]> =
+            bending_stencils(&object.triangles).iter().map(|s| s.map(|v| first + v)).collect();
+        models.push(Box::new(QuadraticBending::new(&stencils, assembly.x.clone(), cloth.bend_stiffness)));
     }
     if !assembly.ends.is_empty() {
         let springs = Springs::new(n, assembly.ends, assembly.rest, assembly.stiffness, assembly.damping)

@@ -109,6 +109,17 @@ pub fn mesh_springs(triangles: &[[usize; 3]], faces: &[Vec<usize>]) -> MeshSprin
     MeshSprings { structural: face_edges.into_iter().collect(), shear, bending }
 }
 
+/// The stencils `[x₀, x₁, x₂, x₃]` of every interior triangle edge `x₀x₁` with its opposite vertices, for the
+/// quadratic bending model.
+pub fn bending_stencils(triangles: &[[usize; 3]]) -> Vec<[usize; 4]> {
+    let opposite = |t: [usize; 3], [a, b]: [usize; 2]| t.into_iter().find(|&v| v != a && v != b).expect("a triangle");
+    edge_faces(triangles)
+        .iter()
+        .filter(|(_, around)| around.len() == 2)
+        .map(|(&[a, b], around)| [a, b, opposite(triangles[around[0]], [a, b]), opposite(triangles[around[1]], [a, b])])
+        .collect()
+}
+
 /// Lumped vertex masses: `ρ · area / 3` from each triangle.
 pub fn lumped_masses(x: &[[f64; 3]], triangles: &[[usize; 3]], areal_density: f64) -> Vec<f64> {
     let mut mass = vec![0.0; x.len()];

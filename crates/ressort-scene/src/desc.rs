@@ -251,9 +251,13 @@ pub struct ClothDesc {
     /// Shear springs (the 4 diagonals), K2 [N/m], ≥ 0.
     #[serde(default)]
     pub shear_stiffness: f64,
-    /// Bending springs (neighbours at distance 2 along the grid), K3 [N/m], ≥ 0.
+    /// Bending springs (neighbours at distance 2 along the grid, or across each face edge), K3 [N/m], ≥ 0;
+    /// with `bend_model = "quadratic"` the bending stiffness of the quadratic model [N·m].
     #[serde(default)]
     pub bend_stiffness: f64,
+    /// "springs" (K3 springs) or "quadratic" (Bergou et al. 2006, across every interior triangle edge).
+    #[serde(default = "default_bend_model")]
+    pub bend_model: String,
     /// Damping along every spring [N·s/m], ≥ 0.
     #[serde(default)]
     pub spring_damping: f64,
@@ -401,6 +405,10 @@ pub struct ColliderDesc {
     /// Keyframed motion: comes with cloth.
     #[serde(default)]
     pub motion: Option<IgnoredAny>,
+}
+
+fn default_bend_model() -> String {
+    "springs".into()
 }
 
 fn default_friction() -> f64 {

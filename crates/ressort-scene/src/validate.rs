@@ -505,6 +505,12 @@ impl Checker {
         for (key, v, what) in quantities {
             self.quantity(&format!("{path}.{key}"), v, Rule::NonNegative, what);
         }
+        if !["springs", "quadratic"].contains(&c.bend_model.as_str()) {
+            self.error(
+                format!("{path}.bend_model"),
+                format!("{:?} is not valid; valid: \"springs\", \"quadratic\"", c.bend_model),
+            );
+        }
         if c.self_collision {
             self.error(
                 format!("{path}.self_collision"),

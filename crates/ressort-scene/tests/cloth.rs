@@ -671,3 +671,48 @@ pins = [{{ index = 0, motion = {{ keyframes = [{{ time = 0.0, position = [0.0, 0
         assert!(com(&w).y > -0.05, "{kind}: centre of mass at {}", com(&w).y);
     }
 }
+
+#[test]
+fn quadratic_bending_holds_a_strip_up_more_as_it_stiffens_and_leaves_a_flat_sheet_alone() {
+    let strip = |model: &str, k: f64| {
+        let mut w = world(&format!(
+            r#"format = 1
+[settings]
+duration = 3.0
+integrator = "implicit_euler"
+[[cloth]]
+name = "strip"
+mesh = {{ grid = {{ size = [0.5, 0.1], resolution = [11, 3], center = [0.25, 1.0, 0.0] }} }}
+areal_density = 0.2
+stretch_stiffness = 2000.0
+shear_stiffness = 200.0
+bend_stiffness = {k}
+bend_model = "{model}"
+spring_damping = 0.05
+pins = [{{ box = {{ min = [-0.01, 0.9, -1.0], max = [0.06, 1.1, 1.0] }} }}]  # two columns: clamped, not hinged
+"#
+        ));
+        for _ in 0..180 {
+            step(&mut w);
+        }
+        w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min)
+    };
+    let limp = strip("quadratic", 0.0);
+    let soft = strip("quadratic", 2e-3);
+    let stiff = strip("quadratic", 2e-2);
+    eprintln!("strip tip height: no bending {limp:.4} m, k = 2e-3 N·m {soft:.4} m, k = 2e-2 N·m {stiff:.4} m");
+    // Clamped along its first 5 cm, a 0.45 m limp strip hangs straight down (tip at 1 − 0.45 = 0.55 m).
+    assert!((limp - 0.55).abs() < 0.01, "without bending the strip hangs down: {limp}");
+    assert!(soft > limp + 0.01 && stiff > soft + 0.1, "{limp} < {soft} < {stiff}");
+    let rigid = strip("quadratic", 1.0);
+    assert!(rigid > 0.97, "a stiff strip stays nearly level: {rigid}");
+    // A flat sheet at rest, without gravity, has no bending force and does not move.
+    let mut flat = world(
+        "format = 1\n[settings]\ngravity = [0.0, 0.0, 0.0]\n[[cloth]]\nname = \"sheet\"\nmesh = { grid = { size = [1.0, 1.0], \
+         resolution = [6, 6], normal = [0.2, 1.0, 0.3] } }\nareal_density = 0.2\nstretch_stiffness = 100.0\nbend_stiffness = 0.1\n\
+         bend_model = \"quadratic\"\n",
+    );
+    let before = flat.state().particle_x.clone();
+    step(&mut flat);
+    assert!(flat.state().particle_x.iter().zip(&before).all(|(a, b)| (*a - *b).length() < 1e-12));
+}

@@ -274,3 +274,57 @@ fn turbulent_wind_drag_jacobians_match_finite_differences() {
     state.time = 0.37;
     check_jacobians("turbulent drag", &system, &state);
 }
+
+/// A crumpled 3 × 3 triangulated sheet under quadratic bending (rest: the flat sheet): f = −∇E, exact
+/// Jacobians, and `K` constant, symmetric and positive semi-definite however the sheet is folded.
+#[test]
+fn quadratic_bending_is_a_gradient_with_a_constant_semidefinite_stiffness() {
+    use ressort_core::model::QuadraticBending;
+    let n = 3;
+    let index = |i: usize, j: usize| j * n + i;
+    let rest: Vec<DVec3> = (0..n * n).map(|k| DVec3::new((k % n) as f64 * 0.5, 0.0, (k / n) as f64 * 0.5)).collect();
+    // Interior edges of the cells' triangles (a, b, d), (a, d, c): each with its two opposite vertices.
+    let mut stencils = Vec::new();
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let (a, b, c, d) = (index(i, j), index(i + 1, j), index(i, j + 1), index(i + 1, j + 1));
+            stencils.push([a, d, b, c]); // the cell's diagonal
+            if i + 1 < n - 1 {
+                stencils.push([b, d, index(i + 2, j + 1), a]); // the cell's right edge, shared with the next cell
+            }
+            if j + 1 < n - 1 {
+                stencils.push([c, d, index(i + 1, j + 2), a]); // the top edge
+            }
+        }
+    }
+    let mut rng = Rng::new(21);
+    let crumpled: Vec<DVec3> = rest.iter().map(|x| *x + rng.vec3(-0.2, 0.2)).collect();
+    let v: Vec<DVec3> = (0..n * n).map(|_| rng.vec3(-1.0, 1.0)).collect();
+    let build = || {
+        let model = QuadraticBending::new(&stencils, rest.clone(), 0.05);
+        assert_eq!(model.stencil_count(), stencils.len());
+        MechanicalSystem::new(vec![0.1; n * n], &[], vec![Box::new(model)]).unwrap()
+    };
+    let system = build();
+    let state = State::new(crumpled.clone(), v);
+    check_gradient("bending", &system, &state);
+    check_jacobians("bending", &system, &state);
+    let k_at = |x: Vec<DVec3>| {
+        let mut jac = system.new_jacobian(JacobianMode::Definite);
+        system.assemble_jacobian(&State::new(x, vec![DVec3::ZERO; n * n]), &mut jac);
+        jac.stiffness.to_dense()
+    };
+    let (k, k_rest) = (k_at(crumpled), k_at(rest.clone()));
+    assert_eq!(k, k_rest, "the stiffness does not depend on the state");
+    for trial in 0..500 {
+        let x: Vec<Real> = (0..3 * n * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let q: Real = k.iter().zip(&x).map(|(row, xr)| xr * row.iter().zip(&x).map(|(a, b)| a * b).sum::<Real>()).sum();
+        assert!(q >= -1e-12, "trial {trial}: xᵀKx = {q}");
+    }
+    // The flat sheet moved rigidly feels nothing: Q x = 0 on any flat sheet, and Q x̄ = 0.
+    let turned: Vec<DVec3> =
+        rest.iter().map(|x| glam::DQuat::from_rotation_z(0.4) * *x + DVec3::new(1.0, 2.0, 3.0)).collect();
+    let mut f = vec![DVec3::ZERO; n * n];
+    system.total_forces(&State::new(turned, vec![DVec3::ZERO; n * n]), &mut f);
+    assert!(f.iter().all(|f| f.length() < 1e-12), "{f:?}");
+}
