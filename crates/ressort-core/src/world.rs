@@ -161,6 +161,8 @@ pub struct World {
     contact: ContactProperties,
     particle_systems: Vec<ParticleSystem>,
     animated_pins: Vec<AnimatedPin>,
+    /// What building the world did that its author should know (welded mesh vertices).
+    notes: Vec<String>,
     frame: usize,
 }
 
@@ -206,8 +208,19 @@ impl World {
             contact,
             particle_systems: Vec::new(),
             animated_pins: Vec::new(),
+            notes: Vec::new(),
             frame: 0,
         }
+    }
+
+    /// Adds notes of how the world was built.
+    pub fn with_notes(mut self, notes: Vec<String>) -> Self {
+        self.notes = notes;
+        self
+    }
+
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// Moves pinned points along keyframes.

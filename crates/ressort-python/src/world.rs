@@ -73,12 +73,12 @@ pub fn check_scene(path: &str) -> (bool, Vec<String>, Vec<String>) {
 pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
     let scene = load(path)?;
     let (world, settings) = build_world(&scene, &Overrides::default()).map_err(|e| scene_error(&e))?;
-    let Some(advice) = world.simulation().stability_advice() else { return Ok((Vec::new(), Vec::new())) };
+    let built = world.notes().to_vec();
+    let Some(advice) = world.simulation().stability_advice() else { return Ok((built, Vec::new())) };
     if advice.omega_max <= 0.0 {
-        return Ok((
-            vec!["stability: nothing stiff in the scene (no springs); every scheme is stable".into()],
-            Vec::new(),
-        ));
+        let mut notes = built;
+        notes.push("stability: nothing stiff in the scene (no springs); every scheme is stable".into());
+        return Ok((notes, Vec::new()));
     }
     let kind = ressort_core::IntegratorKind::from_name(&settings.integrator).map_err(|e| parameter_error(e.message))?;
     let mut notes = vec![format!(
@@ -90,6 +90,7 @@ pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
         advice.max_stable_dt(ressort_core::IntegratorKind::Rk4).unwrap_or(f64::INFINITY),
     )];
     notes.push(format!("stability: the scene steps dt = {:.4e} s with {}", settings.dt, settings.integrator));
+    notes.extend(built);
     let mut warnings = Vec::new();
     let unstable = match advice.max_stable_dt(kind) {
         Some(limit) => settings.dt > limit,
@@ -117,11 +118,8 @@ pub struct World {
 impl World {
     fn build(scene: ValidScene, source: Vec<u8>, path: Option<PathBuf>, overrides: Overrides) -> PyResult<Self> {
         let (world, settings) = build_world(&scene, &overrides).map_err(|e| scene_error(&e))?;
-        let warnings = scene
-            .warnings
-            .iter()
-            .map(|w| SceneError { file: scene.file.clone(), issues: vec![w.clone()] }.to_string())
-            .collect();
+        let mut warnings = warning_lines(&scene);
+        warnings.extend(world.notes().iter().cloned());
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 
@@ -334,11 +332,12 @@ impl BakeWriter {
     ) -> PyResult<Self> {
         let valid = load(&scene.display().to_string())?;
         let source = std::fs::read(&scene).map_err(|e| parameter_error(format!("{}: {e}", scene.display())))?;
-        let warnings = warning_lines(&valid);
+        let mut warnings = warning_lines(&valid);
         let o = overrides(integrator, substeps, frames, threads);
         let baker = py
             .detach(|| Baker::create(&out, &valid, &source, Some(&scene), &o, force))
             .map_err(|e: BakeError| bake_error(&e))?;
+        warnings.extend(baker.world().notes().iter().cloned());
         Ok(Self { baker, warnings })
     }
 

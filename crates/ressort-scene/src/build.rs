@@ -433,6 +433,23 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let settings = run_settings(scene, overrides)?;
     let desc = &scene.desc;
     let meshes = load_meshes(scene)?;
+    let notes = desc
+        .cloth
+        .iter()
+        .zip(&meshes)
+        .enumerate()
+        .filter_map(|(i, (cloth, mesh))| {
+            let mesh = mesh.as_ref().filter(|m| m.welded > 0)?;
+            Some(format!(
+                "{}: cloth[{i}].mesh: welded {} duplicate vertices of {} (closer than {} m); {} remain",
+                scene.file,
+                mesh.welded,
+                cloth.mesh.file.as_deref().unwrap_or(""),
+                cloth.mesh.weld.unwrap_or(crate::cloth_mesh::DEFAULT_WELD),
+                mesh.positions.len()
+            ))
+        })
+        .collect();
     let mut assembly = Assembly::from_scene(desc, &meshes);
     let animated = std::mem::take(&mut assembly.animated);
     let n = assembly.x.len();
@@ -515,6 +532,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         FrameSettings { fps: settings.fps, substeps: settings.substeps },
     )
     .with_particle_systems(particle_systems)
-    .with_animated_pins(animated);
+    .with_animated_pins(animated)
+    .with_notes(notes);
     Ok((world, settings))
 }

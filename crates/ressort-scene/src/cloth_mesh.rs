@@ -4,6 +4,9 @@
 //! vertices opposite it in the triangles beside it (K3, the "crossed" bending springs of mass–spring cloth).
 //! Masses are lumped: each triangle gives a third of its area × areal density to each of its vertices.
 //!
+//! Vertices closer than `weld` (default 1 µm) after placement are welded into one (the first of them keeps
+//! its place), so a mesh exported with split vertices along seams is one sheet; the count is reported.
+//!
 //! The mesh must be a surface a cloth can be: every triangle of non-zero area, every edge in at most two
 //! triangles (manifold), every vertex in some triangle; the errors name the triangle, edge or vertex.
 
@@ -20,8 +23,50 @@ use crate::obj::read_obj;
 pub struct ClothMesh {
     pub positions: Vec<[f64; 3]>,
     pub triangles: Vec<[usize; 3]>,
-    /// Faces as written in the file.
+    /// Faces as written in the file (after welding).
     pub faces: Vec<Vec<usize>>,
+    /// Vertices welded into others.
+    pub welded: usize,
+}
+
+/// Default weld distance [m].
+pub const DEFAULT_WELD: f64 = 1e-6;
+
+/// Welds points closer than `tolerance` (each into the first of them in file order, found through a grid of
+/// cells of that size); returns the kept points and every old index's new one.
+fn weld(points: &[[f64; 3]], tolerance: f64) -> (Vec<[f64; 3]>, Vec<usize>) {
+    if tolerance <= 0.0 {
+        return (points.to_vec(), (0..points.len()).collect());
+    }
+    let cell = |p: DVec3| (p / tolerance).floor().as_i64vec3().to_array();
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<usize>> = std::collections::HashMap::new();
+    let (mut kept, mut map) = (Vec::new(), Vec::with_capacity(points.len()));
+    for &p in points {
+        let x = DVec3::from_array(p);
+        let c = cell(x);
+        // The lowest kept index within the tolerance, among the 27 cells around this one.
+        let mut found: Option<usize> = None;
+        for dx in -1..=1 {
+            for dy in -1..=1 {
+                for dz in -1..=1 {
+                    for &k in grid.get(&[c[0] + dx, c[1] + dy, c[2] + dz]).into_iter().flatten() {
+                        if (DVec3::from_array(kept[k]) - x).length() <= tolerance && found.is_none_or(|f| k < f) {
+                            found = Some(k);
+                        }
+                    }
+                }
+            }
+        }
+        match found {
+            Some(k) => map.push(k),
+            None => {
+                grid.entry(c).or_default().push(kept.len());
+                map.push(kept.len());
+                kept.push(p);
+            }
+        }
+    }
+    (kept, map)
 }
 
 /// Reads `desc.file` relative to `base_dir`, places it (`x ← R (scale · x) + translate`,
@@ -33,10 +78,13 @@ pub fn load_cloth_mesh(base_dir: &Path, desc: &ClothMeshDesc) -> Result<ClothMes
     let translate = DVec3::from_array(desc.translate.unwrap_or_default());
     let [a, b, c] = desc.rotate_deg.unwrap_or_default().map(f64::to_radians);
     let rotation = DMat3::from_rotation_z(c) * DMat3::from_rotation_y(b) * DMat3::from_rotation_x(a);
-    let positions: Vec<[f64; 3]> =
+    let placed: Vec<[f64; 3]> =
         mesh.vertices.iter().map(|&v| (rotation * (scale * DVec3::from_array(v)) + translate).to_array()).collect();
-    check_surface(file, &positions, &mesh.triangles)?;
-    Ok(ClothMesh { positions, triangles: mesh.triangles, faces: mesh.faces })
+    let (positions, map) = weld(&placed, desc.weld.unwrap_or(DEFAULT_WELD));
+    let triangles: Vec<[usize; 3]> = mesh.triangles.iter().map(|t| t.map(|v| map[v])).collect();
+    let faces: Vec<Vec<usize>> = mesh.faces.iter().map(|f| f.iter().map(|&v| map[v]).collect()).collect();
+    check_surface(file, &positions, &triangles)?;
+    Ok(ClothMesh { welded: placed.len() - positions.len(), positions, triangles, faces })
 }
 
 fn check_surface(file: &str, x: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result<(), String> {
@@ -152,6 +200,15 @@ mod tests {
         let m = lumped_masses(&x, &t, 0.3);
         assert!((m.iter().sum::<f64>() - 0.3).abs() < 1e-15);
         assert!((m[0] - 0.1).abs() < 1e-15 && (m[1] - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn split_vertices_are_welded_into_the_first_and_far_ones_are_kept() {
+        let p = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1e-7, 0.0, 0.0], [1.0, 5e-7, 0.0], [0.5, 0.5, 0.0]];
+        let (kept, map) = weld(&p, 1e-6);
+        assert_eq!(kept, vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.5, 0.5, 0.0]]);
+        assert_eq!(map, vec![0, 1, 0, 1, 2]);
+        assert_eq!(weld(&p, 0.0).0.len(), 5);
     }
 
     #[test]

@@ -294,6 +294,9 @@ pub struct ClothMeshDesc {
     pub translate: Option<[f64; 3]>,
     #[serde(default)]
     pub rotate_deg: Option<[f64; 3]>,
+    /// File meshes: vertices closer than this [m] (after placement) are welded into one; 0 welds none.
+    #[serde(default)]
+    pub weld: Option<f64>,
 }
 
 /// A rectangular grid of `resolution[0] × resolution[1]` vertices. Vertex (i, j) has index `j·nx + i`;

@@ -556,6 +556,9 @@ impl Checker {
         if let Some(r) = &m.rotate_deg {
             self.finite3(&format!("{path}.rotate_deg"), r, "the rotation [°]");
         }
+        if let Some(w) = m.weld {
+            self.quantity(&format!("{path}.weld"), w, Rule::NonNegative, "the weld distance [m]");
+        }
         let grid = m.grid.as_ref()?;
         Some((grid, self.grid(&format!("{path}.grid"), grid)))
     }

@@ -126,3 +126,24 @@ fn every_broken_obj_file_gives_its_message() {
         assert!(error.contains("cloth[0].mesh.file"), "{error}");
     }
 }
+
+#[test]
+fn split_seams_are_welded_and_the_count_is_reported() {
+    let d = dir("weld");
+    // Two unit quads side by side, written as separate pieces with their seam vertices repeated (as exporters
+    // that split normals or UVs do), and one seam vertex off by 0.1 µm.
+    let obj = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 1.0000001 0 0\nv 2 0 0\nv 2 0 1\nv 1 0 1\nf 1 2 3 4\nf 5 6 7 8\n";
+    fs::write(d.join("sheet.obj"), obj).unwrap();
+    let world = build(&d, &scene("{ file = \"sheet.obj\" }", "[0]")).unwrap();
+    assert_eq!(world.state().particle_count(), 6, "the two seam vertices are one each");
+    // One sheet: the seam edge is shared, so it bends (2 quads → 7 face edges, 1 interior).
+    assert_eq!(world.objects()[0].springs.len(), 7 + 1);
+    let note = world.notes().join("\n");
+    assert!(
+        note.contains("cloth[0].mesh: welded 2 duplicate vertices of sheet.obj") && note.contains("6 remain"),
+        "{note}"
+    );
+    // weld = 0 keeps every vertex: two loose pieces.
+    let world = build(&d, &scene("{ file = \"sheet.obj\", weld = 0.0 }", "[0]")).unwrap();
+    assert_eq!((world.state().particle_count(), world.notes().len()), (8, 0));
+}
