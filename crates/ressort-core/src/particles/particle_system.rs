@@ -24,6 +24,9 @@ use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use rayon::prelude::*;
 
+/// Most particles a system reserves room for when it is made.
+const RESERVED_PARTICLES: usize = 1 << 20;
+
 /// Particles from which the fused kernel runs in parallel chunks of `FUSED_CHUNK`.
 const FUSED_PARALLEL_MIN: usize = 8192;
 const FUSED_CHUNK: usize = 4096;
@@ -140,14 +143,23 @@ impl ParticleSystem {
             RateMode::Poisson if spec.rate > 0.0 => rng.exponential(spec.rate),
             _ => 0.0,
         };
+        // Room for the particles the system may hold (up to a million up front), so births do not move the
+        // arrays while the system grows.
+        let room = spec.max_particles.min(RESERVED_PARTICLES);
+        let mut simulation = simulation;
+        simulation.modify_particles(|state, dynamics| {
+            state.particle_x.reserve(room);
+            state.particle_v.reserve(room);
+            dynamics.mass.reserve(room);
+        });
         Self {
             name,
             spec,
             simulation,
-            ids: Vec::new(),
-            birth: Vec::new(),
-            death: Vec::new(),
-            doomed: Vec::new(),
+            ids: Vec::with_capacity(room),
+            birth: Vec::with_capacity(room),
+            death: Vec::with_capacity(room),
+            doomed: Vec::with_capacity(room),
             rng,
             accumulator,
             trail_accumulator: 0.0,
