@@ -214,8 +214,9 @@ class Bake:
 
     def attributes(self, name: str, frame: int) -> dict[str, np.ndarray]:
         """Per-point attributes of ``name`` at ``frame`` beyond its positions, one row per point of
-        ``positions(name, frame)``: for particle systems ``id`` (uint64), ``age`` [s], ``size`` (diameter, m),
-        ``color`` (linear RGB in [0, 1]). The kinds of format 1 store none: an empty dict."""
+        ``positions(name, frame)``: for particle systems ``ids`` (uint64), ``age`` (float32, s), ``size``
+        (float32 diameter, m) and ``color`` ((n, 4) float32 linear RGBA, ≥ 0). Other kinds store none: an empty
+        dict."""
         obj = self._object(name)
         self._frame_file(frame, "positions")
         if obj["kind"] != "particle_system":

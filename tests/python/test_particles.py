@@ -90,8 +90,22 @@ def test_attributes_follow_the_ramps_and_ids_are_stable_across_frames(tmp_path):
         previous = (a["ids"], a["age"])
 
 
-def test_a_particle_bake_resumes_byte_identical(tmp_path):
-    scene = write_scene(tmp_path, small_fountain())
+@pytest.mark.parametrize("integrator", ["rk4", "rk45"])
+def test_a_particle_bake_resumes_byte_identical(tmp_path, integrator):
+    # rk45 carries its last stage (FSAL) and step between calls: each frame starts afresh, so a resumed bake
+    # matches; a burst with long lives keeps frames without births or deaths.
+    fountain = small_fountain()
+    fountain["settings"]["integrator"] = integrator
+    fountain["emitter"].append(
+        {
+            "name": "cloud",
+            "shape": {"point": [0, 1, 0]},
+            "burst": 50,
+            "lifetime": {"mean": 10.0},
+            "velocity": {"speed": 1.0, "cone_deg": 180.0},
+        }
+    )
+    scene = write_scene(tmp_path, fountain)
     full, part = tmp_path / "full", tmp_path / "part"
     assert run_cli("run", scene, "-o", full, "--quiet").returncode == 0
     assert run_cli("run", scene, "-o", part, "--frames", 12, "--quiet").returncode == 0

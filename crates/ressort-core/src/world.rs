@@ -320,6 +320,9 @@ impl World {
         // Each frame starts afresh from its state, so a run resumed at a frame boundary continues exactly
         // like an uninterrupted one.
         self.simulation.invalidate_derived();
+        for system in &mut self.particle_systems {
+            system.invalidate_derived();
+        }
         for substep in 0..substeps {
             let start = ((self.frame * substeps + substep) as Real) / (self.settings.fps * substeps as Real);
             let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
@@ -387,13 +390,18 @@ impl World {
                 continue;
             }
             let thickness = self.contact.thickness.get(i).copied().unwrap_or(0.0);
-            for c in &self.colliders {
-                let (distance, normal) = c.shape.distance(x);
-                if distance - thickness <= CONTACT_GAP {
-                    let own = self.contact.friction.get(i).copied().flatten();
-                    let friction = own.map_or(c.friction, |own| (own * c.friction).sqrt());
-                    contacts.push(Contact { point: i, normal, friction });
-                }
+            // One constraint per point, the deepest contact's: two plane constraints at an angle compose into
+            // a projection that is not orthogonal, which the filtered solve does not allow.
+            let deepest = self
+                .colliders
+                .iter()
+                .map(|c| (c, c.shape.distance(x)))
+                .filter(|(_, (distance, _))| distance - thickness <= CONTACT_GAP)
+                .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0));
+            if let Some((c, (_, normal))) = deepest {
+                let own = self.contact.friction.get(i).copied().flatten();
+                let friction = own.map_or(c.friction, |own| (own * c.friction).sqrt());
+                contacts.push(Contact { point: i, normal, friction });
             }
         }
         contacts

@@ -764,6 +764,7 @@ fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {
             (Some(f), Some(d)) => check(f, d),
             _ => true,
         }
+        && frame.attributes.values().all(|a| check(&a.file, &a.sha256))
 }
 
 /// Reads and checks the manifest of the bake in `dir`.

@@ -198,10 +198,12 @@ impl Assembly {
             }
         }
         let rest = initial_lengths(&mesh.positions, &springs);
-        let pins = pinned_vertices(&cloth.pins, &mesh.positions);
+        // Pins name the file's vertices; welding renumbered them.
+        let file_pins: Vec<PinDesc> = cloth.pins.iter().map(|p| in_mesh_numbering(p, &mesh.file_vertex)).collect();
+        let pins = pinned_vertices(&file_pins, &mesh.positions);
         let damping = vec![cloth.spring_damping; springs.len()];
         self.add_springs(first, &springs, &rest, stiffness, damping, &pins);
-        self.add_animated_pins(first, &cloth.pins, &mesh.positions);
+        self.add_animated_pins(first, &file_pins, &mesh.positions);
         let mut object = WorldObject::points(&cloth.name, ObjectKind::Cloth, first, mesh.positions.len());
         object.springs = springs;
         object.rest_lengths = rest;
@@ -358,6 +360,17 @@ fn wind_turbulence(seed: u64, k: usize, w: &WindDesc) -> Option<Turbulence> {
     })
 }
 
+/// A pin of a mesh cloth with its vertex index (of the file) turned into the welded mesh's.
+fn in_mesh_numbering(pin: &PinDesc, file_vertex: &[usize]) -> PinDesc {
+    match pin {
+        PinDesc::Index(i) => PinDesc::Index(file_vertex[*i as usize] as i64),
+        PinDesc::Box { .. } => pin.clone(),
+        PinDesc::Moving { pin, keyframes } => {
+            PinDesc::Moving { pin: Box::new(in_mesh_numbering(pin, file_vertex)), keyframes: keyframes.clone() }
+        }
+    }
+}
+
 /// The vertices a cloth's pins hold: indices, and every vertex inside each box; sorted, once each.
 fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
     let mut held: Vec<usize> = Vec::new();
@@ -392,13 +405,16 @@ fn load_meshes(scene: &ValidScene) -> Result<Vec<Option<ClothMesh>>, SceneError>
         let issue = |path: String, message: String| SceneIssue { path, message, line: None, column: None };
         match load_cloth_mesh(&scene.base_dir, &cloth.mesh) {
             Ok(mesh) => {
-                let n = mesh.positions.len();
+                let n = mesh.file_vertex.len(); // pins give the file's vertex indices
                 for (k, pin) in cloth.pins.iter().enumerate() {
                     let path = format!("cloth[{i}].pins[{k}]");
                     match pin.still() {
                         PinDesc::Index(p) if !(0..n as i64).contains(p) => issues.push(issue(
                             path,
-                            format!("pin {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh)", n - 1),
+                            format!(
+                                "pin {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh file)",
+                                n - 1
+                            ),
                         )),
                         PinDesc::Box { .. }
                             if pinned_vertices(std::slice::from_ref(pin), &mesh.positions).is_empty() =>

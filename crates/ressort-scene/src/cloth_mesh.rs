@@ -27,6 +27,8 @@ pub struct ClothMesh {
     pub faces: Vec<Vec<usize>>,
     /// Vertices welded into others.
     pub welded: usize,
+    /// The vertex that each vertex of the file became (pins give the file's indices).
+    pub file_vertex: Vec<usize>,
 }
 
 /// Default weld distance [m].
@@ -84,7 +86,7 @@ pub fn load_cloth_mesh(base_dir: &Path, desc: &ClothMeshDesc) -> Result<ClothMes
     let triangles: Vec<[usize; 3]> = mesh.triangles.iter().map(|t| t.map(|v| map[v])).collect();
     let faces: Vec<Vec<usize>> = mesh.faces.iter().map(|f| f.iter().map(|&v| map[v]).collect()).collect();
     check_surface(file, &positions, &triangles)?;
-    Ok(ClothMesh { welded: placed.len() - positions.len(), positions, triangles, faces })
+    Ok(ClothMesh { welded: placed.len() - positions.len(), positions, triangles, faces, file_vertex: map })
 }
 
 fn check_surface(file: &str, x: &[[f64; 3]], triangles: &[[usize; 3]]) -> Result<(), String> {

@@ -72,6 +72,12 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
 /// `--frames`. Zero frames is allowed: a bake of the initial state only.
 const MAX_FRAMES: f64 = crate::build::MAX_FRAMES as f64;
 
+/// Most births per second an emitter (or a trail, per parent) may have.
+const MAX_RATE: f64 = 1e9;
+
+/// Most children of one death or collision.
+const MAX_PARTICLES_PER_EVENT: i64 = 1_000_000;
+
 /// Most particles an emitter may keep alive.
 const MAX_PARTICLES: i64 = 100_000_000;
 
@@ -922,7 +928,12 @@ impl Checker {
             (Some(shape), _) => self.emitter_shape(&format!("{path}.shape"), shape),
             (None, Some(_)) => {}
         }
-        self.quantity(&format!("{path}.rate"), e.rate, Rule::NonNegative, "the rate [1/s]");
+        if self.quantity(&format!("{path}.rate"), e.rate, Rule::NonNegative, "the rate [1/s]") && e.rate > MAX_RATE {
+            self.error(
+                format!("{path}.rate"),
+                format!("{} is not valid; at most {MAX_RATE:e} births per second", num(e.rate)),
+            );
+        }
         if !["accumulate", "poisson"].contains(&e.rate_mode.as_str()) {
             self.error(
                 format!("{path}.rate_mode"),
@@ -1007,10 +1018,25 @@ impl Checker {
             }
             match parent.on.as_str() {
                 "death" | "collision" => {
-                    self.at_least(&format!("{ppath}.count"), parent.count, 1, "the particles per event");
+                    if self.at_least(&format!("{ppath}.count"), parent.count, 1, "the particles per event")
+                        && parent.count > MAX_PARTICLES_PER_EVENT
+                    {
+                        self.error(
+                            format!("{ppath}.count"),
+                            format!("{} is not valid; at most {MAX_PARTICLES_PER_EVENT} per event", parent.count),
+                        );
+                    }
                 }
                 "life" => {
-                    self.quantity(&format!("{ppath}.rate"), parent.rate, Rule::Positive, "the rate per parent [1/s]");
+                    let rate_path = format!("{ppath}.rate");
+                    if self.quantity(&rate_path, parent.rate, Rule::Positive, "the rate per parent [1/s]")
+                        && parent.rate > MAX_RATE
+                    {
+                        self.error(
+                            rate_path,
+                            format!("{} is not valid; at most {MAX_RATE:e} per second", num(parent.rate)),
+                        );
+                    }
                 }
                 other => self.error(
                     format!("{ppath}.on"),

@@ -134,8 +134,13 @@ fn split_seams_are_welded_and_the_count_is_reported() {
     // that split normals or UVs do), and one seam vertex off by 0.1 µm.
     let obj = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 1.0000001 0 0\nv 2 0 0\nv 2 0 1\nv 1 0 1\nf 1 2 3 4\nf 5 6 7 8\n";
     fs::write(d.join("sheet.obj"), obj).unwrap();
-    let world = build(&d, &scene("{ file = \"sheet.obj\" }", "[0]")).unwrap();
+    // Pin 7 is the file's last vertex, a copy of vertex 2 (1, 0, 1): it pins the welded vertex.
+    let world = build(&d, &scene("{ file = \"sheet.obj\" }", "[7]")).unwrap();
     assert_eq!(world.state().particle_count(), 6, "the two seam vertices are one each");
+    let pinned: Vec<usize> =
+        (0..6).filter(|&i| world.simulation().system().as_mechanical().unwrap().is_pinned(i)).collect();
+    assert_eq!(pinned.len(), 1);
+    assert_eq!(world.state().particle_x[pinned[0]], DVec3::new(1.0, 0.0, 1.0));
     // One sheet: the seam edge is shared, so it bends (2 quads → 7 face edges, 1 interior).
     assert_eq!(world.objects()[0].springs.len(), 7 + 1);
     let note = world.notes().join("\n");

@@ -180,6 +180,12 @@ impl ParticleSystem {
         })
     }
 
+    /// Drops what the integrator derived from the state (at a frame boundary, so a resumed run continues
+    /// like an uninterrupted one).
+    pub fn invalidate_derived(&mut self) {
+        self.simulation.invalidate_derived();
+    }
+
     /// Turns the fused symplectic kernel on or off (the results are the same; only the speed differs).
     pub fn set_fused(&mut self, on: bool) {
         self.fused = on;
@@ -247,18 +253,19 @@ impl ParticleSystem {
     /// the spec has one.
     pub fn emit(&mut self, t: Real, h: Real, parent: Option<&ParticleSystem>) {
         self.lowest = None;
+        // Only the births there is room for are drawn (so a huge rate costs no time): the rest are dropped.
+        let room = self.spec.max_particles.saturating_sub(self.ids.len());
         let mut births: Vec<(DVec3, DVec3)> = Vec::new(); // (position, velocity)
-        match (self.spec.parent, parent) {
-            (Some(link), Some(parent)) => self.child_births(link.event, parent, h, &mut births),
-            _ => self.own_births(t, h, &mut births),
-        }
-        if births.is_empty() {
+        let offered = match (self.spec.parent, parent) {
+            (Some(link), Some(parent)) => self.child_births(link.event, parent, h, room, &mut births),
+            _ => self.own_births(t, h, room, &mut births),
+        };
+        let kept = births.len();
+        self.totals.dropped += (offered - kept) as u64;
+        if kept == 0 {
             return;
         }
         let Self { spec, rng, ids, birth, death, doomed, next_id, totals, .. } = self;
-        let room = spec.max_particles.saturating_sub(ids.len());
-        let kept = births.len().min(room);
-        totals.dropped += (births.len() - kept) as u64;
         totals.born += kept as u64;
         let new_lifetimes: Vec<Real> = (0..kept).map(|_| spec.sample_lifetime(rng)).collect();
         for l in new_lifetimes {
@@ -270,7 +277,7 @@ impl ParticleSystem {
         }
         let mass = spec.mass;
         self.simulation.modify_particles(|state, dynamics| {
-            for &(x, v) in &births[..kept] {
+            for &(x, v) in &births {
                 state.particle_x.push(x);
                 state.particle_v.push(v);
                 dynamics.mass.push(mass);
@@ -278,7 +285,8 @@ impl ParticleSystem {
         });
     }
 
-    fn own_births(&mut self, t: Real, h: Real, births: &mut Vec<(DVec3, DVec3)>) {
+    /// Draws at most `room` of this substep's own births into `births`; returns how many were due.
+    fn own_births(&mut self, t: Real, h: Real, room: usize, births: &mut Vec<(DVec3, DVec3)>) -> usize {
         let spec = &self.spec;
         let mut count = 0;
         if !self.burst_done {
@@ -304,17 +312,26 @@ impl ParticleSystem {
         }
         let (translation, emitter_velocity) = spec.motion_at(t);
         let center = spec.shape.center() + translation;
-        for _ in 0..count {
+        for _ in 0..count.min(room) {
             let mut place = spec.shape.sample(&mut self.rng, spec.needs_normal());
             place.position += translation;
             let v = spec.sample_velocity(&place, center, &mut self.rng) + spec.inherit_velocity * emitter_velocity;
             births.push((place.position, v));
         }
+        count
     }
 
-    fn child_births(&mut self, event: ParentEvent, parent: &ParticleSystem, h: Real, births: &mut Vec<(DVec3, DVec3)>) {
+    /// Draws at most `room` births at the parent's events into `births`; returns how many were due.
+    fn child_births(
+        &mut self,
+        event: ParentEvent,
+        parent: &ParticleSystem,
+        h: Real,
+        room: usize,
+        births: &mut Vec<(DVec3, DVec3)>,
+    ) -> usize {
         let spec = &self.spec;
-        let mut born_at = |e: &ParticleEvent, rng: &mut Rng| {
+        let born_at = |e: &ParticleEvent, rng: &mut Rng, births: &mut Vec<(DVec3, DVec3)>| {
             let mut place = spec.shape.sample(rng, spec.needs_normal());
             place.position += e.position;
             let v = spec.sample_velocity(&place, e.position, rng) + spec.inherit_velocity * e.velocity;
@@ -324,11 +341,15 @@ impl ParticleSystem {
             ParentEvent::Death { count } | ParentEvent::Collision { count } => {
                 let events =
                     if matches!(event, ParentEvent::Death { .. }) { &parent.deaths } else { &parent.collisions };
-                for e in events {
+                'events: for e in events {
                     for _ in 0..count {
-                        born_at(e, &mut self.rng);
+                        if births.len() == room {
+                            break 'events;
+                        }
+                        born_at(e, &mut self.rng, births);
                     }
                 }
+                events.len() * count
             }
             ParentEvent::Life { rate } => {
                 // ⌊a + rate·h·N⌋ births over the N living parents, each at a parent drawn uniformly.
@@ -337,13 +358,12 @@ impl ParticleSystem {
                 let count = self.trail_accumulator.floor();
                 self.trail_accumulator -= count;
                 let state = parent.state();
-                for _ in 0..count as usize {
+                for _ in 0..(count as usize).min(room) {
                     let k = ((self.rng.uniform() * n as Real) as usize).min(n - 1);
-                    born_at(
-                        &ParticleEvent { position: state.particle_x[k], velocity: state.particle_v[k] },
-                        &mut self.rng,
-                    );
+                    let e = ParticleEvent { position: state.particle_x[k], velocity: state.particle_v[k] };
+                    born_at(&e, &mut self.rng, births);
                 }
+                count as usize
             }
         }
     }
