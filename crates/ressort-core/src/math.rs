@@ -10,3 +10,9 @@ pub type Real = f64;
 pub fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
+
+/// The lowest y of `points` (∞ for none): a comparison, not `f64::min`, so the loop vectorises.
+#[inline]
+pub fn lowest_height(points: &[DVec3]) -> Real {
+    points.iter().fold(Real::INFINITY, |m, x| if x.y < m { x.y } else { m })
+}

@@ -17,7 +17,7 @@ use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
 use crate::integrate::{Contact, IntegratorKind, StepReport};
 use crate::keyframes::Keyframes;
-use crate::math::{DVec3, Real};
+use crate::math::{lowest_height, DVec3, Real};
 use crate::particles::{ParticleSystem, ParticleSystemCheckpoint};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
@@ -436,14 +436,11 @@ impl World {
     /// The report of the current state (also valid for frame 0).
     pub fn report(&self, steps: StepReport) -> FrameReport {
         let state = self.simulation.state();
-        // One plain loop per block of points (a comparison, not `f64::min`, so it vectorises).
-        let lowest =
-            |points: &[crate::math::DVec3]| points.iter().fold(Real::INFINITY, |m, x| if x.y < m { x.y } else { m });
         let min_height = self
             .particle_systems
             .iter()
             .map(ParticleSystem::lowest_height)
-            .fold(lowest(&state.particle_x), |a, b| if b < a { b } else { a });
+            .fold(lowest_height(&state.particle_x), |a, b| if b < a { b } else { a });
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {
             for (&[i, j], rest) in object.springs.iter().zip(&object.rest_lengths) {

@@ -19,7 +19,7 @@ use super::rng::Rng;
 use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
 use crate::integrate::{IntegratorKind, StepReport};
-use crate::math::{DVec3, Real};
+use crate::math::{lowest_height, DVec3, Real};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use rayon::prelude::*;
@@ -48,14 +48,15 @@ pub struct ParticleTotals {
     pub dropped: u64,
 }
 
-/// The collision phase of the fused kernel, out of its loop (most particles touch nothing).
-struct FusedContacts<'a> {
+/// The collision response of one particle against every collider, with the emitter's coefficients: the
+/// phase `collide`, and the fused kernel's general path (kept out of its loop: most particles touch nothing).
+struct ParticleContacts<'a> {
     colliders: &'a [Collider],
     spec: &'a EmitterSpec,
     h: Real,
 }
 
-impl FusedContacts<'_> {
+impl ParticleContacts<'_> {
     /// Every collider's response to one particle, recording the contacts; whether it dies of one.
     #[cold]
     #[inline(never)]
@@ -175,9 +176,7 @@ impl ParticleSystem {
 
     /// The lowest y of the living particles [m] (∞ with none).
     pub fn lowest_height(&self) -> Real {
-        self.lowest.unwrap_or_else(|| {
-            self.state().particle_x.iter().fold(Real::INFINITY, |m, x| if x.y < m { x.y } else { m })
-        })
+        self.lowest.unwrap_or_else(|| lowest_height(&self.state().particle_x))
     }
 
     /// Drops what the integrator derived from the state (at a frame boundary, so a resumed run continues
@@ -386,21 +385,11 @@ impl ParticleSystem {
             return;
         }
         let Self { spec, doomed, collisions, .. } = self;
+        let contacts = ParticleContacts { colliders, spec, h };
         self.simulation.modify_particles(|state, _| {
             for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
-                for c in colliders {
-                    if !c.is_inside(*x, 0.0) {
-                        continue;
-                    }
-                    let velocity = *v;
-                    if spec.die_on_collision {
-                        doomed[i] = true;
-                    } else {
-                        let mu = spec.friction.unwrap_or(c.friction);
-                        let e = spec.restitution.unwrap_or(c.restitution);
-                        c.respond(x, v, 0.0, mu, e, h);
-                    }
-                    collisions.push(ParticleEvent { position: c.closest_point(*x), velocity });
+                if contacts.respond(x, v, collisions) {
+                    doomed[i] = true;
                 }
             }
         });
@@ -465,7 +454,7 @@ impl ParticleSystem {
             })
             .collect();
         let others = planes.len() < colliders.len();
-        let contacts = FusedContacts { colliders, spec, h };
+        let contacts = ParticleContacts { colliders, spec, h };
         let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>, Real)> = Vec::new();
         self.simulation.modify_particles_in_pool(|state, _| {
             let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], death: &[Real]| {
