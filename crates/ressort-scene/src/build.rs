@@ -352,7 +352,7 @@ pub(crate) fn noise_seed(seed: u64, k: usize) -> u64 {
 }
 
 /// The turbulent part of wind `k`, when it has one.
-fn wind_turbulence(seed: u64, k: usize, w: &WindDesc) -> Option<Turbulence> {
+pub(crate) fn wind_turbulence(seed: u64, k: usize, w: &WindDesc) -> Option<Turbulence> {
     (w.turbulence > 0.0).then(|| Turbulence {
         intensity: w.turbulence,
         carried_by: DVec3::from_array(w.velocity),

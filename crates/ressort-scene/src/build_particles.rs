@@ -8,7 +8,7 @@ use ressort_core::particles::{
 };
 use ressort_core::{IntegratorKind, IntegratorOptions, Keyframes, Simulation, State};
 
-use crate::build::{noise_seed, unit, RunSettings};
+use crate::build::{noise_seed, unit, wind_turbulence, RunSettings};
 use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, RampDesc, SceneDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
@@ -111,20 +111,13 @@ fn fields(desc: &SceneDesc, e: &EmitterDesc, gravity: DVec3, seed: u64) -> Vec<P
         }
         let noise_seed = noise_seed(seed, k);
         if let Some(drag) = &f.drag {
-            fields.push(ParticleField::Air {
-                coefficient: drag.coefficient,
-                wind: DVec3::ZERO,
-                turbulence: 0.0,
-                noise: None,
-            });
+            fields.push(ParticleField::Air { coefficient: drag.coefficient, wind: DVec3::ZERO, turbulence: None });
         }
         if let Some(w) = &f.wind {
-            let noise = (w.turbulence > 0.0).then(|| CurlNoise::new(noise_seed, w.scale, w.frequency));
             fields.push(ParticleField::Air {
                 coefficient: w.coefficient,
                 wind: DVec3::from_array(w.velocity),
-                turbulence: w.turbulence,
-                noise,
+                turbulence: wind_turbulence(seed, k, w),
             });
         }
         if let Some(a) = &f.attractor {

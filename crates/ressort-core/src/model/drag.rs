@@ -32,10 +32,22 @@ pub struct Turbulence {
     pub noise: CurlNoise,
 }
 
+impl Turbulence {
+    /// Its part of the wind at `x` and time `t`: `τ u(x − w t, t)`.
+    pub fn velocity(&self, x: DVec3, t: Real) -> DVec3 {
+        self.intensity * self.noise.velocity(x - self.carried_by * t, t)
+    }
+
+    /// `∂/∂x` of [`Turbulence::velocity`]: `τ ∇u(x − w t, t)`.
+    pub fn gradient(&self, x: DVec3, t: Real) -> DMat3 {
+        self.intensity * self.noise.gradient(x - self.carried_by * t, t)
+    }
+}
+
 impl LinearDrag {
     /// The wind at `x` and time `t`.
     pub fn wind_at(&self, x: DVec3, t: Real) -> DVec3 {
-        self.turbulence.iter().fold(self.wind, |w, k| w + k.intensity * k.noise.velocity(x - k.carried_by * t, t))
+        self.turbulence.iter().fold(self.wind, |w, k| w + k.velocity(x, t))
     }
 }
 
@@ -71,10 +83,7 @@ impl ForceModel for LinearDrag {
             jac.damping.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(cm)));
             if exact {
                 let (x, t) = (state.particle_x[i], state.time);
-                let grad = self
-                    .turbulence
-                    .iter()
-                    .fold(DMat3::ZERO, |g, k| g + k.intensity * k.noise.gradient(x - k.carried_by * t, t));
+                let grad = self.turbulence.iter().fold(DMat3::ZERO, |g, k| g + k.gradient(x, t));
                 jac.stiffness.add_at(pattern.diagonal_slot(i), -cm * grad);
             }
         }

@@ -4,6 +4,7 @@
 
 use super::curl_noise::CurlNoise;
 use crate::math::{DMat3, DVec3, Real};
+use crate::model::Turbulence;
 
 /// A field acting on every particle of the systems it is given to.
 #[derive(Clone, Debug, PartialEq)]
@@ -11,8 +12,9 @@ pub enum ParticleField {
     /// `a = g`; potential `−g·x` per unit mass.
     Gravity(DVec3),
     /// Air: `a = −c (v − w(x, t))` with `w = w₀ + τ u(x − w₀ t, t)` (curl noise carried along by the wind,
-    /// τ [m/s] the turbulence intensity). Still-air drag is `w₀ = 0, τ = 0`.
-    Air { coefficient: Real, wind: DVec3, turbulence: Real, noise: Option<CurlNoise> },
+    /// τ [m/s] the turbulence intensity; the same wind cloths feel, [`Turbulence`]). Still-air drag is `w₀ = 0`
+    /// without turbulence.
+    Air { coefficient: Real, wind: DVec3, turbulence: Option<Turbulence> },
     /// `a = s u(x, t)`: turbulence as an acceleration [m/s²] (curl noise, divergence-free).
     Turbulence { strength: Real, noise: CurlNoise },
     /// Softened inverse square towards a centre: `a = s (c − x) / (|c − x|² + ε²)^{3/2}`, potential
@@ -28,9 +30,9 @@ impl ParticleField {
     pub fn acceleration(&self, x: DVec3, v: DVec3, t: Real) -> DVec3 {
         match self {
             Self::Gravity(g) => *g,
-            Self::Air { coefficient, wind, turbulence, noise } => {
-                let w = match noise {
-                    Some(noise) => *wind + *turbulence * noise.velocity(x - *wind * t, t),
+            Self::Air { coefficient, wind, turbulence } => {
+                let w = match turbulence {
+                    Some(turbulence) => *wind + turbulence.velocity(x, t),
                     None => *wind,
                 };
                 -*coefficient * (v - w)
@@ -53,9 +55,8 @@ impl ParticleField {
     pub fn jacobian(&self, x: DVec3, _v: DVec3, t: Real) -> (DMat3, DMat3) {
         match self {
             Self::Gravity(_) => (DMat3::ZERO, DMat3::ZERO),
-            Self::Air { coefficient, wind, turbulence, noise } => {
-                let dx =
-                    noise.as_ref().map_or(DMat3::ZERO, |n| *coefficient * *turbulence * n.gradient(x - *wind * t, t));
+            Self::Air { coefficient, turbulence, .. } => {
+                let dx = turbulence.as_ref().map_or(DMat3::ZERO, |k| *coefficient * k.gradient(x, t));
                 (dx, DMat3::from_diagonal(DVec3::splat(-*coefficient)))
             }
             Self::Turbulence { strength, noise } => (*strength * noise.gradient(x, t), DMat3::ZERO),
@@ -104,8 +105,11 @@ mod tests {
             ParticleField::Air {
                 coefficient: 0.7,
                 wind: DVec3::new(2.0, 0.0, 1.0),
-                turbulence: 0.8,
-                noise: Some(CurlNoise::new(3, 0.7, 0.5)),
+                turbulence: Some(Turbulence {
+                    intensity: 0.8,
+                    carried_by: DVec3::new(2.0, 0.0, 1.0),
+                    noise: CurlNoise::new(3, 0.7, 0.5),
+                }),
             },
             ParticleField::Turbulence { strength: 2.0, noise: CurlNoise::new(4, 1.0, 1.0) },
             ParticleField::Attractor { center: DVec3::new(0.1, 0.5, -0.2), strength: 3.0, softening: 0.1 },
@@ -155,7 +159,7 @@ mod tests {
         let vortex = ParticleField::Vortex { center: DVec3::ZERO, axis: DVec3::Y, strength: 2.0, softening: 0.0 };
         let a = vortex.acceleration(DVec3::new(1.0, 5.0, 0.0), DVec3::ZERO, 0.0);
         assert!((a - DVec3::new(0.0, 0.0, -2.0)).length() < 1e-15, "{a}");
-        let air = ParticleField::Air { coefficient: 2.0, wind: DVec3::X, turbulence: 0.0, noise: None };
+        let air = ParticleField::Air { coefficient: 2.0, wind: DVec3::X, turbulence: None };
         assert_eq!(air.acceleration(DVec3::ZERO, DVec3::X, 0.0), DVec3::ZERO);
         assert_eq!(air.acceleration(DVec3::ZERO, DVec3::ZERO, 0.0), DVec3::new(2.0, 0.0, 0.0));
     }

@@ -206,7 +206,7 @@ fn implicit_euler_solves_drag_exactly_as_backward_euler() {
     // v_{k+1} = (v_k + Δt g) / (1 + c Δt) for a = g − c v.
     let (dt, c) = (0.05, 3.0);
     let s = EmitterSpec { burst: 1, velocity: VelocitySpec { speed: 4.0, ..spec().velocity }, ..spec() };
-    let air = ParticleField::Air { coefficient: c, wind: DVec3::ZERO, turbulence: 0.0, noise: None };
+    let air = ParticleField::Air { coefficient: c, wind: DVec3::ZERO, turbulence: None };
     let mut p = system(s, vec![ParticleField::Gravity(G), air], IntegratorKind::ImplicitEuler, dt, 0, 1);
     p.emit(0.0, dt, None);
     let mut v = DVec3::new(0.0, 4.0, 0.0);
@@ -234,7 +234,7 @@ fn dormand_prince_restarts_when_births_and_deaths_change_the_count() {
         },
         ..spec()
     };
-    let air = ParticleField::Air { coefficient: c, wind: DVec3::ZERO, turbulence: 0.0, noise: None };
+    let air = ParticleField::Air { coefficient: c, wind: DVec3::ZERO, turbulence: None };
     let mut w = world(
         vec![system(s, vec![ParticleField::Gravity(G), air], IntegratorKind::Rk45, 1.0 / 30.0, 2, 1)],
         vec![],
