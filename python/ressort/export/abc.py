@@ -29,7 +29,7 @@ from alembic3d.AbcCoreAbstract import TimeSampling
 from ressort.errors import ExportError
 from ressort.export.job import Job
 from ressort.export.progress import Progress
-from ressort.export.shapes import SPRING_WIDTH_FRACTION, Sample, Shape
+from ressort.export.shapes import SPRING_WIDTH_FRACTION, Sample, Shape, unique_names
 
 VERTEX = AbcGeom.GeometryScope.kVertexScope
 CONSTANT = AbcGeom.GeometryScope.kConstantScope
@@ -223,16 +223,7 @@ def progress_units(job: Job) -> int:
 
 
 def _names(shapes: list[Shape]) -> list[str]:
-    used: dict[bool, set[str]] = {False: {"colliders"}, True: set()}
-    names = []
-    for shape in shapes:
-        base = "".join(c if c.isalnum() or c in "_-." else "_" for c in shape.name) or "object"
-        name, k = base, 1
-        while name in used[shape.collider]:
-            name, k = f"{base}_{k}", k + 1
-        used[shape.collider].add(name)
-        names.append(name)
-    return names
+    return unique_names(shapes, lambda n: "".join(c if c.isalnum() or c in "_-." else "_" for c in n), "colliders")
 
 
 def _write_shapes(out: _Archive, job: Job) -> None:

@@ -203,3 +203,18 @@ def build_shapes(
             )
         )
     return shapes
+
+
+def unique_names(shapes: list[Shape], sanitize: Callable[[str], str], colliders_scope: str) -> list[str]:
+    """A name for each shape, made valid by ``sanitize`` and unique among its peers: objects side by side with
+    the colliders' scope (``colliders_scope`` is taken), colliders inside it."""
+    used: dict[bool, set[str]] = {False: {colliders_scope}, True: set()}
+    names = []
+    for shape in shapes:
+        base = sanitize(shape.name) or "object"
+        name, k = base, 1
+        while name in used[shape.collider]:
+            name, k = f"{base}_{k}", k + 1
+        used[shape.collider].add(name)
+        names.append(name)
+    return names

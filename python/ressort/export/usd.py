@@ -33,7 +33,7 @@ from pxr import Gf, Sdf, Tf, Usd, UsdGeom, Vt
 from ressort.errors import ExportError
 from ressort.export.job import Job
 from ressort.export.progress import Progress
-from ressort.export.shapes import SPRING_WIDTH_FRACTION, Shape
+from ressort.export.shapes import SPRING_WIDTH_FRACTION, Shape, unique_names
 
 COLLIDERS_SCOPE = "colliders"
 FrameWriter = Callable[[int], None]  # writes one frame's time samples of a shape
@@ -249,16 +249,7 @@ WRITERS: dict[str, Callable[[_Stage, Sdf.Path, Shape], FrameWriter | None]] = {
 
 def _prim_names(shapes: list[Shape]) -> list[str]:
     """Valid, unique prim names for the shapes (objects under /World, colliders under /World/colliders)."""
-    used: dict[bool, set[str]] = {False: {COLLIDERS_SCOPE}, True: set()}
-    names = []
-    for shape in shapes:
-        base = Tf.MakeValidIdentifier(shape.name) or "object"
-        name, k = base, 1
-        while name in used[shape.collider]:
-            name, k = f"{base}_{k}", k + 1
-        used[shape.collider].add(name)
-        names.append(name)
-    return names
+    return unique_names(shapes, Tf.MakeValidIdentifier, COLLIDERS_SCOPE)
 
 
 def progress_units(job: Job) -> int:
