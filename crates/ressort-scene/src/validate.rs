@@ -691,15 +691,7 @@ impl Checker {
         match &c.shape {
             ShapeDesc::Plane(plane) => {
                 let npath = format!("{path}.shape.plane.normal");
-                if self.finite3(&npath, &plane.normal, "the normal") && plane.normal.iter().all(|&x| x == 0.0) {
-                    self.error(
-                        &npath,
-                        format!(
-                            "{} is not valid; the normal must not be zero (e.g. [0, 1, 0] for a ground plane)",
-                            vec3(&plane.normal)
-                        ),
-                    );
-                }
+                self.direction_with_hint(&npath, &plane.normal, "the normal", " (e.g. [0, 1, 0] for a ground plane)");
                 self.quantity(&format!("{path}.shape.plane.offset"), plane.offset, Rule::Finite, "the offset [m]");
             }
             ShapeDesc::Sphere(b) => {
@@ -870,12 +862,17 @@ impl Checker {
 
     /// A non-zero finite vector (normalised by the engine).
     fn direction(&mut self, path: &str, v: &[f64; 3], what: &str) -> bool {
+        self.direction_with_hint(path, v, what, "")
+    }
+
+    /// [`Checker::direction`], the zero-vector message ending with `hint`.
+    fn direction_with_hint(&mut self, path: &str, v: &[f64; 3], what: &str, hint: &str) -> bool {
         if !self.finite3(path, v, what) {
             return false;
         }
         let ok = v.iter().any(|&c| c != 0.0);
         if !ok {
-            self.error(path, format!("{} is not valid; {what} must not be zero", vec3(v)));
+            self.error(path, format!("{} is not valid; {what} must not be zero{hint}", vec3(v)));
         }
         ok
     }
