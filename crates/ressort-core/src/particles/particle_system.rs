@@ -240,11 +240,12 @@ impl ParticleSystem {
                 1.0
             }
         };
+        let life: Vec<Real> = (0..self.len()).map(life).collect();
         ParticleAttributes {
             ids: self.ids.clone(),
-            age: age.clone(),
-            size: (0..self.len()).map(|i| self.spec.size.at(life(i))[0]).collect(),
-            color: (0..self.len()).map(|i| self.spec.color.at(life(i))).collect(),
+            size: life.iter().map(|&s| self.spec.size.at(s)[0]).collect(),
+            color: life.iter().map(|&s| self.spec.color.at(s)).collect(),
+            age,
         }
     }
 
