@@ -393,3 +393,27 @@ def test_thread_count_gives_byte_identical_bakes(tmp_path, integrator, substeps)
     # and it did move
     bake = ressort.open_bake(tmp_path / "t1")
     assert not np.array_equal(bake.positions("net", 0), bake.positions("net", 8))
+
+
+def test_resume_removes_checkpoints_an_uninterrupted_bake_does_not_have(chain_bake, tmp_path):
+    """A kill between a frame's manifest and the removal of the checkpoint two frames back leaves an extra
+    checkpoint: the resumed bake ends with exactly the files of an uninterrupted one."""
+    part = tmp_path / "part"
+    # 40 frames of the 120 (its [expect] frames then fails, hence no check of the exit code)
+    run_cli("run", SCENES_DIR / "hanging_chain.toml", "-o", part, "--frames", 40, "--quiet")
+    full_manifest = read_manifest(chain_bake)
+    manifest = read_manifest(part)
+    assert manifest["status"] == "complete" and manifest["frames_complete"] == 41
+    manifest["frames_planned"] = full_manifest["frames_planned"]
+    manifest["overrides"]["frames"] = None
+    manifest["settings"]["frame_count"] = full_manifest["settings"]["frame_count"]
+    manifest["status"] = "interrupted"
+    (part / "manifest.json").write_text(json.dumps(manifest))
+    stale = part / "checkpoints" / "000038.ckpt"
+    shutil.copy(part / "checkpoints" / "000040.ckpt", stale)
+    resumed = run_cli("run", "--resume", part, "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert not stale.exists()
+    files, reference = bake_files(part), bake_files(chain_bake)
+    assert files.keys() == reference.keys()
+    assert [f for f in files if files[f] != reference[f]] == []

@@ -614,6 +614,18 @@ impl Baker {
         let checkpoint = decode_checkpoint(&bytes, &checkpoint_path)?;
         let (mut world, _) = build_world(&scene, &overrides).map_err(BakeError::Scene)?;
         world.restore(&checkpoint).map_err(|e| BakeError::Changed { what: e.to_string() })?;
+        // A run killed between writing a frame's manifest and removing the checkpoint two frames back, or
+        // resumed from an earlier frame than it reached, leaves checkpoints an uninterrupted bake does not
+        // have: keep only those of the last two frames.
+        let keep = [checkpoint_name(last), checkpoint_name(last.saturating_sub(1))];
+        if let Ok(entries) = fs::read_dir(dir.join("checkpoints")) {
+            for entry in entries.flatten() {
+                let name = format!("checkpoints/{}", entry.file_name().to_string_lossy());
+                if !keep.contains(&name) {
+                    let _ = fs::remove_file(entry.path());
+                }
+            }
+        }
         manifest.frames_complete = manifest.frames.len();
         manifest.status = "running".into();
         manifest.failure = None;
