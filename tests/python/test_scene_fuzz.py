@@ -81,8 +81,8 @@ SCALARS = st.one_of(
 RAGGED = st.lists(st.lists(st.floats(-10, 10) | SPECIAL_NUMBERS, max_size=5), min_size=1, max_size=5)
 JUNK = st.one_of(
     SCALARS,
-    st.just([]),
-    st.just({}),
+    st.builds(list),  # a new empty list each draw: a shared one would carry one example's mutations into the next
+    st.builds(dict),
     RAGGED,
     st.lists(SCALARS, max_size=4),
     st.dictionaries(st.sampled_from(FIELDS) | st.text(max_size=6), SCALARS, max_size=3),
