@@ -1,10 +1,13 @@
-//! SpMV and block-Jacobi PCG on the stiffness pattern of a 64×64 grid of springs.
+//! SpMV and block-Jacobi PCG on the stiffness pattern of a 64×64 grid of springs, and the scalar Cholesky
+//! solve of projective dynamics on the 64×64 cloth-hang matrix.
 
 use std::sync::Arc;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{DMat3, DVec3};
-use ressort_sparse::{solve_cg, BlockJacobi, BlockMatrix, BlockPattern, CgParams, CgWorkspace, Filter, LinearOperator};
+use ressort_sparse::{
+    solve_cg, BlockJacobi, BlockMatrix, BlockPattern, CgParams, CgWorkspace, Filter, LinearOperator, ScalarCholesky,
+};
 
 fn grid_laplacian(n: usize) -> BlockMatrix {
     let idx = |i: usize, j: usize| j * n + i;
@@ -34,7 +37,38 @@ fn grid_laplacian(n: usize) -> BlockMatrix {
     a
 }
 
+/// `M/h² + L` of the cloth-hang benchmark at `n × n`, h = 1/60 s: structural 1000, shear 200 and distance-2
+/// bend 20 N/m springs, 0.2 kg in all, pinned at two corners.
+fn cloth_hang_matrix(n: usize) -> ScalarCholesky {
+    let index = |r: usize, c: usize| r * n + c;
+    let mass_over_h2 = 0.2 / (n * n) as f64 * 3600.0;
+    let mut diagonal = vec![mass_over_h2; n * n];
+    let mut couplings = Vec::new();
+    for r in 0..n {
+        for c in 0..n {
+            for (dr, dc, k) in
+                [(0, 1, 1000.0), (1, 0, 1000.0), (1, 1, 200.0), (1, -1, 200.0), (0, 2, 20.0), (2, 0, 20.0)]
+            {
+                let (r2, c2) = (r as i64 + dr, c as i64 + dc);
+                if r2 < n as i64 && (0..n as i64).contains(&c2) {
+                    let (i, j) = (index(r, c), index(r2 as usize, c2 as usize));
+                    diagonal[i] += k;
+                    diagonal[j] += k;
+                    couplings.push((i, j, -k));
+                }
+            }
+        }
+    }
+    let fixed: Vec<bool> = (0..n * n).map(|i| i == 0 || i == n - 1).collect();
+    ScalarCholesky::new(&diagonal, &couplings, &fixed).expect("the cloth matrix is SPD")
+}
+
 fn bench(c: &mut Criterion) {
+    let mut cholesky = cloth_hang_matrix(64);
+    let b: Vec<DVec3> = (0..64 * 64).map(|i| DVec3::new(i as f64, 1.0, -(i as f64))).collect();
+    let mut solved = vec![DVec3::ZERO; b.len()];
+    c.bench_function("scalar_cholesky_solve_cloth_64x64", |bench| bench.iter(|| cholesky.solve(&b, &mut solved)));
+
     let a = grid_laplacian(64);
     let n = a.row_count();
     let x: Vec<DVec3> = (0..n).map(|i| DVec3::new(i as f64, 1.0, -(i as f64))).collect();

@@ -6,22 +6,33 @@
 //! and z columns together is several times cheaper than the `3n × 3n` block factorisation. Fixed rows are
 //! eliminated exactly: their row and column become the identity, so their unknowns come out zero.
 
-use faer::linalg::solvers::Solve;
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::reborrow::Reborrow;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{MatMut, Side};
+use faer::{Par, Side};
 use glam::DVec3;
 
 use crate::CholeskyError;
 
-/// A factored scalar matrix.
+/// A factored scalar matrix `P A Pᵀ = L Lᵀ`: the fill-reducing permutation `P` (approximate minimum degree)
+/// and the simplicial factor `L` by columns (diagonal first in each), as faer computes them.
+///
+/// The solves are ours: one pass over `L` moves all three coordinates (`DVec3` unknowns), where a solve with
+/// three right-hand-side columns would read `L` three times or run dense micro-kernels on narrow blocks.
 #[derive(Debug)]
 pub struct ScalarCholesky {
-    n: usize,
-    factor: Llt<usize, f64>,
+    /// `order[k]`: the row of `A` that is row `k` of `P A Pᵀ`.
+    order: Vec<usize>,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<u32>,
+    values: Vec<f64>,
     fixed: Vec<bool>,
-    rhs: Vec<f64>,
+    permuted: Vec<DVec3>,
 }
 
 impl ScalarCholesky {
@@ -59,29 +70,76 @@ impl ScalarCholesky {
             return Err(CholeskyError::NonFinite);
         }
         let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
-        let analysis =
-            SymbolicLlt::try_new(symbolic.rb(), Side::Lower).map_err(|e| CholeskyError::Symbolic(format!("{e:?}")))?;
-        let matrix = SparseColMatRef::new(symbolic.rb(), &values);
-        let factor = Llt::try_new_with_symbolic(analysis, matrix, Side::Lower)
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+            ..Default::default()
+        };
+        let analysis = factorize_symbolic_cholesky(symbolic.rb(), Side::Lower, SymmetricOrdering::Amd, params)
+            .map_err(|e| CholeskyError::Symbolic(format!("{e:?}")))?;
+        let mut values_l = vec![0.0; analysis.len_val()];
+        let mut scratch = MemBuffer::new(analysis.factorize_numeric_llt_scratch::<f64>(Par::Seq, Default::default()));
+        analysis
+            .factorize_numeric_llt(
+                &mut values_l,
+                SparseColMatRef::new(symbolic.rb(), &values),
+                Side::Lower,
+                LltRegularization::default(),
+                Par::Seq,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
             .map_err(|_| CholeskyError::NotPositiveDefinite)?;
-        Ok(Self { n, factor, fixed: fixed.to_vec(), rhs: vec![0.0; 3 * n] })
+        let SymbolicCholeskyRaw::Simplicial(factor) = analysis.raw() else {
+            return Err(CholeskyError::Symbolic(
+                "faer chose a supernodal factor where a simplicial one was asked".into(),
+            ));
+        };
+        let order = analysis.perm().map_or_else(|| (0..n).collect(), |p| p.arrays().0.to_vec());
+        let row_idx = factor.row_idx().iter().map(|&r| u32::try_from(r).expect("fewer than 2³² rows")).collect();
+        Ok(Self {
+            order,
+            col_ptr: factor.col_ptr().to_vec(),
+            row_idx,
+            values: values_l,
+            fixed: fixed.to_vec(),
+            permuted: vec![DVec3::ZERO; n],
+        })
+    }
+
+    /// Entries stored in the factor `L` (its fill).
+    pub fn factor_nonzeros(&self) -> usize {
+        self.values.len()
     }
 
     /// Solves `A x = b` for the three coordinates of `b` at once; fixed rows get exactly zero.
     pub fn solve(&mut self, b: &[DVec3], x: &mut [DVec3]) -> Result<(), CholeskyError> {
-        let n = self.n;
-        for (i, bi) in b.iter().enumerate() {
-            let value = if self.fixed[i] { DVec3::ZERO } else { *bi };
-            for c in 0..3 {
-                self.rhs[c * n + i] = value[c];
-            }
+        let z = &mut self.permuted;
+        for (zk, &row) in z.iter_mut().zip(&self.order) {
+            *zk = if self.fixed[row] { DVec3::ZERO } else { b[row] };
         }
-        if self.rhs.iter().any(|v| !v.is_finite()) {
+        if z.iter().any(|v| !v.is_finite()) {
             return Err(CholeskyError::NonFinite);
         }
-        self.factor.solve_in_place(MatMut::from_column_major_slice_mut(&mut self.rhs, n, 3));
-        for (i, xi) in x.iter_mut().enumerate() {
-            *xi = DVec3::new(self.rhs[i], self.rhs[n + i], self.rhs[2 * n + i]);
+        // L w = z, by columns: w_j = z_j / L_jj, then z_i −= L_ij w_j below the diagonal.
+        for j in 0..z.len() {
+            let (diagonal, below) = (self.col_ptr[j], self.col_ptr[j] + 1..self.col_ptr[j + 1]);
+            let wj = z[j] / self.values[diagonal];
+            z[j] = wj;
+            for (&i, &l) in self.row_idx[below.clone()].iter().zip(&self.values[below]) {
+                z[i as usize] -= l * wj;
+            }
+        }
+        // Lᵀ y = w, backwards: y_j = (w_j − Σ_{i>j} L_ij y_i) / L_jj.
+        for j in (0..z.len()).rev() {
+            let (diagonal, below) = (self.col_ptr[j], self.col_ptr[j] + 1..self.col_ptr[j + 1]);
+            let mut sum = z[j];
+            for (&i, &l) in self.row_idx[below.clone()].iter().zip(&self.values[below]) {
+                sum -= l * z[i as usize];
+            }
+            z[j] = sum / self.values[diagonal];
+        }
+        for (zk, &row) in z.iter().zip(&self.order) {
+            x[row] = *zk;
         }
         Ok(())
     }

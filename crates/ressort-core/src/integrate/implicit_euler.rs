@@ -84,7 +84,7 @@ impl ImplicitEuler {
 
     fn step_linear(&mut self, system: &LinearSystem, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let a = system.matrix();
-        if self.linear.as_ref().is_none_or(|(h, _)| *h != dt) {
+        if self.linear.as_ref().is_none_or(|(h, _)| !super::same_step(*h, dt)) {
             let mut m = DenseMatrix::zeros(a.size);
             for r in 0..a.size {
                 for c in 0..a.size {
@@ -94,8 +94,8 @@ impl ImplicitEuler {
             let lu = DenseLu::factor(&m).map_err(|_| StepError::SingularSystem { time: state.time, dt })?;
             self.linear = Some((dt, lu));
         }
-        let (_, lu) = self.linear.as_ref().expect("factored above");
-        let rhs: Vec<Real> = state.to_flat().iter().zip(system.offset()).map(|(u, b)| u + dt * b).collect();
+        let (h, lu) = self.linear.as_ref().expect("factored above");
+        let rhs: Vec<Real> = state.to_flat().iter().zip(system.offset()).map(|(u, b)| u + h * b).collect();
         state.set_from_flat(&lu.solve(&rhs));
         state.time += dt;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
@@ -107,13 +107,13 @@ impl ImplicitEuler {
         state: &mut State,
         dt: Real,
     ) -> Result<StepReport, StepError> {
-        if self.projective.as_ref().is_none_or(|p| p.dt() != dt) {
+        if self.projective.as_ref().is_none_or(|p| !p.factored_for(dt)) {
             let solver = ProjectiveSolver::new(system, dt)
                 .map_err(|source| StepError::DirectSolve { time: state.time, source })?;
             self.projective = Some(solver);
         }
         let solver = self.projective.as_mut().expect("built above");
-        solver.step(system, state, self.projective_iterations)?;
+        solver.step(system, state, dt, self.projective_iterations)?;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 

@@ -35,6 +35,13 @@ use crate::math::Real;
 use crate::state::State;
 use crate::system::System;
 
+/// Whether a matrix factored for a step of `factored` serves a step of `dt`: equal but for rounding. A fixed
+/// step lands on the time grid by shortening the last step of a frame to what remains, which differs from
+/// `dt` in the last bits; refactoring for that would cost a factorisation a frame and change nothing.
+pub(crate) fn same_step(factored: Real, dt: Real) -> bool {
+    (factored - dt).abs() <= 1e-9 * factored
+}
+
 /// What one call to [`Integrator::step`] did. Reports add up with [`StepReport::merge`].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepReport {

@@ -65,13 +65,20 @@ impl ProjectiveSolver {
         })
     }
 
-    /// The step the matrix was factored for.
-    pub fn dt(&self) -> Real {
-        self.dt
+    /// Whether the matrix was factored for a step of `dt` (see [`super::same_step`]).
+    pub fn factored_for(&self, dt: Real) -> bool {
+        super::same_step(self.dt, dt)
     }
 
-    /// One implicit Euler step of size `dt` (the factored one) with `iterations` local–global iterations.
-    pub fn step(&mut self, system: &MechanicalSystem, state: &mut State, iterations: usize) -> Result<(), StepError> {
+    /// One implicit Euler step with `iterations` local–global iterations: of the factored size, the clock
+    /// advanced by `dt` (equal to it but for rounding, see [`Self::factored_for`]).
+    pub fn step(
+        &mut self,
+        system: &MechanicalSystem,
+        state: &mut State,
+        dt: Real,
+        iterations: usize,
+    ) -> Result<(), StepError> {
         let h = self.dt;
         let time = state.time;
         let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
@@ -124,7 +131,7 @@ impl ProjectiveSolver {
             state.particle_v[i] = (self.x[i] - state.particle_x[i]) / h;
             state.particle_x[i] = self.x[i];
         }
-        state.time += h;
+        state.time += dt;
         Ok(())
     }
 }
