@@ -31,7 +31,7 @@ pub use error::StepError;
 pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
 pub use integrate::{
     build_integrator, Contact, ImplicitMethod, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind,
-    StepLogEntry, StepReport,
+    StepLogEntry, StepReport, DEFAULT_CHEBYSHEV_RHO,
 };
 pub use keyframes::Keyframes;
 pub use linear_system::{LinearSystem, LinearSystemError};

@@ -22,8 +22,8 @@ struct ObjectRange {
 
 /// Every keyword option an integrator accepts, for the error message.
 const OPTION_NAMES: &str = "rtol, atol, dt_min, dt_max, first_step, safety, min_factor, max_factor, max_rejections, \
-                            max_steps, adaptive, e_max, e_min, base, implicit_method, projective_iterations, linear_solver, cg_tolerance, \
-                            cg_max_iterations";
+                            max_steps, adaptive, e_max, e_min, base, implicit_method, projective_iterations, \
+                            chebyshev_rho, linear_solver, cg_tolerance, cg_max_iterations";
 
 fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptions> {
     let mut o = IntegratorOptions::default();
@@ -73,6 +73,7 @@ fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptio
                     ressort_core::ImplicitMethod::from_name(&name).map_err(|e| parameter_error(e.to_string()))?;
             }
             "projective_iterations" => o.projective_iterations = count(&value)?,
+            "chebyshev_rho" => o.chebyshev_rho = real(&value)?,
             "cg_tolerance" => o.cg_tolerance = real(&value)?,
             "cg_max_iterations" => o.cg_max_iterations = count(&value)?,
             other => {

@@ -116,13 +116,15 @@ impl Default for AdaptiveDesc {
 pub struct ImplicitDesc {
     /// "newton" (Baraff–Witkin); "projective" comes with cloth.
     pub method: String,
-    /// Newton iterations (1 = the linearised step).
+    /// Newton iterations (1 = the linearised step), or local–global iterations (projective).
     pub iterations: i64,
+    /// Projective: the spectral radius of Chebyshev acceleration (0 turns it off); `None` is the default.
+    pub chebyshev_rho: Option<f64>,
 }
 
 impl Default for ImplicitDesc {
     fn default() -> Self {
-        Self { method: "newton".into(), iterations: 1 }
+        Self { method: "newton".into(), iterations: 1, chebyshev_rho: None }
     }
 }
 

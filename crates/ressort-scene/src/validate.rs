@@ -328,6 +328,19 @@ impl Checker {
                 ),
             );
         }
+        if let Some(rho) = s.chebyshev_rho {
+            if !matches!(method, Ok(ressort_core::ImplicitMethod::Projective)) {
+                self.error(
+                    "settings.implicit.chebyshev_rho",
+                    "applies to method = \"projective\" only (Chebyshev acceleration of its local–global iterations)",
+                );
+            } else if !(0.0..1.0).contains(&rho) {
+                self.error(
+                    "settings.implicit.chebyshev_rho",
+                    format!("{rho} is not valid; must be in [0, 1) (0 turns Chebyshev acceleration off)"),
+                );
+            }
+        }
     }
 
     fn linear_solver(&mut self, s: &LinearSolverDesc) {

@@ -41,6 +41,7 @@ pub struct ImplicitEuler {
     solver: LinearSolverKind,
     method: ImplicitMethod,
     projective_iterations: usize,
+    chebyshev_rho: Real,
     projective: Option<ProjectiveSolver>,
     mechanical: Option<MechanicalScratch>,
     linear: Option<(Real, DenseLu)>,
@@ -74,6 +75,7 @@ impl ImplicitEuler {
             solver: options.linear_solver,
             method: options.implicit_method,
             projective_iterations: options.projective_iterations,
+            chebyshev_rho: options.chebyshev_rho,
             projective: None,
             mechanical: None,
             linear: None,
@@ -113,7 +115,7 @@ impl ImplicitEuler {
             self.projective = Some(solver);
         }
         let solver = self.projective.as_mut().expect("built above");
-        solver.step(system, state, dt, self.projective_iterations)?;
+        solver.step(system, state, dt, self.projective_iterations, self.chebyshev_rho)?;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 

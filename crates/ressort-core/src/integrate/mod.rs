@@ -24,7 +24,9 @@ pub use dormand_prince::DormandPrince;
 pub use explicit_euler::ExplicitEuler;
 pub use implicit_euler::ImplicitEuler;
 pub use midpoint::Midpoint;
-pub use options::{ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, OptionError};
+pub use options::{
+    ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, OptionError, DEFAULT_CHEBYSHEV_RHO,
+};
 pub use projective::ProjectiveSolver;
 pub use rk4::Rk4;
 pub use step_doubling::StepDoubling;

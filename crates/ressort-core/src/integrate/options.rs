@@ -188,12 +188,20 @@ pub struct IntegratorOptions {
     pub implicit_method: ImplicitMethod,
     /// `implicit_euler`, projective: local–global iterations per step.
     pub projective_iterations: usize,
+    /// `implicit_euler`, projective: the spectral radius of Chebyshev acceleration, in [0, 1); 0 turns it off.
+    pub chebyshev_rho: Real,
     /// `implicit_euler`: the linear solver of the Baraff–Witkin step.
     pub linear_solver: LinearSolverKind,
     /// `implicit_euler`: CG relative residual and iteration cap.
     pub cg_tolerance: Real,
     pub cg_max_iterations: usize,
 }
+
+/// Chebyshev's spectral radius for projective dynamics, chosen on the 64² cloth-hang benchmark: at 5
+/// iterations a step the largest stretch over the 2 s is 1.132 plain, 1.115 at ρ = 0.9, 1.109 at 0.95 and 1.110
+/// at 0.99 (100 plain iterations: 1.089). Where ρ overestimates the iteration's contraction, the overshoot
+/// guard throws iterates back to plain ones: a larger ρ is never unstable, only less effective.
+pub const DEFAULT_CHEBYSHEV_RHO: Real = 0.95;
 
 impl Default for IntegratorOptions {
     fn default() -> Self {
@@ -214,6 +222,7 @@ impl Default for IntegratorOptions {
             base: IntegratorKind::ExplicitEuler,
             implicit_method: ImplicitMethod::Newton,
             projective_iterations: 10,
+            chebyshev_rho: DEFAULT_CHEBYSHEV_RHO,
             linear_solver: LinearSolverKind::Cg,
             cg_tolerance: 1e-6,
             cg_max_iterations: 500,
@@ -283,6 +292,12 @@ impl IntegratorOptions {
             }
         }
         positive("cg_tolerance", self.cg_tolerance)?;
+        if !(0.0..1.0).contains(&self.chebyshev_rho) {
+            return Err(OptionError {
+                option: "chebyshev_rho",
+                message: format!("{} must be in [0, 1) (0 turns Chebyshev acceleration off)", self.chebyshev_rho),
+            });
+        }
         if self.cg_max_iterations == 0
             || self.max_steps == 0
             || self.max_rejections == 0

@@ -98,3 +98,63 @@ fn the_local_global_iteration_converges_to_the_implicit_euler_step() {
     assert!(fine < 1e-8 * k, "backward Euler residual {fine} N after 500 iterations");
     assert!(coarse > 1e3 * fine, "one iteration leaves {coarse} N, 500 leave {fine} N");
 }
+
+/// One projective step of a 12 × 12 sheet (structural 1000 N/m and shear 200 N/m springs, 0.2 kg, pinned at
+/// two corners) falling from flat under gravity: the objective `g(x₁)` the local–global iteration minimises,
+/// `1/(2h²) ‖x − y‖²_M + Σ ½ k (|x_j − x_i| − L)²` with `y = x₀ + h² g` (it starts at rest).
+fn sheet_objective(iterations: usize, rho: Real) -> Real {
+    let (n, h, spacing) = (12usize, 1.0 / 60.0, 1.0 / 11.0);
+    let index = |r: usize, c: usize| r * n + c;
+    let x0: Vec<DVec3> =
+        (0..n * n).map(|i| DVec3::new((i % n) as Real * spacing, 1.0, (i / n) as Real * spacing)).collect();
+    let (mut ends, mut stiffness) = (Vec::new(), Vec::new());
+    for r in 0..n {
+        for c in 0..n {
+            for (dr, dc, k) in [(0, 1, 1000.0), (1, 0, 1000.0), (1, 1, 200.0), (1, -1, 200.0)] {
+                let (r2, c2) = (r as i64 + dr, c as i64 + dc);
+                if r2 < n as i64 && (0..n as i64).contains(&c2) {
+                    ends.push([index(r, c), index(r2 as usize, c2 as usize)]);
+                    stiffness.push(k);
+                }
+            }
+        }
+    }
+    let rest: Vec<Real> = ends.iter().map(|&[i, j]| (x0[j] - x0[i]).length()).collect();
+    let count = ends.len();
+    let s = springs(n * n, ends.clone(), rest.clone(), stiffness.clone(), vec![0.0; count]);
+    let m = 0.2 / (n * n) as Real;
+    let system = MechanicalSystem::new(vec![m; n * n], &[0, n - 1], vec![gravity(), Box::new(s)]).unwrap();
+    let options = IntegratorOptions { chebyshev_rho: rho, ..projective(iterations) };
+    let state = State::new(x0.clone(), vec![DVec3::ZERO; n * n]);
+    let mut sim = Simulation::new(Box::new(system), state, IntegratorKind::ImplicitEuler, &options, h, 1).unwrap();
+    sim.step().unwrap();
+    let x = &sim.state().particle_x;
+    let inertia: Real =
+        (0..n * n).filter(|&i| i != 0 && i != n - 1).map(|i| m * (x[i] - (x0[i] + h * h * G)).length_squared()).sum();
+    let potential: Real = ends
+        .iter()
+        .zip(rest.iter().zip(&stiffness))
+        .map(|(&[i, j], (&l, &k))| k * ((x[j] - x[i]).length() - l).powi(2))
+        .sum();
+    0.5 * (inertia / (h * h) + potential)
+}
+
+#[test]
+fn chebyshev_acceleration_lowers_the_objective_further_and_never_raises_it() {
+    // Wang 2015's extrapolation after two plain iterations; an overshoot (g rising) falls back to the plain
+    // iterate, so for any ρ the objective after k iterations is no higher than after the two plain ones.
+    let converged = sheet_objective(400, 0.0);
+    let two_plain = sheet_objective(2, 0.0);
+    let excess = |g: Real| (g - converged) / (two_plain - converged);
+    // The sheet's slow modes (near-inextensible bending) contract by ≈ 0.99 an iteration, so the gain is modest.
+    let plain = excess(sheet_objective(20, 0.0));
+    let accelerated = excess(sheet_objective(20, 0.95));
+    assert!(plain > 0.0 && accelerated >= -1e-9, "no iterate goes below the minimum: {plain}, {accelerated}");
+    assert!(accelerated < 0.85 * plain, "20 iterations leave {accelerated} accelerated, {plain} plain");
+    for rho in [0.3, 0.8, 0.99, 0.999] {
+        for iterations in [3, 4, 5, 8, 12] {
+            let e = excess(sheet_objective(iterations, rho));
+            assert!((-1e-9..=1.0).contains(&e), "ρ = {rho}, {iterations} iterations: excess {e} of the two plain ones");
+        }
+    }
+}
