@@ -20,6 +20,7 @@ STRETCH, SHEAR, BEND = 1000.0, 200.0, 20.0  # N/m
 SPRING_DAMPING = 0.01  # N·s/m
 AIR_DRAG_ACCELERATION = 0.2  # 1/s: a = −0.2 v
 DURATION, FPS = 2.0, 60
+PROJECTIVE_ITERATIONS = 5  # local–global iterations a step, Chebyshev-accelerated (ρ = 0.95, the default)
 
 
 def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str = "cg", method: str = "newton") -> dict:
@@ -33,7 +34,7 @@ def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str 
             "integrator": integrator,
             "substeps": substeps,
             "linear_solver": {"kind": linear_solver, "tolerance": 1e-3, "max_iterations": 5000},
-            "implicit": {"method": method, "iterations": 10 if method == "projective" else 1},
+            "implicit": {"method": method, "iterations": PROJECTIVE_ITERATIONS if method == "projective" else 1},
         },
         "cloth": [
             {
@@ -51,9 +52,18 @@ def cloth_hang_scene(n: int, integrator: str, substeps: int, linear_solver: str 
     }
 
 
-def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
+def edge_stretch(x: np.ndarray, n: int) -> float:
+    """The largest stretch ratio of the grid's edges (its structural springs) in positions ``x``: the cloth's
+    own stretch, without the soft bending springs."""
+    idx = np.arange(n * n).reshape(n, n)
+    a = np.concatenate([idx[:, :-1].ravel(), idx[:-1, :].ravel()])
+    b = np.concatenate([idx[:, 1:].ravel(), idx[1:, :].ravel()])
+    return float((np.linalg.norm(x[b] - x[a], axis=1) / (SIZE / (n - 1))).max())
+
+
+def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float, float]:
     """Symplectic Euler on the same cloth with numpy: returns (wall s, largest spring stretch over the frames,
-    lowest point at the end)."""
+    lowest point at the end, edge stretch at the end)."""
     h = SIZE / (n - 1)
     i, j = np.meshgrid(np.arange(n), np.arange(n))
     x = np.column_stack([i.ravel() * h - SIZE / 2, np.ones(n * n), j.ravel() * h - SIZE / 2])
@@ -94,7 +104,7 @@ def numpy_cloth_hang(n: int, substeps: int) -> tuple[float, float, float]:
         if (step + 1) % substeps == 0:  # at every frame, as ressort's frame report does
             stretch = max(stretch, float((np.linalg.norm(x[b] - x[a], axis=1) / rest).max()))
     wall = time.perf_counter() - start
-    return wall, stretch, float(x[:, 1].min())
+    return wall, stretch, float(x[:, 1].min()), edge_stretch(x, n)
 
 
 def run_ressort(n: int, integrator: str, substeps: int, linear_solver: str = "cg", method: str = "newton") -> dict:
@@ -105,16 +115,22 @@ def run_ressort(n: int, integrator: str, substeps: int, linear_solver: str = "cg
         start = time.perf_counter()
         reports = [world.step_frame() for _ in range(world.frame_count)]
         wall = time.perf_counter() - start
+        final_edge_stretch = edge_stretch(np.asarray(world.positions("sheet")), n)
     steps = sum(r["steps_accepted"] for r in reports)
     return {
         "integrator": integrator
         if integrator != "implicit_euler"
-        else ("implicit_euler (projective ×10)" if method == "projective" else f"implicit_euler ({linear_solver})"),
+        else (
+            f"implicit_euler (projective ×{PROJECTIVE_ITERATIONS})"
+            if method == "projective"
+            else f"implicit_euler ({linear_solver})"
+        ),
         "substeps": substeps,
         "wall_s": wall,
         "steps": steps,
         "cg_iterations_per_step": sum(r["cg_iterations"] for r in reports) / max(steps, 1),
         "max_stretch": max(r["max_stretch"] for r in reports),
+        "edge_stretch_at_end": final_edge_stretch,
         "lowest_point_m": reports[-1]["min_height"],
     }
 
@@ -128,9 +144,20 @@ def stable_substeps(n: int, integrator: str) -> int:
     return int(np.ceil(1.0 / (FPS * 0.9 * limit)))
 
 
-def bench_cloth_hang(sizes: tuple[int, ...] = (32, 64), repeats: int = 1) -> dict:
+# Above this size only the implicit methods run: the explicit schemes and numpy would take minutes.
+LARGEST_EXPLICIT = 64
+
+
+def bench_cloth_hang(sizes: tuple[int, ...] = (32, 64, 128), repeats: int = 1) -> dict:
     results = {}
     for n in sizes:
+        if n > LARGEST_EXPLICIT:
+            rows = []
+            for solver, method in (("cg", "newton"), ("cg", "projective")):
+                samples = [run_ressort(n, "implicit_euler", 1, solver, method) for _ in range(repeats)]
+                rows.append(samples[0] | {"wall_s": statistics.median(s["wall_s"] for s in samples)})
+            results[f"{n}x{n}"] = rows
+            continue
         rows = []
         numpy_substeps = stable_substeps(n, "symplectic_euler")
         numpy_runs = [numpy_cloth_hang(n, numpy_substeps) for _ in range(repeats)]
@@ -143,6 +170,7 @@ def bench_cloth_hang(sizes: tuple[int, ...] = (32, 64), repeats: int = 1) -> dic
                 "steps": int(DURATION * FPS) * numpy_substeps,
                 "cg_iterations_per_step": 0.0,
                 "max_stretch": numpy_runs[0][1],
+                "edge_stretch_at_end": numpy_runs[0][3],
                 "lowest_point_m": numpy_runs[0][2],
             }
         )
@@ -170,6 +198,7 @@ def main(out: Path | None, repeats: int) -> int:
             print(
                 f"  {r['integrator']:36s} ×{r['substeps']:4d}  {r['wall_s']:8.3f} s  steps {r['steps']:7d}  "
                 f"CG/step {r['cg_iterations_per_step']:7.1f}  max stretch {r['max_stretch']:.3f}  "
+                f"edges at 2 s {r['edge_stretch_at_end']:.3f}  "
                 f"lowest {r['lowest_point_m']:.3f} m"
                 + (f"  {r['speedup_vs_numpy']:.1f}× numpy" if "speedup_vs_numpy" in r else "")
             )
