@@ -865,3 +865,29 @@ def test_an_interrupted_bake_exports_its_complete_frames_with_a_warning(damaged,
     assert code == 0
     assert f"warning: the bake is interrupted: exporting its {FRAMES} complete frames" in err
     assert out.startswith(f"exported {FRAMES} frames")
+
+
+def test_a_mesh_collider_is_exported_as_its_own_triangles(tmp_path):
+    from conftest import SCENES_DIR
+
+    scene = tmp_path / "rock.toml"
+    scene.write_text(
+        "format = 1\n[settings]\nduration = 0.05\n"
+        '[[particles]]\nname = "dot"\npositions = [[0.0, 2.0, 0.0]]\nmass = 1.0\n'
+        f'[[collider]]\nname = "rock"\nshape = {{ mesh = {{ file = "{SCENES_DIR / "meshes" / "rock.obj"}", '
+        "scale = 0.5, translate = [0.0, 0.3, 0.0] } }\n"
+    )
+    out = tmp_path / "bake"
+    assert run_cli("run", scene, "-o", out, "--quiet").returncode == 0
+    entry = ressort.open_bake(out).colliders[0]
+    path = tmp_path / "rock.usda"
+    export(ressort.open_bake(out), path)
+    stage = Usd.Stage.Open(str(path))
+    rock = UsdGeom.Mesh(stage.GetPrimAtPath("/World/colliders/rock"))
+    points = np.array(rock.GetPointsAttr().Get())
+    np.testing.assert_allclose(points, np.asarray(entry["vertices"], dtype=np.float32), rtol=0, atol=0)
+    assert len(points) == 162 and abs(points[:, 1].min() - (0.3 - 0.5 * 0.7 * 1.2)) < 0.1
+    np.testing.assert_array_equal(np.array(rock.GetFaceVertexIndicesAttr().Get()), np.ravel(entry["triangles"]))
+    normals = np.array(rock.GetNormalsAttr().Get())
+    outward = np.einsum("ij,ij->i", normals, points - points.mean(axis=0))
+    assert (outward > 0).all(), "the vertex normals of a closed rock point outwards"

@@ -29,8 +29,8 @@ def with_absolute_meshes(scene: dict, folder: Path) -> dict:
         mesh = cloth.get("mesh", {})
         if "file" in mesh:
             mesh["file"] = str(folder / mesh["file"])
-    for emitter in scene.get("emitter", []):
-        mesh = emitter.get("shape", {}).get("mesh")
+    for holder in [*scene.get("emitter", []), *scene.get("collider", [])]:
+        mesh = holder.get("shape", {}).get("mesh")
         if mesh and "file" in mesh:
             mesh["file"] = str(folder / mesh["file"])
     return scene

@@ -1,14 +1,15 @@
 // Static colliders from the manifest. A plane (unit `normal`, `offset`: normal·x = offset) is drawn as a
 // translucent square around the point of the plane nearest the scene's centre, sized to the scene's bounds;
 // a sphere (`center`, `radius`), a box (`center`, `half_extents`, `rotation` as a quaternion x, y, z, w) and
-// a capsule (segment `a`–`b`, `radius`) as shaded solids.
+// a capsule (segment `a`–`b`, `radius`) and a triangle mesh (`vertices` in the world, `triangles`) as shaded
+// solids.
 
 import * as THREE from 'three';
 import { groundSize } from './stage.js';
 
 const SOLID = { color: 0x8fa3bf, transparent: true, opacity: 0.55 };
 
-/** A shaded solid for a sphere, box or capsule collider, or null for another kind. */
+/** A shaded solid for a sphere, box, capsule or mesh collider, or null for another kind. */
 function createSolid(collider) {
   let geometry;
   const mesh = new THREE.Mesh(undefined, new THREE.MeshLambertMaterial(SOLID));
@@ -27,6 +28,11 @@ function createSolid(collider) {
     geometry = new THREE.CapsuleGeometry(collider.radius, axis.length(), 8, 32); // along +y
     mesh.position.copy(a.clone().add(b).multiplyScalar(0.5));
     if (axis.lengthSq() > 0) mesh.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), axis.normalize());
+  } else if (collider.kind === 'mesh') {
+    geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.Float32BufferAttribute(collider.vertices.flat(), 3));
+    geometry.setIndex(collider.triangles.flat());
+    geometry.computeVertexNormals();
   } else {
     return null;
   }

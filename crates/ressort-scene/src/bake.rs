@@ -190,6 +190,11 @@ pub struct ColliderEntry {
     pub a: Option<[f64; 3]>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub b: Option<[f64; 3]>,
+    /// A mesh's vertices (placed in the world) and triangles.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vertices: Option<Vec<[f64; 3]>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub triangles: Option<Vec<[u32; 3]>>,
     pub friction: f64,
     pub restitution: f64,
 }
@@ -207,6 +212,8 @@ impl ColliderEntry {
             rotation: None,
             a: None,
             b: None,
+            vertices: None,
+            triangles: None,
             friction: c.friction,
             restitution: c.restitution,
         };
@@ -225,6 +232,11 @@ impl ColliderEntry {
             ColliderShape::Capsule { a, b, radius } => {
                 (e.kind, e.a, e.b, e.radius) =
                     ("capsule".into(), Some(a.to_array()), Some(b.to_array()), Some(*radius));
+            }
+            ColliderShape::Mesh(mesh) => {
+                e.kind = "mesh".into();
+                e.vertices = Some(mesh.vertices().iter().map(|v| v.to_array()).collect());
+                e.triangles = Some(mesh.triangles().to_vec());
             }
         }
         e

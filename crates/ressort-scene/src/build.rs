@@ -3,7 +3,9 @@
 
 use glam::DQuat;
 use glam::DVec3;
-use ressort_core::collide::{Collider, ColliderShape};
+use std::path::Path;
+
+use ressort_core::collide::{Collider, ColliderShape, TriangleMesh};
 use ressort_core::model::{Gravity, LinearDrag, QuadraticBending, Springs, Turbulence};
 use ressort_core::particles::CurlNoise;
 use ressort_core::{
@@ -13,10 +15,11 @@ use ressort_core::{
 use serde::{Deserialize, Serialize};
 
 use crate::build_particles::build_particle_systems;
-use crate::cloth_mesh::{bending_stencils, load_cloth_mesh, lumped_masses, mesh_springs, ClothMesh};
+use crate::cloth_mesh::{bending_stencils, load_cloth_mesh, lumped_masses, mesh_springs, placement, ClothMesh};
 use crate::desc::{ClothDesc, ColliderDesc, PinDesc, SceneDesc, ShapeDesc, WindDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::{grid_axes, grid_vertex_positions};
+use crate::obj::read_obj;
 use crate::parse::ValidScene;
 
 /// Most frames a bake may have (the validator holds `duration × fps` to it too).
@@ -321,8 +324,9 @@ pub(crate) fn unit(v: [f64; 3]) -> DVec3 {
     scaled / scaled.length()
 }
 
-/// The engine's collider for a validated `[[collider]]` (None for shapes that come later).
-fn collider(c: &ColliderDesc) -> Option<Collider> {
+/// The engine's collider for a validated `[[collider]]`; a mesh is read relative to `base_dir`, and what is
+/// wrong with it is the error.
+fn collider(c: &ColliderDesc, base_dir: &Path) -> Result<Collider, String> {
     let shape = match &c.shape {
         ShapeDesc::Plane(plane) => {
             let raw = DVec3::from_array(plane.normal);
@@ -343,9 +347,15 @@ fn collider(c: &ColliderDesc) -> Option<Collider> {
             let (center, half) = (DVec3::from_array(k.center), 0.5 * k.height * unit(k.axis));
             ColliderShape::Capsule { a: center - half, b: center + half, radius: k.radius }
         }
-        ShapeDesc::Mesh(_) => return None,
+        ShapeDesc::Mesh(m) => {
+            let mesh = read_obj(&base_dir.join(&m.file)).map_err(|e| e.to_string())?;
+            let place = placement(m.scale, m.translate, m.rotate_deg);
+            let vertices = mesh.vertices.iter().map(|&v| place(v)).collect();
+            let triangles = mesh.triangles.iter().map(|t| t.map(|v| v as u32)).collect();
+            ColliderShape::Mesh(TriangleMesh::new(vertices, triangles).map_err(|e| format!("{}: {e}", m.file))?)
+        }
     };
-    Some(Collider { name: c.name.clone(), shape, friction: c.friction, restitution: c.restitution })
+    Ok(Collider { name: c.name.clone(), shape, friction: c.friction, restitution: c.restitution })
 }
 
 /// The seed of the noise of `[[force]]` number `k` (cloths, networks and particle systems feel the same field).
@@ -542,7 +552,22 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let state = State::new(assembly.x, assembly.v);
     let simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
         .map_err(|e| internal(e.to_string()))?;
-    let colliders = desc.collider.iter().filter_map(collider).collect();
+    let colliders = desc
+        .collider
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            collider(c, &scene.base_dir).map_err(|message| SceneError {
+                file: scene.file.clone(),
+                issues: vec![SceneIssue {
+                    path: format!("collider[{i}].shape.mesh.file"),
+                    message,
+                    line: None,
+                    column: None,
+                }],
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     let particle_systems = build_particle_systems(scene, &settings, kind, &options, threads)?;
     let world = World::new(
         simulation,

@@ -71,17 +71,27 @@ fn weld(points: &[[f64; 3]], tolerance: f64) -> (Vec<[f64; 3]>, Vec<usize>) {
     (kept, map)
 }
 
+/// The placement of a mesh file's vertices: `x ← R (scale · x) + translate`, `R = Rz(γ) Ry(β) Rx(α)` for
+/// `rotate_deg = [α, β, γ]` (scale 1, no translation and no rotation when not given).
+pub fn placement(
+    scale: Option<f64>,
+    translate: Option<[f64; 3]>,
+    rotate_deg: Option<[f64; 3]>,
+) -> impl Fn([f64; 3]) -> DVec3 {
+    let scale = scale.unwrap_or(1.0);
+    let translate = DVec3::from_array(translate.unwrap_or_default());
+    let [a, b, c] = rotate_deg.unwrap_or_default().map(f64::to_radians);
+    let rotation = DMat3::from_rotation_z(c) * DMat3::from_rotation_y(b) * DMat3::from_rotation_x(a);
+    move |v| rotation * (scale * DVec3::from_array(v)) + translate
+}
+
 /// Reads `desc.file` relative to `base_dir`, places it (`x ← R (scale · x) + translate`,
 /// `R = Rz(γ) Ry(β) Rx(α)`) and checks it.
 pub fn load_cloth_mesh(base_dir: &Path, desc: &ClothMeshDesc) -> Result<ClothMesh, String> {
     let file = desc.file.as_deref().expect("a file mesh");
     let mesh = read_obj(&base_dir.join(file)).map_err(|e| e.to_string())?;
-    let scale = desc.scale.unwrap_or(1.0);
-    let translate = DVec3::from_array(desc.translate.unwrap_or_default());
-    let [a, b, c] = desc.rotate_deg.unwrap_or_default().map(f64::to_radians);
-    let rotation = DMat3::from_rotation_z(c) * DMat3::from_rotation_y(b) * DMat3::from_rotation_x(a);
-    let placed: Vec<[f64; 3]> =
-        mesh.vertices.iter().map(|&v| (rotation * (scale * DVec3::from_array(v)) + translate).to_array()).collect();
+    let place = placement(desc.scale, desc.translate, desc.rotate_deg);
+    let placed: Vec<[f64; 3]> = mesh.vertices.iter().map(|&v| place(v).to_array()).collect();
     let (positions, map) = weld(&placed, desc.weld.unwrap_or(DEFAULT_WELD));
     let triangles: Vec<[usize; 3]> = mesh.triangles.iter().map(|t| t.map(|v| map[v])).collect();
     let faces: Vec<Vec<usize>> = mesh.faces.iter().map(|f| f.iter().map(|&v| map[v]).collect()).collect();

@@ -420,8 +420,7 @@ fn default_friction() -> f64 {
     0.5
 }
 
-/// Collider shapes: plane, sphere, box, capsule; `mesh` is recognised so the validator can say it is not
-/// supported yet.
+/// Collider shapes: plane, sphere, box, capsule and triangle mesh.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ShapeDesc {
@@ -429,7 +428,22 @@ pub enum ShapeDesc {
     Sphere(SphereColliderDesc),
     Box(BoxColliderDesc),
     Capsule(CapsuleColliderDesc),
-    Mesh(IgnoredAny),
+    Mesh(MeshColliderDesc),
+}
+
+/// `mesh = { file = "rock.obj", scale, translate, rotate_deg }`: an OBJ surface placed by
+/// `x ← R (scale · x) + translate`, `R = Rz(γ) Ry(β) Rx(α)` for rotate_deg = [α, β, γ].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshColliderDesc {
+    /// The OBJ file, relative to the scene file.
+    pub file: String,
+    #[serde(default)]
+    pub scale: Option<f64>,
+    #[serde(default)]
+    pub translate: Option<[f64; 3]>,
+    #[serde(default)]
+    pub rotate_deg: Option<[f64; 3]>,
 }
 
 /// A ball.

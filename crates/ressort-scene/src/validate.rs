@@ -698,9 +698,6 @@ impl Checker {
     }
 
     fn collider(&mut self, path: &str, c: &ColliderDesc) {
-        let shape = |name: &str| {
-            format!("not supported yet: collider shape `{name}` (mesh colliders come later); valid: plane, sphere, box, capsule")
-        };
         match &c.shape {
             ShapeDesc::Plane(plane) => {
                 let npath = format!("{path}.shape.plane.normal");
@@ -724,7 +721,20 @@ impl Checker {
                 self.quantity(&format!("{path}.shape.capsule.height"), c.height, Rule::NonNegative, "the height [m]");
                 self.direction(&format!("{path}.shape.capsule.axis"), &c.axis, "the axis");
             }
-            ShapeDesc::Mesh(_) => self.error(format!("{path}.shape"), shape("mesh")),
+            ShapeDesc::Mesh(m) => {
+                if m.file.trim().is_empty() {
+                    self.error(format!("{path}.shape.mesh.file"), "is empty; give an OBJ file, relative to the scene");
+                }
+                if let Some(scale) = m.scale {
+                    self.quantity(&format!("{path}.shape.mesh.scale"), scale, Rule::Positive, "the scale");
+                }
+                if let Some(t) = &m.translate {
+                    self.finite3(&format!("{path}.shape.mesh.translate"), t, "the translation [m]");
+                }
+                if let Some(r) = &m.rotate_deg {
+                    self.finite3(&format!("{path}.shape.mesh.rotate_deg"), r, "the rotation [°]");
+                }
+            }
         }
         self.quantity(&format!("{path}.friction"), c.friction, Rule::NonNegative, "the friction coefficient");
         if !(0.0..=1.0).contains(&c.restitution) {

@@ -586,12 +586,17 @@ shape = {{ plane = {{ normal = [0.0, 1.0, 0.0], offset = 0.0 }} }}
 }
 
 #[test]
-fn a_cloth_draped_on_a_sphere_a_box_and_a_capsule_never_ends_a_frame_inside_them_under_any_integrator() {
+fn a_cloth_draped_on_a_sphere_a_box_a_capsule_and_a_mesh_never_ends_a_frame_inside_them_under_any_integrator() {
     let thickness = 0.005;
+    let rock = format!(
+        "{{ mesh = {{ file = {:?}, scale = 0.1, translate = [0.0, 0.07, 0.0], rotate_deg = [0.0, 20.0, 0.0] }} }}",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/meshes/rock.obj")
+    );
     let shapes = [
         "{ sphere = { center = [0.0, 0.1, 0.0], radius = 0.1 } }",
         "{ box = { center = [0.0, 0.08, 0.0], size = [0.25, 0.16, 0.2], rotate_deg = [0.0, 30.0, 0.0] } }",
         "{ capsule = { center = [0.0, 0.08, 0.0], radius = 0.06, height = 0.3, axis = [1.0, 0.0, 0.2] } }",
+        rock.as_str(),
     ];
     for shape in shapes {
         let probe = world(&drape_scene("implicit_euler", 1, shape));
@@ -631,6 +636,47 @@ fn a_cloth_draped_on_a_sphere_a_box_and_a_capsule_never_ends_a_frame_inside_them
             }
         }
     }
+}
+
+#[test]
+fn a_cloth_falling_fast_onto_a_thin_shelf_never_goes_through_it() {
+    // An open mesh one triangle thick: at 2 substeps a frame the cloth moves up to 2 cm a step against a
+    // thickness of 2 mm, so only the crossing test (the segment each vertex moved along, cast against the
+    // mesh) keeps it on top.
+    let shelf = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/meshes/shelf.obj");
+    let scene = format!(
+        r#"format = 1
+[settings]
+fps = 60
+duration = 0.6
+integrator = "symplectic_euler"
+substeps = 4
+[[cloth]]
+name = "sheet"
+mesh = {{ grid = {{ size = [0.4, 0.4], resolution = [8, 8], center = [0.0, 1.0, 0.0] }} }}
+areal_density = 0.2
+stretch_stiffness = 100.0
+shear_stiffness = 20.0
+bend_stiffness = 2.0
+spring_damping = 0.05
+thickness = 0.002
+[[collider]]
+name = "shelf"
+shape = {{ mesh = {{ file = {shelf:?}, translate = [0.0, 0.2, 0.0] }} }}
+friction = 0.3
+"#
+    );
+    let mut w = world(&scene);
+    let mut fastest: f64 = 0.0;
+    for frame in 1..=36 {
+        step(&mut w);
+        fastest = fastest.max(max_speed(&w));
+        let lowest = w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+        assert!(lowest >= 0.2 + 0.002 - 1e-9, "frame {frame}: a vertex at y = {lowest} went through the shelf");
+    }
+    assert!(fastest / 240.0 > 5.0 * 0.002, "the cloth moved {} m a step at most", fastest / 240.0);
+    let highest = w.state().particle_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
+    assert!(highest < 0.25, "the cloth came to rest on the shelf (highest vertex {highest} m)");
 }
 
 #[test]

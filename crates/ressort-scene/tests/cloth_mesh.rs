@@ -152,3 +152,43 @@ fn split_seams_are_welded_and_the_count_is_reported() {
     let world = build(&d, &scene("{ file = \"sheet.obj\", weld = 0.0 }", "[0]")).unwrap();
     assert_eq!((world.state().particle_count(), world.notes().len()), (8, 0));
 }
+
+/// The broken meshes of `tests/meshes/bad/` as collider meshes: each gives its message, placed at the collider's
+/// `shape.mesh.file` (a loose vertex does no harm to a collider, and it names an edge's triangles its own way).
+#[test]
+fn every_broken_obj_file_as_a_collider_gives_its_message() {
+    let bad = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/meshes/bad");
+    let d = dir("collider");
+    let scene =
+        "format = 1\n[settings]\nduration = 1.0\n[[particles]]\nname = \"ball\"\npositions = [[0.0, 1.0, 0.0]]\n\
+                 mass = 1.0\n[[collider]]\nname = \"rock\"\nshape = { mesh = { file = \"rock.obj\" } }\n";
+    let mut files: Vec<PathBuf> = fs::read_dir(&bad).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    for file in files {
+        let bytes = fs::read(&file).unwrap();
+        let name = file.file_name().unwrap().to_str().unwrap();
+        let expected = match name {
+            "loose_vertex.obj" => None,
+            "non_manifold.obj" => Some("rock.obj: edge 0–1 joins 3 triangles (0, 1, 2)".to_string()),
+            _ => Some(
+                String::from_utf8(bytes.clone())
+                    .ok()
+                    .and_then(|t| t.lines().next().and_then(|l| l.strip_prefix("# expect: ")).map(str::to_string))
+                    .unwrap_or_else(|| "not a text file".into())
+                    .replace("sheet.obj", "rock.obj"),
+            ),
+        };
+        fs::write(d.join("rock.obj"), &bytes).unwrap();
+        match (build(&d, scene), expected) {
+            (Ok(_), None) => {}
+            (Err(error), Some(expected)) => {
+                assert!(error.contains(&expected), "{name}: expected {expected:?} in {error:?}");
+                assert!(error.contains("collider[0].shape.mesh.file"), "{error}");
+            }
+            (outcome, expected) => panic!("{name}: {:?}, expected {expected:?}", outcome.err()),
+        }
+    }
+    fs::remove_file(d.join("rock.obj")).unwrap();
+    let error = build(&d, scene).err().unwrap();
+    assert!(error.contains("collider[0].shape.mesh.file") && error.contains("rock.obj"), "{error}");
+}

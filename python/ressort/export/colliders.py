@@ -1,10 +1,12 @@
-"""Static colliders as finite meshes that show where they are: a plane becomes a square sized to the scene."""
+"""Static colliders as finite meshes that show where they are: a plane becomes a square sized to the scene,
+a mesh collider is its own triangles."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from ressort.errors import BakeError
+from ressort.export.normals import vertex_normals
 
 MIN_HALF_SIZE = 0.5  # m
 
@@ -41,5 +43,16 @@ def plane_quad(collider: dict, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarr
     return corners.astype(np.float32), np.array([[0, 1, 2, 3]], dtype=np.uint32), n.astype(np.float32)
 
 
-# Collider kind of the manifest → the function that builds its static mesh from the collider and the scene bounds.
-MESHES = {"plane": plane_quad}
+def triangle_mesh(collider: dict, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A mesh collider as the manifest lists it: ``(points (n, 3) float32, faces (m, 3), normals (n, 3)
+    float32)``, the normals area-weighted per vertex (the scene bounds are not needed)."""
+    points = np.asarray(collider.get("vertices", []), dtype=np.float64).reshape(-1, 3)
+    faces = np.asarray(collider.get("triangles", []), dtype=np.uint32).reshape(-1, 3)
+    if not len(faces) or not np.isfinite(points).all() or faces.max() >= len(points):
+        raise BakeError(f"the mesh collider {collider.get('name')!r} of the manifest has no valid triangles")
+    return points.astype(np.float32), faces, vertex_normals(points, faces).astype(np.float32)
+
+
+# Collider kind of the manifest → the function that builds its static mesh from the collider and the scene bounds:
+# ``(points, faces, normal)``, one normal (3,) for every point or one per point (n, 3).
+MESHES = {"plane": plane_quad, "mesh": triangle_mesh}

@@ -189,7 +189,8 @@ def build_shapes(
                 warn(message + "; left out")
             continue
         points, faces, normal = collider_meshes.MESHES[kind_name](collider, lo, hi)
-        sample = Sample(points, np.tile(normal, (len(points), 1)), {})
+        normals = normal if normal.ndim == 2 else np.tile(normal, (len(points), 1))
+        sample = Sample(points, normals, {})
         shapes.append(
             Shape(
                 name=name,

@@ -125,8 +125,8 @@ def bounds(bake: Bake, samples: int = 5) -> dict:
 
 
 def _solid_collider_bounds(colliders: list[dict]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The boxes around the sphere, box and capsule colliders (planes are unbounded), so the camera frames
-    them with the objects."""
+    """The boxes around the sphere, box, capsule and mesh colliders (planes are unbounded), so the camera
+    frames them with the objects."""
     boxes = []
     for c in colliders:
         try:
@@ -149,6 +149,10 @@ def _solid_collider_bounds(colliders: list[dict]) -> list[tuple[np.ndarray, np.n
                 extent = np.abs(rotation) @ np.asarray(c["half_extents"], float)
                 center = np.asarray(c["center"], float)
                 boxes.append((center - extent, center + extent))
+            elif c["kind"] == "mesh":
+                vertices = np.asarray(c["vertices"], float).reshape(-1, 3)
+                if len(vertices) and np.isfinite(vertices).all():
+                    boxes.append((vertices.min(axis=0), vertices.max(axis=0)))
         except (KeyError, TypeError, ValueError):
             continue
     return boxes

@@ -1,4 +1,4 @@
-//! A static collider (any [`ColliderShape`]) with restitution and Coulomb friction.
+//! A static collider (any [`ColliderShape`], triangle meshes included) with restitution and Coulomb friction.
 //!
 //! Applied after each integrator call (contacts are frozen during the call, which keeps the right-hand
 //! side smooth across Runge–Kutta stages). For a point that ended inside, with `φ` the shape's signed
@@ -83,7 +83,8 @@ impl Collider {
     /// distance `thickness` along `n₀`: `x ← x + t n₀` with `t ← t + (thickness − φ(x + t n₀))` from
     /// `t = thickness − φ(x)` (monotone for convex shapes, since `∇φ·n₀ ≤ 1`). The nearest face of a deep
     /// point can be another one, which would move it around a corner and stretch the cloth there. Planes need
-    /// no `from` (their normal is the same everywhere).
+    /// no `from` (their normal is the same everywhere). A mesh takes `from` to find a face the point went
+    /// through ([`super::TriangleMesh::first_crossing`]) and puts it back at `thickness` on the side it came from.
     #[allow(clippy::too_many_arguments)]
     pub fn respond_from(
         &self,
@@ -95,13 +96,21 @@ impl Collider {
         e: Real,
         dt: Real,
     ) -> bool {
+        if let (ColliderShape::Mesh(mesh), Some(from)) = (&self.shape, from) {
+            // A mesh can be thin: a point that went through a face this step is put back on its side.
+            if let Some((point, normal)) = mesh.first_crossing(from, *x).filter(|_| !mesh.contains(from)) {
+                *x = point + thickness * normal;
+                respond_velocity(x, v, normal, mu, e, dt);
+                return true;
+            }
+        }
         let (distance, mut n) = self.shape.distance(*x);
         let phi = distance - thickness;
         if phi >= 0.0 {
             return false;
         }
         let approach = match (&self.shape, from) {
-            (ColliderShape::Plane { .. }, _) | (_, None) => None,
+            (ColliderShape::Plane { .. } | ColliderShape::Mesh(_), _) | (_, None) => None,
             (_, Some(from)) => {
                 let (d0, n0) = self.shape.distance(from);
                 (d0 >= thickness).then_some(n0)
@@ -122,17 +131,24 @@ impl Collider {
             }
             None => *x -= phi * n,
         }
-        let vn = v.dot(n);
-        if vn < 0.0 {
-            let vt = *v - vn * n;
-            let speed_t = vt.length();
-            let keep = if speed_t > 0.0 { (1.0 - mu * (1.0 + e) * (-vn) / speed_t).max(0.0) } else { 0.0 };
-            // The step moved the point by dt·v_t along the surface; friction takes back the part of that
-            // slide it removes from the velocity, so a stuck point does not creep by g sin θ dt² per step.
-            *x -= dt * (1.0 - keep) * vt;
-            *v = vt * keep - e * vn * n;
-        }
+        respond_velocity(x, v, n, mu, e, dt);
         true
+    }
+}
+
+/// The velocity response at a contact of normal `n` (the formulas of the module documentation): restitution
+/// on the approaching normal velocity, Coulomb friction on the tangential one, and the slide friction
+/// removed taken back from the position.
+fn respond_velocity(x: &mut DVec3, v: &mut DVec3, n: DVec3, mu: Real, e: Real, dt: Real) {
+    let vn = v.dot(n);
+    if vn < 0.0 {
+        let vt = *v - vn * n;
+        let speed_t = vt.length();
+        let keep = if speed_t > 0.0 { (1.0 - mu * (1.0 + e) * (-vn) / speed_t).max(0.0) } else { 0.0 };
+        // The step moved the point by dt·v_t along the surface; friction takes back the part of that
+        // slide it removes from the velocity, so a stuck point does not creep by g sin θ dt² per step.
+        *x -= dt * (1.0 - keep) * vt;
+        *v = vt * keep - e * vn * n;
     }
 }
 

@@ -2,6 +2,8 @@
 
 mod collider;
 mod shape;
+mod triangle_mesh;
 
 pub use collider::Collider;
 pub use shape::ColliderShape;
+pub use triangle_mesh::TriangleMesh;

@@ -7,8 +7,10 @@
 //! capsule  φ = |x − p| − r, p the closest point of the segment [a, b] to x
 //! box      p = Rᵀ(x − c), q = |p| − h (per axis): outside φ = |max(q, 0)|, n ∥ max(q, 0)·sign(p);
 //!          inside φ = max(qₖ) < 0 and n = ±eₖ of the face nearest (Quilez's box distance)
+//! mesh     φ = ±|x − p|, p the nearest point of the surface, signed by its pseudo-normal
 //! ```
 
+use super::triangle_mesh::TriangleMesh;
 use crate::math::{DVec3, Real};
 use glam::DQuat;
 
@@ -36,6 +38,8 @@ pub enum ColliderShape {
         half_extents: DVec3,
         rotation: DQuat,
     },
+    /// A triangle mesh, closed (a solid) or open (a surface with an outside, the side its normals face).
+    Mesh(TriangleMesh),
 }
 
 /// Any unit vector when a point sits exactly at a shape's centre line (the response still pushes it out).
@@ -83,6 +87,7 @@ impl ColliderShape {
                 };
                 (phi, *rotation * local)
             }
+            Self::Mesh(mesh) => mesh.distance(x),
         }
     }
 
@@ -106,6 +111,7 @@ impl ColliderShape {
                     m.x_axis.abs() * half_extents.x + m.y_axis.abs() * half_extents.y + m.z_axis.abs() * half_extents.z;
                 Some((*center - extent, *center + extent))
             }
+            Self::Mesh(mesh) => Some(mesh.bounds()),
         }
     }
 }
