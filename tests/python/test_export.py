@@ -891,3 +891,27 @@ def test_a_mesh_collider_is_exported_as_its_own_triangles(tmp_path):
     normals = np.array(rock.GetNormalsAttr().Get())
     outward = np.einsum("ij,ij->i", normals, points - points.mean(axis=0))
     assert (outward > 0).all(), "the vertex normals of a closed rock point outwards"
+
+
+def test_a_keyframed_collider_is_exported_where_it_is_at_each_frame(tmp_path):
+    from conftest import SCENES_DIR
+
+    scene = tmp_path / "rock.toml"
+    scene.write_text(
+        "format = 1\n[settings]\nduration = 0.1\nfps = 30\n"
+        '[[particles]]\nname = "dot"\npositions = [[0.0, 2.0, 0.0]]\nmass = 1.0\n'
+        f'[[collider]]\nname = "rock"\nshape = {{ mesh = {{ file = "{SCENES_DIR / "meshes" / "rock.obj"}" }} }}\n'
+        "motion = { keyframes = [{ time = 0.0, position = [0.0, 0.0, 0.0] }, "
+        "{ time = 0.1, position = [0.3, 0.6, 0.0] }] }\n"
+    )
+    out = tmp_path / "bake"
+    assert run_cli("run", scene, "-o", out, "--quiet").returncode == 0
+    bake = ressort.open_bake(out)
+    base = np.asarray(bake.colliders[0]["vertices"], dtype=np.float32)
+    path = tmp_path / "rock.usda"
+    export(bake, path)
+    stage = Usd.Stage.Open(str(path))
+    rock = UsdGeom.Mesh(stage.GetPrimAtPath("/World/colliders/rock"))
+    for frame in range(4):  # t = frame / 30 s: the translation (3, 6, 0) · t
+        shift = np.array([3.0, 6.0, 0.0], dtype=np.float32) * np.float32(frame / 30)
+        np.testing.assert_allclose(np.array(rock.GetPointsAttr().Get(frame)), base + shift, atol=1e-6)

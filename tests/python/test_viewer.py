@@ -518,3 +518,16 @@ def test_an_engine_bake_of_emitters_and_shaped_colliders_is_drawn(open_page, tmp
     drawn = open_page(rock_bake, "?ui=0&play=0&grid=0").pixels()
     hidden = open_page(rock_bake, "?ui=0&play=0&grid=0&colliders=0").pixels()
     assert (np.abs(drawn - hidden).sum(axis=2) > 30).mean() > 0.01, "the mesh collider is not drawn"
+    # Keyframed: the rock moves 0.6 m sideways over the bake, the dot stays (no gravity); frames 0 and 6 differ.
+    rock.write_text(
+        rock.read_text().replace("duration = 0.1", "duration = 0.1\ngravity = [0.0, 0.0, 0.0]")
+        + "motion = { keyframes = [{ time = 0.0, position = [-0.3, 0.0, 0.0] }, "
+        + "{ time = 0.1, position = [0.3, 0.0, 0.0] }] }\n"
+    )
+    rock_bake = tmp_path / "moving_rock"
+    assert run_cli("run", rock, "-o", rock_bake, "--quiet").returncode == 0
+    assert ressort.open_bake(rock_bake).colliders[0]["motion"][1] == [0.1, [0.3, 0.0, 0.0]]
+    page = open_page(rock_bake, "?ui=0&play=0&grid=0")
+    first = page.pixels()
+    assert page.set_frame(6)["ok"]
+    assert (np.abs(page.pixels() - first).sum(axis=2) > 30).mean() > 0.01, "the keyframed rock does not move"

@@ -41,8 +41,42 @@ function createSolid(collider) {
   return mesh;
 }
 
-/** The scene object of one collider, or null for a shape this page cannot draw yet. */
+/**
+ * The translation of a keyframed collider at time `t`: `motion` is the manifest's `[time, [x, y, z]]` keys,
+ * linear between them and held before the first and after the last (the engine's keyframes).
+ */
+export function translationAt(motion, t) {
+  if (!motion || motion.length === 0) return [0, 0, 0];
+  if (t <= motion[0][0]) return motion[0][1];
+  for (let k = 1; k < motion.length; k++) {
+    const [t1, p1] = motion[k];
+    if (t < t1) {
+      const [t0, p0] = motion[k - 1];
+      const s = (t - t0) / (t1 - t0);
+      return p0.map((p, i) => p + s * (p1[i] - p));
+    }
+  }
+  return motion[motion.length - 1][1];
+}
+
+/** The scene object of one collider (moved to time 0), or null for a shape this page cannot draw yet. */
 export function createCollider(collider, bounds) {
+  const object = createUnmoved(collider, bounds);
+  if (object) {
+    object.userData.base = object.position.clone();
+    object.userData.motion = collider.motion ?? null;
+    moveCollider(object, 0);
+  }
+  return object;
+}
+
+/** Puts a keyframed collider where it is at time `t` (a static one stays). */
+export function moveCollider(object, t) {
+  if (!object.userData.motion) return;
+  object.position.copy(object.userData.base).add(new THREE.Vector3(...translationAt(object.userData.motion, t)));
+}
+
+function createUnmoved(collider, bounds) {
   if (collider.kind !== 'plane') return createSolid(collider);
   const normal = new THREE.Vector3(...collider.normal).normalize();
   const min = new THREE.Vector3(...bounds.min);

@@ -3,7 +3,7 @@
 // rather than skipping ahead of it, and a frame that cannot be read shows a message and is passed over.
 
 import { fetchTopology } from './api.js';
-import { createCollider, groundHeight } from './colliders.js';
+import { createCollider, groundHeight, moveCollider } from './colliders.js';
 import { FrameStore } from './frames.js';
 import { clearMessage, showMessage } from './message.js';
 import { createObject } from './objects.js';
@@ -116,6 +116,7 @@ export class Viewer {
     }
     this.shown = frame.frame;
     this.time = frame.time;
+    for (const collider of this.colliders) moveCollider(collider, frame.time);
     this.dirty = true;
     if (this.lastError !== null) {
       this.lastError = null;

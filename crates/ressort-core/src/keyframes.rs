@@ -15,6 +15,11 @@ impl Keyframes {
         Self { keys }
     }
 
+    /// The keys `(tᵢ, vᵢ)`.
+    pub fn keys(&self) -> &[(Real, DVec3)] {
+        &self.keys
+    }
+
     pub fn is_empty(&self) -> bool {
         self.keys.is_empty()
     }

@@ -331,6 +331,9 @@ impl World {
                     state.time = target;
                     false
                 });
+                for collider in &mut self.colliders {
+                    collider.move_over(start, target);
+                }
             } else {
                 if !self.animated_pins.is_empty() {
                     self.place_animated_pins(start, target);
@@ -338,6 +341,9 @@ impl World {
                 if self.simulation.integrator_kind() == IntegratorKind::ImplicitEuler && !self.colliders.is_empty() {
                     let contacts = self.resting_contacts();
                     self.simulation.set_contacts(&contacts);
+                }
+                for collider in &mut self.colliders {
+                    collider.move_over(start, target);
                 }
                 // Shapes other than planes push points out the way they came: keep where the step started.
                 let curved = self.colliders.iter().any(|c| !matches!(c.shape, ColliderShape::Plane { .. }));
@@ -392,10 +398,13 @@ impl World {
             let thickness = self.contact.thickness.get(i).copied().unwrap_or(0.0);
             // One constraint per point, the deepest contact's: two plane constraints at an angle compose into
             // a projection that is not orthogonal, which the filtered solve does not allow.
+            // Moving colliders are left to the projection after the step (the filtered solve holds a point
+            // still along the normal, where a moving surface would carry it).
             let deepest = self
                 .colliders
                 .iter()
-                .map(|c| (c, c.shape.distance(x)))
+                .filter(|c| !c.is_moving())
+                .map(|c| (c, c.distance(x)))
                 .filter(|(_, (distance, _))| distance - thickness <= CONTACT_GAP)
                 .min_by(|a, b| a.1 .0.total_cmp(&b.1 .0));
             if let Some((c, (_, normal))) = deepest {

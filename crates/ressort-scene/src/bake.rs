@@ -195,6 +195,9 @@ pub struct ColliderEntry {
     pub vertices: Option<Vec<[f64; 3]>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub triangles: Option<Vec<[u32; 3]>>,
+    /// A keyframed collider's translation: `[time, [x, y, z]]` keys, linear between them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub motion: Option<Vec<(f64, [f64; 3])>>,
     pub friction: f64,
     pub restitution: f64,
 }
@@ -214,6 +217,7 @@ impl ColliderEntry {
             b: None,
             vertices: None,
             triangles: None,
+            motion: c.is_moving().then(|| c.motion.keys().iter().map(|&(t, p)| (t, p.to_array())).collect()),
             friction: c.friction,
             restitution: c.restitution,
         };

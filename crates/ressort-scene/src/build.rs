@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::build_particles::build_particle_systems;
 use crate::cloth_mesh::{bending_stencils, load_cloth_mesh, lumped_masses, mesh_springs, placement, ClothMesh};
-use crate::desc::{ClothDesc, ColliderDesc, PinDesc, SceneDesc, ShapeDesc, WindDesc};
+use crate::desc::{ClothDesc, ColliderDesc, KeyframeDesc, PinDesc, SceneDesc, ShapeDesc, WindDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::grid::{grid_axes, grid_vertex_positions};
 use crate::obj::read_obj;
@@ -128,8 +128,7 @@ impl Assembly {
     fn add_animated_pins(&mut self, first: usize, pins: &[PinDesc], positions: &[[f64; 3]]) {
         for pin in pins {
             if let PinDesc::Moving { pin, keyframes } = pin {
-                let motion =
-                    Keyframes::new(keyframes.iter().map(|k| (k.time, DVec3::from_array(k.position))).collect());
+                let motion = keyframes_of(keyframes);
                 for v in pinned_vertices(std::slice::from_ref(pin), positions) {
                     let origin = DVec3::from_array(positions[v]);
                     self.animated.push(AnimatedPin { point: first + v, origin, motion: motion.clone() });
@@ -355,7 +354,16 @@ fn collider(c: &ColliderDesc, base_dir: &Path) -> Result<Collider, String> {
             ColliderShape::Mesh(TriangleMesh::new(vertices, triangles).map_err(|e| format!("{}: {e}", m.file))?)
         }
     };
-    Ok(Collider { name: c.name.clone(), shape, friction: c.friction, restitution: c.restitution })
+    let collider = Collider::new(&c.name, shape, c.friction, c.restitution);
+    Ok(match &c.motion {
+        Some(motion) => collider.with_motion(keyframes_of(&motion.keyframes)),
+        None => collider,
+    })
+}
+
+/// The engine's keyframes of a validated `motion.keyframes` list.
+pub(crate) fn keyframes_of(keys: &[KeyframeDesc]) -> Keyframes {
+    Keyframes::new(keys.iter().map(|k| (k.time, DVec3::from_array(k.position))).collect())
 }
 
 /// The seed of the noise of `[[force]]` number `k` (cloths, networks and particle systems feel the same field).

@@ -6,9 +6,9 @@ use ressort_core::particles::{
     CurlNoise, Direction, EmitterShape, EmitterSpec, ParentEvent, ParentLink, ParticleDynamics, ParticleField,
     ParticleSystem, Ramp, RateMode, TriangleSampler, VelocitySpec,
 };
-use ressort_core::{IntegratorKind, IntegratorOptions, Keyframes, Simulation, State};
+use ressort_core::{IntegratorKind, IntegratorOptions, Simulation, State};
 
-use crate::build::{noise_seed, unit, wind_turbulence, RunSettings};
+use crate::build::{keyframes_of, noise_seed, unit, wind_turbulence, RunSettings};
 use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, RampDesc, SceneDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
@@ -71,9 +71,7 @@ fn spec(scene: &ValidScene, path: &str, e: &EmitterDesc, emitters: &[EmitterDesc
     });
     Ok(EmitterSpec {
         shape: shape(scene, &format!("{path}.shape"), e.shape.as_ref())?,
-        motion: Keyframes::new(
-            e.motion.iter().flat_map(|m| &m.keyframes).map(|k| (k.time, DVec3::from_array(k.position))).collect(),
-        ),
+        motion: keyframes_of(e.motion.as_ref().map_or(&[][..], |m| &m.keyframes)),
         rate: e.rate,
         rate_mode: if e.rate_mode == "poisson" { RateMode::Poisson } else { RateMode::Accumulate },
         burst: e.burst as usize,

@@ -407,9 +407,9 @@ pub struct ColliderDesc {
     /// Normal restitution in [0, 1].
     #[serde(default)]
     pub restitution: f64,
-    /// Keyframed motion: comes with cloth.
+    /// Keyframed translation of the shape (its position as given is where the translation is zero).
     #[serde(default)]
-    pub motion: Option<IgnoredAny>,
+    pub motion: Option<MotionDesc>,
 }
 
 fn default_bend_model() -> String {

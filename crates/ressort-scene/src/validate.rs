@@ -746,12 +746,8 @@ impl Checker {
                 ),
             );
         }
-        if c.motion.is_some() {
-            self.error(
-                format!("{path}.motion"),
-                "not supported yet: collider motion (keyframed colliders come with cloth); leave it out for a \
-                 static collider",
-            );
+        if let Some(motion) = &c.motion {
+            self.keyframes(&format!("{path}.motion.keyframes"), &motion.keyframes);
         }
     }
 

@@ -679,6 +679,107 @@ friction = 0.3
     assert!(highest < 0.25, "the cloth came to rest on the shelf (highest vertex {highest} m)");
 }
 
+/// A cloth lying on a box (or the rock mesh) that waits 0.3 s and then rises 0.5 m in 1 s.
+fn lift_scene(integrator: &str, substeps: usize, shape: &str) -> String {
+    format!(
+        r#"format = 1
+[settings]
+fps = 60
+duration = 1.5
+integrator = "{integrator}"
+substeps = {substeps}
+[[cloth]]
+name = "sheet"
+mesh = {{ grid = {{ size = [0.3, 0.3], resolution = [10, 10], center = [0.0, 0.11, 0.0] }} }}
+areal_density = 0.2
+stretch_stiffness = 1000.0
+shear_stiffness = 200.0
+bend_stiffness = 20.0
+spring_damping = 0.5
+thickness = 0.005
+[[collider]]
+name = "lift"
+shape = {shape}
+friction = 0.5
+motion = {{ keyframes = [{{ time = 0.0, position = [0.0, 0.0, 0.0] }}, {{ time = 0.3, position = [0.0, 0.0, 0.0] }},
+                        {{ time = 1.3, position = [0.0, 0.5, 0.0] }}] }}
+"#
+    )
+}
+
+#[test]
+fn a_rising_box_and_a_rising_mesh_lift_a_cloth_which_never_ends_a_frame_inside_them_under_any_integrator() {
+    let thickness = 0.005;
+    let rock = format!(
+        "{{ mesh = {{ file = {:?}, scale = 0.2, translate = [0.0, -0.04, 0.0] }} }}",
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../scenes/meshes/rock.obj")
+    );
+    let shapes = ["{ box = { center = [0.0, 0.05, 0.0], size = [0.5, 0.1, 0.5] } }", rock.as_str()];
+    for shape in shapes {
+        let probe = world(&lift_scene("implicit_euler", 1, shape));
+        let advice = probe.simulation().stability_advice().unwrap();
+        for kind in IntegratorKind::ALL {
+            let dt = match kind {
+                IntegratorKind::ImplicitEuler => 1.0 / 60.0,
+                _ => {
+                    0.5 * advice
+                        .max_stable_dt(kind)
+                        .unwrap_or(2.0 / advice.omega_max)
+                        .min(2.0 / advice.damping_rate_max)
+                }
+            };
+            let substeps = (1.0 / 60.0 / dt).ceil() as usize;
+            let mut w = world(&lift_scene(kind.name(), substeps, shape));
+            for frame in 1..=90 {
+                step(&mut w);
+                let lift = &w.colliders()[0];
+                let closest = w.state().particle_x.iter().map(|&x| lift.distance(x).0).fold(f64::INFINITY, f64::min);
+                assert!(closest >= thickness - 1e-9, "{kind} on {shape}, frame {frame}: a vertex {closest} m from it");
+                if frame == 72 {
+                    // Mid-rise (t = 1.2 s): carried at the lift's 0.5 m/s.
+                    let vy = com_velocity(&w).y;
+                    assert!((vy - 0.5).abs() < 0.05, "{kind} on {shape}: the cloth rises at {vy} m/s");
+                }
+            }
+            assert!(com(&w).y > 0.5, "{kind} on {shape}: the cloth was left behind at {}", com(&w).y);
+        }
+    }
+}
+
+#[test]
+fn a_moving_floor_carries_a_cloth_by_friction() {
+    // A floor sliding at 0.5 m/s under a cloth that lands on it: Coulomb friction on the relative velocity
+    // brings the cloth to the floor's speed.
+    let scene = r#"format = 1
+[settings]
+fps = 60
+duration = 1.5
+integrator = "implicit_euler"
+[[cloth]]
+name = "sheet"
+mesh = { grid = { size = [0.3, 0.3], resolution = [8, 8], center = [0.0, 0.02, 0.0] } }
+areal_density = 0.2
+stretch_stiffness = 1000.0
+shear_stiffness = 200.0
+bend_stiffness = 20.0
+spring_damping = 0.5
+thickness = 0.005
+[[collider]]
+name = "belt"
+shape = { plane = { normal = [0.0, 1.0, 0.0], offset = 0.0 } }
+friction = 0.8
+motion = { keyframes = [{ time = 0.0, position = [0.0, 0.0, 0.0] }, { time = 10.0, position = [5.0, 0.0, 0.0] }] }
+"#;
+    let mut w = world(scene);
+    for _ in 0..90 {
+        step(&mut w);
+    }
+    let v = com_velocity(&w);
+    assert!((v.x - 0.5).abs() < 0.01 && v.y.abs() < 0.01, "the cloth moves at {v} on a belt at 0.5 m/s");
+    let lowest = w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+    assert!(lowest >= 0.005 - 1e-9, "a vertex at {lowest} m, under the belt's surface plus thickness");
+}
+
 #[test]
 fn an_animated_pin_follows_its_keyframes_under_every_integrator() {
     for kind in IntegratorKind::ALL {

@@ -53,6 +53,14 @@ def triangle_mesh(collider: dict, lo: np.ndarray, hi: np.ndarray) -> tuple[np.nd
     return points.astype(np.float32), faces, vertex_normals(points, faces).astype(np.float32)
 
 
+def translation_at(motion: list, t: float) -> np.ndarray:
+    """A keyframed collider's translation at time ``t``: ``motion`` is the manifest's ``[time, [x, y, z]]`` keys,
+    linear between them and held before the first and after the last (as the engine moves it)."""
+    times = np.array([float(key[0]) for key in motion])
+    positions = np.array([key[1] for key in motion], dtype=np.float64).reshape(-1, 3)
+    return np.array([np.interp(t, times, positions[:, axis]) for axis in range(3)])
+
+
 # Collider kind of the manifest → the function that builds its static mesh from the collider and the scene bounds:
 # ``(points, faces, normal)``, one normal (3,) for every point or one per point (n, 3).
 MESHES = {"plane": plane_quad, "mesh": triangle_mesh}

@@ -191,12 +191,21 @@ def build_shapes(
         points, faces, normal = collider_meshes.MESHES[kind_name](collider, lo, hi)
         normals = normal if normal.ndim == 2 else np.tile(normal, (len(points), 1))
         sample = Sample(points, normals, {})
+        motion = collider.get("motion")
+        if motion:  # a keyframed collider: its points at each frame's time (a moving plane's square moves too)
+
+            def read(frame: int, s=sample, m=motion) -> Sample:
+                shift = collider_meshes.translation_at(m, frame / bake.fps).astype(np.float32)
+                return Sample(s.points + shift, s.normals, {})
+
+        else:
+            read = lambda _frame, s=sample: s  # noqa: E731
         shapes.append(
             Shape(
                 name=name,
                 kind=kind_name,
-                geometry="static_mesh",
-                read=lambda _frame, s=sample: s,
+                geometry="mesh" if motion else "static_mesh",
+                read=read,
                 color=COLLIDER_COLOR,
                 width=width,
                 faces=faces,

@@ -125,37 +125,54 @@ def bounds(bake: Bake, samples: int = 5) -> dict:
 
 
 def _solid_collider_bounds(colliders: list[dict]) -> list[tuple[np.ndarray, np.ndarray]]:
-    """The boxes around the sphere, box, capsule and mesh colliders (planes are unbounded), so the camera
-    frames them with the objects."""
+    """The boxes around the sphere, box, capsule and mesh colliders (planes are unbounded), over the whole
+    of a keyframed collider's path, so the camera frames them with the objects."""
     boxes = []
     for c in colliders:
-        try:
-            if c["kind"] == "sphere":
-                center, r = np.asarray(c["center"], float), float(c["radius"])
-                boxes.append((center - r, center + r))
-            elif c["kind"] == "capsule":
-                a, b, r = np.asarray(c["a"], float), np.asarray(c["b"], float), float(c["radius"])
-                boxes.append((np.minimum(a, b) - r, np.maximum(a, b) + r))
-            elif c["kind"] == "box":
-                # The box's corners turned by its rotation (x, y, z, w): |R| h per axis.
-                x, y, z, w = (float(q) for q in c["rotation"])
-                rotation = np.array(
-                    [
-                        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-                    ]
-                )
-                extent = np.abs(rotation) @ np.asarray(c["half_extents"], float)
-                center = np.asarray(c["center"], float)
-                boxes.append((center - extent, center + extent))
-            elif c["kind"] == "mesh":
-                vertices = np.asarray(c["vertices"], float).reshape(-1, 3)
-                if len(vertices) and np.isfinite(vertices).all():
-                    boxes.append((vertices.min(axis=0), vertices.max(axis=0)))
-        except (KeyError, TypeError, ValueError):
-            continue
+        boxes.extend(_swept(box, c.get("motion")) for box in _collider_bounds(c))
     return boxes
+
+
+def _swept(box: tuple[np.ndarray, np.ndarray], motion) -> tuple[np.ndarray, np.ndarray]:
+    """``box`` moved along every key of ``motion`` (``[time, [x, y, z]]`` translations), when it has one."""
+    try:
+        shifts = np.asarray([key[1] for key in motion or []], dtype=float).reshape(-1, 3)
+    except (TypeError, ValueError, IndexError):
+        shifts = np.zeros((0, 3))
+    if not len(shifts) or not np.isfinite(shifts).all():
+        return box
+    return box[0] + shifts.min(axis=0), box[1] + shifts.max(axis=0)
+
+
+def _collider_bounds(c: dict) -> list[tuple[np.ndarray, np.ndarray]]:
+    """The box around one solid collider at its unmoved place (none for a plane or a malformed entry)."""
+    try:
+        if c["kind"] == "sphere":
+            center, r = np.asarray(c["center"], float), float(c["radius"])
+            return [(center - r, center + r)]
+        if c["kind"] == "capsule":
+            a, b, r = np.asarray(c["a"], float), np.asarray(c["b"], float), float(c["radius"])
+            return [(np.minimum(a, b) - r, np.maximum(a, b) + r)]
+        if c["kind"] == "box":
+            # The box's corners turned by its rotation (x, y, z, w): |R| h per axis.
+            x, y, z, w = (float(q) for q in c["rotation"])
+            rotation = np.array(
+                [
+                    [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+                ]
+            )
+            extent = np.abs(rotation) @ np.asarray(c["half_extents"], float)
+            center = np.asarray(c["center"], float)
+            return [(center - extent, center + extent)]
+        if c["kind"] == "mesh":
+            vertices = np.asarray(c["vertices"], float).reshape(-1, 3)
+            if len(vertices) and np.isfinite(vertices).all():
+                return [(vertices.min(axis=0), vertices.max(axis=0))]
+    except (KeyError, TypeError, ValueError):
+        pass
+    return []
 
 
 def _report_summary(path: Path, frame_count: int) -> dict | None:

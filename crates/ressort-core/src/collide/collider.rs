@@ -16,21 +16,35 @@
 //! at most `μ` times that impulse from the tangential momentum, and sticks the point when that is enough.
 //! The slide of the step that friction removed from the velocity is taken back from the position too,
 //! `x ← x − Δt (1 − keep) v_t`, so static friction holds a point in place at any step size.
+//!
+//! A keyframed collider moves by a translation `T(t)` (its `motion`): the shape is evaluated at `x − T`,
+//! and the response above acts on the velocity relative to the collider's, `v − Ṫ` (a moving floor
+//! carries what rests on it; a wall that hits a point gives it the wall's normal velocity, plus the
+//! restitution of the approach). [`Collider::move_over`] sets the translation of a step: `T` at its start
+//! (where the point was, for the approach and the crossing test) and at its end.
 
 use super::shape::ColliderShape;
+use crate::keyframes::Keyframes;
 use crate::math::{DVec3, Real};
 use crate::state::State;
 use crate::world::ContactProperties;
 
-/// A static collider.
+/// A static or keyframed collider.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Collider {
     pub name: String,
+    /// The shape where the motion's translation is zero.
     pub shape: ColliderShape,
     /// Coulomb coefficient μ ≥ 0.
     pub friction: Real,
     /// Restitution e ∈ [0, 1].
     pub restitution: Real,
+    /// The translation over time (empty: static).
+    pub motion: Keyframes,
+    /// The translation at the start and at the end of the current step, and its velocity over the step.
+    start: DVec3,
+    end: DVec3,
+    velocity: DVec3,
 }
 
 /// Steps of the push-out along the approach normal (each closes the remaining gap; convex shapes converge
@@ -38,9 +52,58 @@ pub struct Collider {
 const APPROACH_ITERATIONS: usize = 8;
 
 impl Collider {
+    /// A static collider.
+    pub fn new(name: &str, shape: ColliderShape, friction: Real, restitution: Real) -> Self {
+        let zero = DVec3::ZERO;
+        Self {
+            name: name.into(),
+            shape,
+            friction,
+            restitution,
+            motion: Keyframes::default(),
+            start: zero,
+            end: zero,
+            velocity: zero,
+        }
+    }
+
+    /// The collider moved by the translation `motion` over time, placed at its time 0.
+    pub fn with_motion(mut self, motion: Keyframes) -> Self {
+        self.motion = motion;
+        self.move_over(0.0, 0.0);
+        self
+    }
+
     /// A plane `n·x = offset` (unit `normal`) with the given coefficients.
     pub fn plane(name: &str, normal: DVec3, offset: Real, friction: Real, restitution: Real) -> Self {
-        Self { name: name.into(), shape: ColliderShape::Plane { normal, offset }, friction, restitution }
+        Self::new(name, ColliderShape::Plane { normal, offset }, friction, restitution)
+    }
+
+    /// Whether the collider has a motion.
+    pub fn is_moving(&self) -> bool {
+        !self.motion.is_empty()
+    }
+
+    /// Places the collider for a step from `t0` to `t1`: its translation at both ends, and the velocity
+    /// that carries one to the other (the keyframes' rate when the step has no length).
+    pub fn move_over(&mut self, t0: Real, t1: Real) {
+        if !self.is_moving() {
+            return;
+        }
+        let (start, rate) = self.motion.at(t0);
+        let end = self.motion.at(t1).0;
+        self.velocity = if t1 > t0 { (end - start) / (t1 - t0) } else { rate };
+        (self.start, self.end) = (start, end);
+    }
+
+    /// The translation at the end of the current step.
+    pub fn translation(&self) -> DVec3 {
+        self.end
+    }
+
+    /// `(φ(x), n(x))` of the shape where it is at the end of the current step.
+    pub fn distance(&self, x: DVec3) -> (Real, DVec3) {
+        self.shape.distance(x - self.end)
     }
 
     /// Pushes every free point that is inside (closer than its thickness) back to the surface and applies
@@ -64,12 +127,12 @@ impl Collider {
 
     /// The point of the surface nearest to `x`.
     pub fn closest_point(&self, x: DVec3) -> DVec3 {
-        self.shape.closest_point(x)
+        self.shape.closest_point(x - self.end) + self.end
     }
 
     /// Whether a point at `x` is inside (closer to the surface than `thickness`).
     pub fn is_inside(&self, x: DVec3, thickness: Real) -> bool {
-        self.shape.distance(x).0 - thickness < 0.0
+        self.distance(x).0 - thickness < 0.0
     }
 
     /// The response of one point with friction `mu` and restitution `e` (the formulas above). Returns
@@ -87,6 +150,30 @@ impl Collider {
     /// through ([`super::TriangleMesh::first_crossing`]) and puts it back at `thickness` on the side it came from.
     #[allow(clippy::too_many_arguments)]
     pub fn respond_from(
+        &self,
+        x: &mut DVec3,
+        v: &mut DVec3,
+        from: Option<DVec3>,
+        thickness: Real,
+        mu: Real,
+        e: Real,
+        dt: Real,
+    ) -> bool {
+        // In the collider's frame: where the point is against where the shape is now, where it was against
+        // where the shape was, and the velocity relative to the shape's.
+        let (offset, from) = (self.end, from.map(|f| f - self.start));
+        let mut local = *x - offset;
+        let mut relative = *v - self.velocity;
+        let touched = self.respond_local(&mut local, &mut relative, from, thickness, mu, e, dt);
+        if touched {
+            (*x, *v) = (local + offset, relative + self.velocity);
+        }
+        touched
+    }
+
+    /// [`Collider::respond_from`] in the shape's own frame.
+    #[allow(clippy::too_many_arguments)]
+    fn respond_local(
         &self,
         x: &mut DVec3,
         v: &mut DVec3,
@@ -164,16 +251,12 @@ mod tests {
     fn a_point_that_entered_a_box_through_its_top_leaves_through_the_top() {
         // Moved 0.3 down into a 1 m box (top at y = 0.5) near the edge x = 0.5: the nearest face is the side,
         // but it came from above.
-        let b = Collider {
-            name: "box".into(),
-            shape: ColliderShape::Box {
-                center: DVec3::ZERO,
-                half_extents: DVec3::splat(0.5),
-                rotation: glam::DQuat::IDENTITY,
-            },
-            friction: 0.0,
-            restitution: 0.0,
+        let shape = ColliderShape::Box {
+            center: DVec3::ZERO,
+            half_extents: DVec3::splat(0.5),
+            rotation: glam::DQuat::IDENTITY,
         };
+        let b = Collider::new("box", shape, 0.0, 0.0);
         let from = DVec3::new(0.45, 0.6, 0.0);
         let (mut x, mut v) = (DVec3::new(0.45, 0.2, 0.0), DVec3::new(0.0, -4.0, 0.0));
         assert!(b.respond_from(&mut x, &mut v, Some(from), 0.01, 0.0, 0.0, 0.1));

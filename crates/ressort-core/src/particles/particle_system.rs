@@ -446,11 +446,11 @@ impl ParticleSystem {
         let (true, Some(g)) = (fusable, g) else { return None };
         let spec = &self.spec;
         let death = &self.death;
-        // Planes are tested inline; a particle near any other shape takes the general path.
+        // Static planes are tested inline; a particle near any other collider takes the general path.
         let planes: Vec<(DVec3, Real)> = colliders
             .iter()
             .filter_map(|c| match c.shape {
-                ColliderShape::Plane { normal, offset } => Some((normal, offset)),
+                ColliderShape::Plane { normal, offset } if !c.is_moving() => Some((normal, offset)),
                 _ => None,
             })
             .collect();
