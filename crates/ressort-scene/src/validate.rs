@@ -566,15 +566,7 @@ impl Checker {
                 }
             }
         }
-        if let Some(scale) = m.scale {
-            self.quantity(&format!("{path}.scale"), scale, Rule::Positive, "the scale");
-        }
-        if let Some(t) = &m.translate {
-            self.finite3(&format!("{path}.translate"), t, "the translation [m]");
-        }
-        if let Some(r) = &m.rotate_deg {
-            self.finite3(&format!("{path}.rotate_deg"), r, "the rotation [°]");
-        }
+        self.placement(path, m.scale, m.translate.as_ref(), m.rotate_deg.as_ref());
         if let Some(w) = m.weld {
             self.quantity(&format!("{path}.weld"), w, Rule::NonNegative, "the weld distance [m]");
         }
@@ -697,6 +689,19 @@ impl Checker {
         }
     }
 
+    /// A mesh file's placement: `scale` > 0, finite `translate` and `rotate_deg`.
+    fn placement(&mut self, path: &str, scale: Option<f64>, translate: Option<&[f64; 3]>, rotate: Option<&[f64; 3]>) {
+        if let Some(scale) = scale {
+            self.quantity(&format!("{path}.scale"), scale, Rule::Positive, "the scale");
+        }
+        if let Some(t) = translate {
+            self.finite3(&format!("{path}.translate"), t, "the translation [m]");
+        }
+        if let Some(r) = rotate {
+            self.finite3(&format!("{path}.rotate_deg"), r, "the rotation [°]");
+        }
+    }
+
     fn collider(&mut self, path: &str, c: &ColliderDesc) {
         match &c.shape {
             ShapeDesc::Plane(plane) => {
@@ -725,15 +730,7 @@ impl Checker {
                 if m.file.trim().is_empty() {
                     self.error(format!("{path}.shape.mesh.file"), "is empty; give an OBJ file, relative to the scene");
                 }
-                if let Some(scale) = m.scale {
-                    self.quantity(&format!("{path}.shape.mesh.scale"), scale, Rule::Positive, "the scale");
-                }
-                if let Some(t) = &m.translate {
-                    self.finite3(&format!("{path}.shape.mesh.translate"), t, "the translation [m]");
-                }
-                if let Some(r) = &m.rotate_deg {
-                    self.finite3(&format!("{path}.shape.mesh.rotate_deg"), r, "the rotation [°]");
-                }
+                self.placement(&format!("{path}.shape.mesh"), m.scale, m.translate.as_ref(), m.rotate_deg.as_ref());
             }
         }
         self.quantity(&format!("{path}.friction"), c.friction, Rule::NonNegative, "the friction coefficient");

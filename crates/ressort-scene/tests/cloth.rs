@@ -556,6 +556,17 @@ fn grid_triangles_face_the_way_the_grid_normal_points() {
     }
 }
 
+/// Substeps a 60 fps frame needs for `kind` on the world `probe`: one for implicit Euler, else steps of half
+/// the advisor's stable step (or of its bound on the fastest oscillation or the damping rate).
+fn substeps_for(probe: &World, kind: IntegratorKind) -> usize {
+    if kind == IntegratorKind::ImplicitEuler {
+        return 1;
+    }
+    let advice = probe.simulation().stability_advice().unwrap();
+    let dt = 0.5 * advice.max_stable_dt(kind).unwrap_or(2.0 / advice.omega_max).min(2.0 / advice.damping_rate_max);
+    (1.0 / 60.0 / dt).ceil() as usize
+}
+
 /// A cloth dropped over `shape` (a TOML collider shape) resting on the ground.
 fn drape_scene(integrator: &str, substeps: usize, shape: &str) -> String {
     format!(
@@ -600,19 +611,8 @@ fn a_cloth_draped_on_a_sphere_a_box_a_capsule_and_a_mesh_never_ends_a_frame_insi
     ];
     for shape in shapes {
         let probe = world(&drape_scene("implicit_euler", 1, shape));
-        let advice = probe.simulation().stability_advice().unwrap();
         for kind in IntegratorKind::ALL {
-            let dt = match kind {
-                IntegratorKind::ImplicitEuler => 1.0 / 60.0,
-                _ => {
-                    0.5 * advice
-                        .max_stable_dt(kind)
-                        .unwrap_or(2.0 / advice.omega_max)
-                        .min(2.0 / advice.damping_rate_max)
-                }
-            };
-            let substeps = (1.0 / 60.0 / dt).ceil() as usize;
-            let mut w = world(&drape_scene(kind.name(), substeps, shape));
+            let mut w = world(&drape_scene(kind.name(), substeps_for(&probe, kind), shape));
             let mut touched = false;
             for frame in 1..=30 {
                 step(&mut w);
@@ -717,19 +717,8 @@ fn a_rising_box_and_a_rising_mesh_lift_a_cloth_which_never_ends_a_frame_inside_t
     let shapes = ["{ box = { center = [0.0, 0.05, 0.0], size = [0.5, 0.1, 0.5] } }", rock.as_str()];
     for shape in shapes {
         let probe = world(&lift_scene("implicit_euler", 1, shape));
-        let advice = probe.simulation().stability_advice().unwrap();
         for kind in IntegratorKind::ALL {
-            let dt = match kind {
-                IntegratorKind::ImplicitEuler => 1.0 / 60.0,
-                _ => {
-                    0.5 * advice
-                        .max_stable_dt(kind)
-                        .unwrap_or(2.0 / advice.omega_max)
-                        .min(2.0 / advice.damping_rate_max)
-                }
-            };
-            let substeps = (1.0 / 60.0 / dt).ceil() as usize;
-            let mut w = world(&lift_scene(kind.name(), substeps, shape));
+            let mut w = world(&lift_scene(kind.name(), substeps_for(&probe, kind), shape));
             for frame in 1..=90 {
                 step(&mut w);
                 let lift = &w.colliders()[0];

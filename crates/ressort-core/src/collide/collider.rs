@@ -164,7 +164,7 @@ impl Collider {
         let (offset, from) = (self.end, from.map(|f| f - self.start));
         let mut local = *x - offset;
         let mut relative = *v - self.velocity;
-        let touched = self.respond_local(&mut local, &mut relative, from, thickness, mu, e, dt);
+        let touched = self.respond_local(&mut local, &mut relative, from, Coefficients { thickness, mu, e, dt });
         if touched {
             (*x, *v) = (local + offset, relative + self.velocity);
         }
@@ -172,17 +172,8 @@ impl Collider {
     }
 
     /// [`Collider::respond_from`] in the shape's own frame.
-    #[allow(clippy::too_many_arguments)]
-    fn respond_local(
-        &self,
-        x: &mut DVec3,
-        v: &mut DVec3,
-        from: Option<DVec3>,
-        thickness: Real,
-        mu: Real,
-        e: Real,
-        dt: Real,
-    ) -> bool {
+    fn respond_local(&self, x: &mut DVec3, v: &mut DVec3, from: Option<DVec3>, k: Coefficients) -> bool {
+        let Coefficients { thickness, mu, e, dt } = k;
         if let (ColliderShape::Mesh(mesh), Some(from)) = (&self.shape, from) {
             // A mesh can be thin: a point that went through a face this step is put back on its side.
             if let Some((point, normal)) = mesh.first_crossing(from, *x).filter(|_| !mesh.contains(from)) {
@@ -221,6 +212,15 @@ impl Collider {
         respond_velocity(x, v, n, mu, e, dt);
         true
     }
+}
+
+/// What a response needs besides the point: its thickness, friction, restitution and the step.
+#[derive(Clone, Copy)]
+struct Coefficients {
+    thickness: Real,
+    mu: Real,
+    e: Real,
+    dt: Real,
 }
 
 /// The velocity response at a contact of normal `n` (the formulas of the module documentation): restitution
