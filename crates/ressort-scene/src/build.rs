@@ -6,7 +6,7 @@ use glam::DVec3;
 use std::path::Path;
 
 use ressort_core::collide::{Collider, ColliderShape, TriangleMesh};
-use ressort_core::model::{Gravity, LinearDrag, QuadraticBending, Springs, Turbulence};
+use ressort_core::model::{DihedralBending, Gravity, LinearDrag, QuadraticBending, Springs, Turbulence};
 use ressort_core::particles::CurlNoise;
 use ressort_core::{
     AnimatedPin, ForceModel, FrameSettings, ImplicitMethod, IntegratorKind, IntegratorOptions, Keyframes,
@@ -525,12 +525,16 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
             models.push(Box::new(LinearDrag { coefficient, wind, particles, turbulence }));
         }
     }
-    for cloth in desc.cloth.iter().filter(|c| c.bend_model == "quadratic" && c.bend_stiffness > 0.0) {
+    for cloth in desc.cloth.iter().filter(|c| c.bend_model != "springs" && c.bend_stiffness > 0.0) {
         let object = assembly.objects.iter().find(|o| o.name == cloth.name).expect("every cloth is an object");
         let first = object.first_particle;
         let stencils: Vec<[usize; 4]> =
             bending_stencils(&object.triangles).iter().map(|s| s.map(|v| first + v)).collect();
-        models.push(Box::new(QuadraticBending::new(&stencils, assembly.x.clone(), cloth.bend_stiffness)));
+        let k = cloth.bend_stiffness;
+        models.push(match cloth.bend_model.as_str() {
+            "dihedral" => Box::new(DihedralBending::new(&stencils, &assembly.x, k)),
+            _ => Box::new(QuadraticBending::new(&stencils, assembly.x.clone(), k)),
+        });
     }
     if !assembly.ends.is_empty() {
         let springs = Springs::new(n, assembly.ends, assembly.rest, assembly.stiffness, assembly.damping)

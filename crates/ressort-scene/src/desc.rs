@@ -254,10 +254,11 @@ pub struct ClothDesc {
     #[serde(default)]
     pub shear_stiffness: f64,
     /// Bending springs (neighbours at distance 2 along the grid, or across each face edge), K3 [N/m], ≥ 0;
-    /// with `bend_model = "quadratic"` the bending stiffness of the quadratic model [N·m].
+    /// with `bend_model = "quadratic"` or `"dihedral"` the bending stiffness of that model [N·m].
     #[serde(default)]
     pub bend_stiffness: f64,
-    /// "springs" (K3 springs) or "quadratic" (Bergou et al. 2006, across every interior triangle edge).
+    /// "springs" (K3 springs), "quadratic" (Bergou et al. 2006) or "dihedral" (discrete shells, Grinspun et
+    /// al. 2003), the last two across every interior triangle edge.
     #[serde(default = "default_bend_model")]
     pub bend_model: String,
     /// Damping along every spring [N·s/m], ≥ 0.

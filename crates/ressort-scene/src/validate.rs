@@ -524,10 +524,10 @@ impl Checker {
         for (key, v, what) in quantities {
             self.quantity(&format!("{path}.{key}"), v, Rule::NonNegative, what);
         }
-        if !["springs", "quadratic"].contains(&c.bend_model.as_str()) {
+        if !["springs", "quadratic", "dihedral"].contains(&c.bend_model.as_str()) {
             self.error(
                 format!("{path}.bend_model"),
-                format!("{:?} is not valid; valid: \"springs\", \"quadratic\"", c.bend_model),
+                format!("{:?} is not valid; valid: \"springs\", \"quadratic\", \"dihedral\"", c.bend_model),
             );
         }
         if c.self_collision {

@@ -809,7 +809,7 @@ pins = [{{ index = 0, motion = {{ keyframes = [{{ time = 0.0, position = [0.0, 0
 }
 
 #[test]
-fn quadratic_bending_holds_a_strip_up_more_as_it_stiffens_and_leaves_a_flat_sheet_alone() {
+fn quadratic_and_dihedral_bending_hold_a_strip_up_more_as_it_stiffens_and_leave_a_flat_sheet_alone() {
     let strip = |model: &str, k: f64| {
         let mut w = world(&format!(
             r#"format = 1
@@ -842,6 +842,13 @@ pins = [{{ box = {{ min = [-0.01, 0.9, -1.0], max = [0.06, 1.1, 1.0] }} }}]  # t
     assert!(soft > limp + 0.01 && stiff > soft + 0.1, "{limp} < {soft} < {stiff}");
     let rigid = strip("quadratic", 1.0);
     assert!(rigid > 0.97, "a stiff strip stays nearly level: {rigid}");
+    // Dihedral-angle bending: the same energy to leading order in the fold angle, so the stiff strip (folds of
+    // a few degrees a hinge) hangs as with the quadratic model; the soft one folds more and the two part.
+    let (soft_dihedral, stiff_dihedral) = (strip("dihedral", 2e-3), strip("dihedral", 2e-2));
+    eprintln!("dihedral: k = 2e-3 N·m {soft_dihedral:.4} m, k = 2e-2 N·m {stiff_dihedral:.4} m");
+    assert!((stiff_dihedral - stiff).abs() < 0.02, "stiff strips: dihedral {stiff_dihedral}, quadratic {stiff}");
+    assert!(soft_dihedral > limp + 0.01 && stiff_dihedral > soft_dihedral + 0.1, "{soft_dihedral} < {stiff_dihedral}");
+    assert!(strip("dihedral", 1.0) > 0.97, "a stiff dihedral strip stays nearly level");
     // A flat sheet at rest, without gravity, has no bending force and does not move.
     let mut flat = world(
         "format = 1\n[settings]\ngravity = [0.0, 0.0, 0.0]\n[[cloth]]\nname = \"sheet\"\nmesh = { grid = { size = [1.0, 1.0], \

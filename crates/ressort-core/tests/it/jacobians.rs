@@ -328,3 +328,51 @@ fn quadratic_bending_is_a_gradient_with_a_constant_semidefinite_stiffness() {
     system.total_forces(&State::new(turned, vec![DVec3::ZERO; n * n]), &mut f);
     assert!(f.iter().all(|f| f.length() < 1e-12), "{f:?}");
 }
+
+/// The same crumpled sheet under dihedral-angle bending, from a curved rest shape: f = −∇E, the exact
+/// Jacobian (∇²φ by forward-mode differentiation) against finite differences, and the definite mode's
+/// Gauss–Newton stiffness symmetric positive semi-definite.
+#[test]
+fn dihedral_bending_is_a_gradient_with_exact_and_semidefinite_stiffnesses() {
+    use ressort_core::model::DihedralBending;
+    let n = 3;
+    let index = |i: usize, j: usize| j * n + i;
+    let mut rng = Rng::new(33);
+    let rest: Vec<DVec3> = (0..n * n)
+        .map(|k| DVec3::new((k % n) as f64 * 0.5, 0.1 * ((k % n) as f64 - 1.0).powi(2), (k / n) as f64 * 0.5))
+        .collect();
+    let mut stencils = Vec::new();
+    for j in 0..n - 1 {
+        for i in 0..n - 1 {
+            let (a, b, c, d) = (index(i, j), index(i + 1, j), index(i, j + 1), index(i + 1, j + 1));
+            stencils.push([a, d, b, c]);
+            if i + 1 < n - 1 {
+                stencils.push([b, d, index(i + 2, j + 1), a]);
+            }
+            if j + 1 < n - 1 {
+                stencils.push([c, d, index(i + 1, j + 2), a]);
+            }
+        }
+    }
+    let crumpled: Vec<DVec3> = rest.iter().map(|x| *x + rng.vec3(-0.15, 0.15)).collect();
+    let v: Vec<DVec3> = (0..n * n).map(|_| rng.vec3(-1.0, 1.0)).collect();
+    let model = DihedralBending::new(&stencils, &rest, 0.05);
+    assert_eq!(model.stencil_count(), stencils.len());
+    let system = MechanicalSystem::new(vec![0.1; n * n], &[], vec![Box::new(model)]).unwrap();
+    let state = State::new(crumpled.clone(), v);
+    check_gradient("dihedral bending", &system, &state);
+    check_jacobians("dihedral bending", &system, &state);
+    let mut jac = system.new_jacobian(JacobianMode::Definite);
+    system.assemble_jacobian(&State::new(crumpled, vec![DVec3::ZERO; n * n]), &mut jac);
+    let k = jac.stiffness.to_dense();
+    for (r, row) in k.iter().enumerate() {
+        for (c, value) in row.iter().enumerate() {
+            assert!((value - k[c][r]).abs() < 1e-12 * (1.0 + value.abs()), "K[{r}][{c}] not symmetric");
+        }
+    }
+    for trial in 0..500 {
+        let x: Vec<Real> = (0..3 * n * n).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let q: Real = k.iter().zip(&x).map(|(row, xr)| xr * row.iter().zip(&x).map(|(a, b)| a * b).sum::<Real>()).sum();
+        assert!(q >= -1e-12, "trial {trial}: xᵀKx = {q}");
+    }
+}
