@@ -47,6 +47,9 @@ pub struct Collider {
     velocity: DVec3,
 }
 
+/// How far off a mesh's face a point with no thickness is put back [m].
+const SURFACE_GAP: Real = 1e-9;
+
 /// Steps of the push-out along the approach normal (each closes the remaining gap; convex shapes converge
 /// in a few).
 const APPROACH_ITERATIONS: usize = 8;
@@ -130,6 +133,18 @@ impl Collider {
         self.shape.closest_point(x - self.end) + self.end
     }
 
+    /// Whether a point that moved from `from` (at the start of the step) to `x` went through a face of a
+    /// mesh collider from outside (always false for the other shapes: a point ends inside them or missed them).
+    pub fn went_through(&self, from: DVec3, x: DVec3) -> bool {
+        match &self.shape {
+            ColliderShape::Mesh(mesh) => {
+                let from = from - self.start;
+                !mesh.contains(from) && mesh.first_crossing(from, x - self.end).is_some()
+            }
+            _ => false,
+        }
+    }
+
     /// Whether a point at `x` is inside (closer to the surface than `thickness`).
     pub fn is_inside(&self, x: DVec3, thickness: Real) -> bool {
         self.distance(x).0 - thickness < 0.0
@@ -177,7 +192,9 @@ impl Collider {
         if let (ColliderShape::Mesh(mesh), Some(from)) = (&self.shape, from) {
             // A mesh can be thin: a point that went through a face this step is put back on its side.
             if let Some((point, normal)) = mesh.first_crossing(from, *x).filter(|_| !mesh.contains(from)) {
-                *x = point + thickness * normal;
+                // At least a hair off the face, so the next step starts on its side (a point exactly on it
+                // could not tell which side it came from).
+                *x = point + thickness.max(SURFACE_GAP) * normal;
                 respond_velocity(x, v, normal, mu, e, dt);
                 return true;
             }

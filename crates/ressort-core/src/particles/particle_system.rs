@@ -60,10 +60,12 @@ impl ParticleContacts<'_> {
     /// Every collider's response to one particle, recording the contacts; whether it dies of one.
     #[cold]
     #[inline(never)]
-    fn respond(&self, x: &mut DVec3, v: &mut DVec3, hits: &mut Vec<ParticleEvent>) -> bool {
+    /// `from` is where the particle was at the start of the step: one that went through a face of a mesh
+    /// collider is caught too.
+    fn respond(&self, x: &mut DVec3, v: &mut DVec3, from: DVec3, hits: &mut Vec<ParticleEvent>) -> bool {
         let mut doomed = false;
         for c in self.colliders {
-            if !c.is_inside(*x, 0.0) {
+            if !c.is_inside(*x, 0.0) && !c.went_through(from, *x) {
                 continue;
             }
             let velocity = *v;
@@ -72,7 +74,7 @@ impl ParticleContacts<'_> {
             } else {
                 let mu = self.spec.friction.unwrap_or(c.friction);
                 let e = self.spec.restitution.unwrap_or(c.restitution);
-                c.respond(x, v, 0.0, mu, e, self.h);
+                c.respond_from(x, v, Some(from), 0.0, mu, e, self.h);
             }
             hits.push(ParticleEvent { position: c.closest_point(*x), velocity });
         }
@@ -133,6 +135,8 @@ pub struct ParticleSystem {
     lowest: Option<Real>,
     /// Whether [`ParticleSystem::run_fused`] may run (on unless turned off, e.g. to compare with the phases).
     fused: bool,
+    /// Where the particles were at the start of the last `integrate` (for the crossing test of meshes).
+    start: Vec<DVec3>,
 }
 
 impl ParticleSystem {
@@ -171,6 +175,7 @@ impl ParticleSystem {
             collisions: Vec::new(),
             lowest: None,
             fused: true,
+            start: Vec::new(),
         }
     }
 
@@ -375,6 +380,8 @@ impl ParticleSystem {
             self.simulation.modify_particles(|state, _| state.time = t);
             return Ok(StepReport::default());
         }
+        self.start.clear();
+        self.start.extend_from_slice(&self.simulation.state().particle_x);
         self.simulation.advance_to(t)
     }
 
@@ -385,11 +392,11 @@ impl ParticleSystem {
         if colliders.is_empty() || self.is_empty() {
             return;
         }
-        let Self { spec, doomed, collisions, .. } = self;
+        let Self { spec, doomed, collisions, start, .. } = self;
         let contacts = ParticleContacts { colliders, spec, h };
         self.simulation.modify_particles(|state, _| {
             for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
-                if contacts.respond(x, v, collisions) {
+                if contacts.respond(x, v, start[i], collisions) {
                     doomed[i] = true;
                 }
             }
@@ -465,7 +472,8 @@ impl ParticleSystem {
                     *x += step * *v;
                     // `n·x − offset − 0 < 0` of `is_inside` is `n·x < offset`: the common case costs one test.
                     let near = others || planes.iter().any(|&(n, o)| n.dot(*x) < o);
-                    let doomed = near && contacts.respond(x, v, &mut hits);
+                    // Symplectic Euler moved the particle by `step · v`: it started the step at `x − step · v`.
+                    let doomed = near && contacts.respond(x, v, *x - step * *v, &mut hits);
                     if t >= death || doomed {
                         dead.push(offset + i);
                     } else if x.y < lowest {

@@ -468,3 +468,36 @@ fn radial_and_normal_directions_point_away_from_the_shape() {
         }
     }
 }
+
+#[test]
+fn fast_particles_do_not_go_through_a_thin_mesh_and_those_beside_it_fall_past() {
+    use ressort_core::collide::{ColliderShape, TriangleMesh};
+    // A 1 m square shelf at y = 0.5, one triangle pair thick; particles shot down at 20 m/s move 0.33 m a step.
+    let v = vec![
+        DVec3::new(-0.5, 0.5, -0.5),
+        DVec3::new(-0.5, 0.5, 0.5),
+        DVec3::new(0.5, 0.5, 0.5),
+        DVec3::new(0.5, 0.5, -0.5),
+    ];
+    let shelf = TriangleMesh::new(v, vec![[0, 1, 2], [0, 2, 3]]).unwrap();
+    for kind in [IntegratorKind::SymplecticEuler, IntegratorKind::Midpoint] {
+        let down = VelocitySpec { direction: Direction::Fixed(DVec3::NEG_Y), speed: 20.0, ..spec().velocity };
+        let over =
+            EmitterSpec { burst: 1, shape: EmitterShape::Point(DVec3::new(0.1, 1.0, 0.0)), velocity: down, ..spec() };
+        let beside = EmitterSpec { shape: EmitterShape::Point(DVec3::new(0.8, 1.0, 0.0)), ..over.clone() };
+        let collider = Collider::new("shelf", ColliderShape::Mesh(shelf.clone()), 0.5, 0.0);
+        let dt = 1.0 / 60.0;
+        let systems = vec![
+            system(over, vec![ParticleField::Gravity(G)], kind, dt, 0, 1),
+            system(beside, vec![ParticleField::Gravity(G)], kind, dt, 1, 1),
+        ];
+        let mut w = world(systems, vec![collider], 60.0, 1);
+        for _ in 0..30 {
+            w.step_frame().unwrap();
+            let y = w.particle_systems()[0].state().particle_x[0].y;
+            assert!(y >= 0.5 - 1e-12, "{kind}: the particle went through the shelf to y = {y}");
+        }
+        let fallen = w.particle_systems()[1].state().particle_x[0].y;
+        assert!(fallen < -3.0, "{kind}: the particle beside the shelf falls past it (y = {fallen})");
+    }
+}
