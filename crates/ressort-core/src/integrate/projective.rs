@@ -29,6 +29,12 @@
 //! result, which never raises `g`, and the acceleration starts over — so the accelerated iteration lowers
 //! `g` at every iteration too.
 //!
+//! Pins are eliminated from the factored matrix exactly (their rows and columns become the identity, their
+//! couplings move to the right-hand side). Collisions are **projected after the solve**, by the world's
+//! `project` phase as for every integrator, not made constraints of the solve: the factor never changes
+//! (no refactorisation when contacts come and go), and a point pressed into a collider is pushed out after
+//! the step. The resting-contact filter of the Newton path is not used here.
+//!
 //! What it approximates: spring damping is left out (implicit Euler's own numerical damping remains);
 //! forces other than springs (gravity, drag) are explicit, in `y`; with few iterations springs are softer
 //! than with Newton's full solve. Newton (Baraff–Witkin) is the better choice for damping along springs,
