@@ -6,7 +6,6 @@ import json
 import math
 import sys
 import time
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,10 +51,9 @@ class Progress:
 
 
 def read_expect(scene: Path) -> dict:
-    """The scene's [expect] block (scenes double as tests)."""
-    text = scene.read_text()
-    data = json.loads(text) if scene.suffix.lower() == ".json" else tomllib.loads(text)
-    return data.get("expect", {}) or {}
+    """The scene's [expect] block (scenes double as tests), as the engine's own scene reader reads it (it takes
+    TOML 1.1, which Python's tomllib does not)."""
+    return dict(_ressort.scene_expect(str(scene)))
 
 
 def check_expectations(expect: dict, frames: list[dict], frames_complete: int) -> list[str]:

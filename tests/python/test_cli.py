@@ -413,3 +413,23 @@ def test_demo_bakes_and_says_how_to_look_at_it(demo_bake):
     assert bake.triangles("sheet").shape == (2 * 23 * 23, 3)
     report = json.loads((out / "report.json").read_text())
     assert report["expect_failures"] == []
+
+
+def test_run_checks_the_expect_block_of_a_scene_in_toml_1_1(tmp_path):
+    # The engine reads TOML 1.1 (inline tables over several lines, trailing commas), which Python's tomllib
+    # does not: the [expect] block is read by the engine too, so such a scene runs and is checked.
+    scene = tmp_path / "modern.toml"
+    scene.write_text(
+        "format = 1\n[settings]\nduration = 0.1\n"
+        '[[particles]]\nname = "ball"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n'
+        '[[collider]]\nname = "ground"\nshape = { plane = {\n    normal = [0.0, 1.0, 0.0],\n} }\n'
+        "[expect]\nframes = 6\nmin_height = 0.5\n"
+    )
+    ok = run_cli("run", scene, "-o", tmp_path / "ok", "--quiet")
+    assert ok.returncode == 0, ok.stderr
+    assert read_manifest(tmp_path / "ok")["status"] == "complete"
+    report = json.loads((tmp_path / "ok" / "report.json").read_text())
+    assert report["expect"] == {"frames": 6, "min_height": 0.5} and report["expect_failures"] == []
+    scene.write_text(scene.read_text().replace("min_height = 0.5", "min_height = 0.99"))
+    failed = run_cli("run", scene, "-o", tmp_path / "low", "--quiet")
+    assert failed.returncode == 1 and "below min_height = 0.99" in failed.stderr + failed.stdout

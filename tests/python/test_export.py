@@ -901,17 +901,21 @@ def test_a_keyframed_collider_is_exported_where_it_is_at_each_frame(tmp_path):
         "format = 1\n[settings]\nduration = 0.1\nfps = 30\n"
         '[[particles]]\nname = "dot"\npositions = [[0.0, 2.0, 0.0]]\nmass = 1.0\n'
         f'[[collider]]\nname = "rock"\nshape = {{ mesh = {{ file = "{SCENES_DIR / "meshes" / "rock.obj"}" }} }}\n'
-        "motion = { keyframes = [{ time = 0.0, position = [0.0, 0.0, 0.0] }, "
-        "{ time = 0.1, position = [0.3, 0.6, 0.0] }] }\n"
+        "motion = { pivot = [1.0, 0.0, 0.0], keyframes = [{ time = 0.0 }, "
+        "{ time = 0.1, position = [0.3, 0.6, 0.0], rotate_deg = [0.0, 90.0, 0.0] }] }\n"
     )
     out = tmp_path / "bake"
     assert run_cli("run", scene, "-o", out, "--quiet").returncode == 0
     bake = ressort.open_bake(out)
-    base = np.asarray(bake.colliders[0]["vertices"], dtype=np.float32)
+    base = np.asarray(bake.colliders[0]["vertices"], dtype=np.float64)
     path = tmp_path / "rock.usda"
     export(bake, path)
     stage = Usd.Stage.Open(str(path))
     rock = UsdGeom.Mesh(stage.GetPrimAtPath("/World/colliders/rock"))
-    for frame in range(4):  # t = frame / 30 s: the translation (3, 6, 0) · t
-        shift = np.array([3.0, 6.0, 0.0], dtype=np.float32) * np.float32(frame / 30)
-        np.testing.assert_allclose(np.array(rock.GetPointsAttr().Get(frame)), base + shift, atol=1e-6)
+    pivot = np.array([1.0, 0.0, 0.0])
+    for frame in range(4):  # t = frame / 30 s: translated by (3, 6, 0) t, turned by 900 t degrees about y
+        t = frame / 30
+        angle = np.radians(900.0 * t)
+        turn = np.array([[np.cos(angle), 0, np.sin(angle)], [0, 1, 0], [-np.sin(angle), 0, np.cos(angle)]])
+        expected = (base - pivot) @ turn.T + pivot + np.array([3.0, 6.0, 0.0]) * t
+        np.testing.assert_allclose(np.array(rock.GetPointsAttr().Get(frame)), expected, atol=1e-5)

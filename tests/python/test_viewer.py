@@ -526,8 +526,26 @@ def test_an_engine_bake_of_emitters_and_shaped_colliders_is_drawn(open_page, tmp
     )
     rock_bake = tmp_path / "moving_rock"
     assert run_cli("run", rock, "-o", rock_bake, "--quiet").returncode == 0
-    assert ressort.open_bake(rock_bake).colliders[0]["motion"][1] == [0.1, [0.3, 0.0, 0.0]]
+    assert ressort.open_bake(rock_bake).colliders[0]["motion"][1] == [0.1, [0.3, 0.0, 0.0], [0.0, 0.0, 0.0]]
     page = open_page(rock_bake, "?ui=0&play=0&grid=0")
     first = page.pixels()
     assert page.set_frame(6)["ok"]
     assert (np.abs(page.pixels() - first).sum(axis=2) > 30).mean() > 0.01, "the keyframed rock does not move"
+    assert page.errors == []
+    # Turning in place about its centre (a quarter turn): the flattened, bumpy rock shows another outline.
+    rock.write_text(
+        rock.read_text()
+        .replace(
+            "motion = { keyframes",
+            "motion = { pivot = [0.0, 0.3, 0.0], keyframes",
+        )
+        .replace("position = [-0.3, 0.0, 0.0] }", "}")
+        .replace("position = [0.3, 0.0, 0.0] }", "rotate_deg = [90.0, 0.0, 0.0] }")
+    )
+    turning = tmp_path / "turning_rock"
+    assert run_cli("run", rock, "-o", turning, "--quiet").returncode == 0
+    page = open_page(turning, "?ui=0&play=0&grid=0")
+    first = page.pixels()
+    assert page.set_frame(6)["ok"]
+    assert (np.abs(page.pixels() - first).sum(axis=2) > 30).mean() > 0.005, "the turning rock does not turn"
+    assert page.errors == []

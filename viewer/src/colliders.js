@@ -42,38 +42,47 @@ function createSolid(collider) {
 }
 
 /**
- * The translation of a keyframed collider at time `t`: `motion` is the manifest's `[time, [x, y, z]]` keys,
- * linear between them and held before the first and after the last (the engine's keyframes).
+ * The pose of a keyframed collider at time `t`: `motion` is the manifest's `[time, [x, y, z], [α, β, γ]]` keys
+ * (translation, rotation in degrees), linear between them and held before the first and after the last (as
+ * the engine keyframes them). Returns the translation and the rotation `Rz(γ) Ry(β) Rx(α)`.
  */
-export function translationAt(motion, t) {
-  if (!motion || motion.length === 0) return [0, 0, 0];
-  if (t <= motion[0][0]) return motion[0][1];
-  for (let k = 1; k < motion.length; k++) {
-    const [t1, p1] = motion[k];
-    if (t < t1) {
-      const [t0, p0] = motion[k - 1];
-      const s = (t - t0) / (t1 - t0);
-      return p0.map((p, i) => p + s * (p1[i] - p));
+export function poseAt(motion, t) {
+  const lerp = (slot) => {
+    if (t <= motion[0][0]) return motion[0][slot];
+    for (let k = 1; k < motion.length; k++) {
+      if (t < motion[k][0]) {
+        const s = (t - motion[k - 1][0]) / (motion[k][0] - motion[k - 1][0]);
+        return motion[k - 1][slot].map((a, i) => a + s * (motion[k][slot][i] - a));
+      }
     }
-  }
-  return motion[motion.length - 1][1];
+    return motion[motion.length - 1][slot];
+  };
+  const [a, b, c] = lerp(2).map((degrees) => (degrees * Math.PI) / 180);
+  return {
+    translation: new THREE.Vector3(...lerp(1)),
+    rotation: new THREE.Quaternion().setFromEuler(new THREE.Euler(a, b, c, 'ZYX')), // Rz Ry Rx
+  };
 }
 
-/** The scene object of one collider (moved to time 0), or null for a shape this page cannot draw yet. */
+/** The scene object of one collider (placed at time 0), or null for a shape this page cannot draw yet. */
 export function createCollider(collider, bounds) {
   const object = createUnmoved(collider, bounds);
-  if (object) {
-    object.userData.base = object.position.clone();
-    object.userData.motion = collider.motion ?? null;
+  if (object && collider.motion && collider.motion.length) {
+    object.userData.base = { position: object.position.clone(), quaternion: object.quaternion.clone() };
+    object.userData.motion = collider.motion;
+    object.userData.pivot = new THREE.Vector3(...(collider.pivot ?? [0, 0, 0]));
     moveCollider(object, 0);
   }
   return object;
 }
 
-/** Puts a keyframed collider where it is at time `t` (a static one stays). */
+/** Puts a keyframed collider where it is at time `t`: `x = R (p − c) + c + T` (a static one stays). */
 export function moveCollider(object, t) {
-  if (!object.userData.motion) return;
-  object.position.copy(object.userData.base).add(new THREE.Vector3(...translationAt(object.userData.motion, t)));
+  const { motion, base, pivot } = object.userData;
+  if (!motion) return;
+  const { translation, rotation } = poseAt(motion, t);
+  object.quaternion.copy(rotation).multiply(base.quaternion);
+  object.position.copy(base.position).sub(pivot).applyQuaternion(rotation).add(pivot).add(translation);
 }
 
 function createUnmoved(collider, bounds) {

@@ -22,5 +22,6 @@ fn _ressort(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<world::BakeWriter>()?;
     m.add_function(pyo3::wrap_pyfunction!(world::check_scene, m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(world::scene_stability, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(world::scene_expect, m)?)?;
     Ok(())
 }

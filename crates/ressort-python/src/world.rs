@@ -66,6 +66,30 @@ pub fn check_scene(path: &str) -> (bool, Vec<String>, Vec<String>) {
     }
 }
 
+/// The `[expect]` block of a valid scene as the engine read it (`frames`, `min_height`, `max_stretch`,
+/// `energy_min`, `energy_max`, each only when given), empty without one.
+#[pyfunction]
+pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
+    let scene = load(path)?;
+    let d = PyDict::new(py);
+    if let Some(e) = &scene.desc.expect {
+        if let Some(frames) = e.frames {
+            d.set_item("frames", frames)?;
+        }
+        for (key, value) in [
+            ("min_height", e.min_height),
+            ("max_stretch", e.max_stretch),
+            ("energy_min", e.energy_min),
+            ("energy_max", e.energy_max),
+        ] {
+            if let Some(value) = value {
+                d.set_item(key, value)?;
+            }
+        }
+    }
+    Ok(d)
+}
+
 /// The stability advisor on a valid scene: `(notes, warnings)`. Notes give the highest frequency and the
 /// largest stable step of each explicit scheme; a warning says when the scene's own step exceeds the one
 /// of its integrator, and what would work.

@@ -195,9 +195,12 @@ pub struct ColliderEntry {
     pub vertices: Option<Vec<[f64; 3]>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub triangles: Option<Vec<[u32; 3]>>,
-    /// A keyframed collider's translation: `[time, [x, y, z]]` keys, linear between them.
+    /// A keyframed collider's motion: `[time, [x, y, z], [α, β, γ]]` keys (translation, rotation in degrees
+    /// for `Rz(γ) Ry(β) Rx(α)` about `pivot`), linear between them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub motion: Option<Vec<(f64, [f64; 3])>>,
+    pub motion: Option<Vec<(f64, [f64; 3], [f64; 3])>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pivot: Option<[f64; 3]>,
     pub friction: f64,
     pub restitution: f64,
 }
@@ -217,7 +220,11 @@ impl ColliderEntry {
             b: None,
             vertices: None,
             triangles: None,
-            motion: c.is_moving().then(|| c.motion.keys().iter().map(|&(t, p)| (t, p.to_array())).collect()),
+            motion: c.is_moving().then(|| {
+                let (translation, rotation) = (c.motion.translation.keys(), c.motion.rotation_deg.keys());
+                translation.iter().zip(rotation).map(|(&(t, p), &(_, r))| (t, p.to_array(), r.to_array())).collect()
+            }),
+            pivot: c.is_moving().then(|| c.motion.pivot.to_array()),
             friction: c.friction,
             restitution: c.restitution,
         };

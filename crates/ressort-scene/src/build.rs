@@ -5,7 +5,7 @@ use glam::DQuat;
 use glam::DVec3;
 use std::path::Path;
 
-use ressort_core::collide::{Collider, ColliderShape, TriangleMesh};
+use ressort_core::collide::{Collider, ColliderMotion, ColliderShape, TriangleMesh};
 use ressort_core::model::{DihedralBending, Gravity, LinearDrag, QuadraticBending, Springs, Turbulence};
 use ressort_core::particles::CurlNoise;
 use ressort_core::{
@@ -356,7 +356,13 @@ fn collider(c: &ColliderDesc, base_dir: &Path) -> Result<Collider, String> {
     };
     let collider = Collider::new(&c.name, shape, c.friction, c.restitution);
     Ok(match &c.motion {
-        Some(motion) => collider.with_motion(keyframes_of(&motion.keyframes)),
+        Some(m) => collider.with_motion(ColliderMotion {
+            translation: Keyframes::new(m.keyframes.iter().map(|k| (k.time, DVec3::from_array(k.position))).collect()),
+            rotation_deg: Keyframes::new(
+                m.keyframes.iter().map(|k| (k.time, DVec3::from_array(k.rotate_deg))).collect(),
+            ),
+            pivot: DVec3::from_array(m.pivot),
+        }),
         None => collider,
     })
 }

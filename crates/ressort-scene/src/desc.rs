@@ -408,9 +408,9 @@ pub struct ColliderDesc {
     /// Normal restitution in [0, 1].
     #[serde(default)]
     pub restitution: f64,
-    /// Keyframed translation of the shape (its position as given is where the translation is zero).
+    /// Keyframed motion of the shape (as given, it is where the motion has not moved it).
     #[serde(default)]
-    pub motion: Option<MotionDesc>,
+    pub motion: Option<ColliderMotionDesc>,
 }
 
 fn default_bend_model() -> String {
@@ -850,6 +850,30 @@ pub struct KeyframeDesc {
     pub time: f64,
     /// [m]
     pub position: [f64; 3],
+}
+
+/// `motion = { keyframes = [{ time, position, rotate_deg }, …], pivot }`: a collider's translation and its
+/// rotation `Rz(γ) Ry(β) Rx(α)` about `pivot`, each linear between keys.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColliderMotionDesc {
+    pub keyframes: Vec<ColliderKeyframeDesc>,
+    /// [m], the point the rotation turns about.
+    #[serde(default)]
+    pub pivot: [f64; 3],
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ColliderKeyframeDesc {
+    /// [s]
+    pub time: f64,
+    /// [m], the translation.
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// [°], `[α, β, γ]` for `Rz(γ) Ry(β) Rx(α)`.
+    #[serde(default)]
+    pub rotate_deg: [f64; 3],
 }
 
 /// `parent = { emitter, on, count, rate }`: births at another emitter's particles.

@@ -744,7 +744,14 @@ impl Checker {
             );
         }
         if let Some(motion) = &c.motion {
-            self.keyframes(&format!("{path}.motion.keyframes"), &motion.keyframes);
+            let kpath = format!("{path}.motion.keyframes");
+            let positions: Vec<KeyframeDesc> =
+                motion.keyframes.iter().map(|k| KeyframeDesc { time: k.time, position: k.position }).collect();
+            self.keyframes(&kpath, &positions);
+            for (k, key) in motion.keyframes.iter().enumerate() {
+                self.finite3(&format!("{kpath}[{k}].rotate_deg"), &key.rotate_deg, "the rotation [°]");
+            }
+            self.finite3(&format!("{path}.motion.pivot"), &motion.pivot, "the pivot [m]");
         }
     }
 

@@ -736,6 +736,54 @@ fn a_rising_box_and_a_rising_mesh_lift_a_cloth_which_never_ends_a_frame_inside_t
 }
 
 #[test]
+fn a_turntable_turns_the_cloth_lying_on_it() {
+    // A box turning about the vertical axis through its centre by 90° in 1.5 s, with a small cloth lying
+    // 0.3 m off the axis: friction on the velocity relative to the turning surface carries it around.
+    let scene_for = |integrator: &str, substeps: usize| {
+        format!(
+            r#"format = 1
+[settings]
+fps = 60
+duration = 1.8
+integrator = "{integrator}"
+substeps = {substeps}
+[[cloth]]
+name = "sheet"
+mesh = {{ grid = {{ size = [0.12, 0.12], resolution = [6, 6], center = [0.3, 0.106, 0.0] }} }}
+areal_density = 0.2
+stretch_stiffness = 1000.0
+shear_stiffness = 200.0
+bend_stiffness = 20.0
+spring_damping = 0.5
+thickness = 0.005
+[[collider]]
+name = "table"
+shape = {{ box = {{ center = [0.0, 0.05, 0.0], size = [1.0, 0.1, 1.0] }} }}
+friction = 1.0
+motion = {{ pivot = [0.0, 0.05, 0.0], keyframes = [{{ time = 0.0 }}, {{ time = 0.2 }},
+                                                    {{ time = 1.7, rotate_deg = [0.0, 90.0, 0.0] }}] }}
+"#
+        )
+    };
+    let probe = world(&scene_for("implicit_euler", 1));
+    for kind in [IntegratorKind::ImplicitEuler, IntegratorKind::SymplecticEuler] {
+        let integrator = kind.name();
+        let mut w = world(&scene_for(integrator, substeps_for(&probe, kind)));
+        for frame in 1..=108 {
+            step(&mut w);
+            let table = &w.colliders()[0];
+            let closest = w.state().particle_x.iter().map(|&x| table.distance(x).0).fold(f64::INFINITY, f64::min);
+            assert!(closest >= 0.005 - 1e-9, "{integrator}, frame {frame}: a vertex {closest} m from the table");
+        }
+        // A quarter turn about +y takes (0.3, ·, 0) to (0, ·, −0.3).
+        let c = com(&w);
+        let angle = (-c.z).atan2(c.x).to_degrees();
+        eprintln!("{integrator}: the cloth's centre at {c}, turned {angle:.1}°");
+        assert!((angle - 90.0).abs() < 5.0 && (c.x.hypot(c.z) - 0.3).abs() < 0.03, "{integrator}: {c}, {angle}°");
+    }
+}
+
+#[test]
 fn a_moving_floor_carries_a_cloth_by_friction() {
     // A floor sliding at 0.5 m/s under a cloth that lands on it: Coulomb friction on the relative velocity
     // brings the cloth to the floor's speed.

@@ -53,12 +53,21 @@ def triangle_mesh(collider: dict, lo: np.ndarray, hi: np.ndarray) -> tuple[np.nd
     return points.astype(np.float32), faces, vertex_normals(points, faces).astype(np.float32)
 
 
-def translation_at(motion: list, t: float) -> np.ndarray:
-    """A keyframed collider's translation at time ``t``: ``motion`` is the manifest's ``[time, [x, y, z]]`` keys,
-    linear between them and held before the first and after the last (as the engine moves it)."""
-    times = np.array([float(key[0]) for key in motion])
-    positions = np.array([key[1] for key in motion], dtype=np.float64).reshape(-1, 3)
-    return np.array([np.interp(t, times, positions[:, axis]) for axis in range(3)])
+def pose_at(collider: dict, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A keyframed collider's pose at time ``t``: ``(R, c, T)`` with ``x = R (p − c) + c + T``, from the manifest's
+    ``motion`` (``[time, [x, y, z], [α, β, γ]]`` keys, linear between them and held outside, R = Rz(γ) Ry(β) Rx(α))
+    and ``pivot``, as the engine moves it."""
+    keys = collider["motion"]
+    times = np.array([float(key[0]) for key in keys])
+
+    def lerp(slot: int) -> np.ndarray:
+        return np.array([np.interp(t, times, [float(key[slot][axis]) for key in keys]) for axis in range(3)])
+
+    a, b, c = np.radians(lerp(2))
+    rx = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
+    ry = np.array([[np.cos(b), 0, np.sin(b)], [0, 1, 0], [-np.sin(b), 0, np.cos(b)]])
+    rz = np.array([[np.cos(c), -np.sin(c), 0], [np.sin(c), np.cos(c), 0], [0, 0, 1]])
+    return rz @ ry @ rx, np.asarray(collider.get("pivot", [0.0, 0.0, 0.0]), dtype=np.float64), lerp(1)
 
 
 # Collider kind of the manifest → the function that builds its static mesh from the collider and the scene bounds:

@@ -194,9 +194,11 @@ def build_shapes(
         motion = collider.get("motion")
         if motion:  # a keyframed collider: its points at each frame's time (a moving plane's square moves too)
 
-            def read(frame: int, s=sample, m=motion) -> Sample:
-                shift = collider_meshes.translation_at(m, frame / bake.fps).astype(np.float32)
-                return Sample(s.points + shift, s.normals, {})
+            def read(frame: int, s=sample, c=collider) -> Sample:
+                rotation, pivot, translation = collider_meshes.pose_at(c, frame / bake.fps)
+                points = (s.points.astype(np.float64) - pivot) @ rotation.T + pivot + translation
+                normals = s.normals.astype(np.float64) @ rotation.T
+                return Sample(points.astype(np.float32), normals.astype(np.float32), {})
 
         else:
             read = lambda _frame, s=sample: s  # noqa: E731

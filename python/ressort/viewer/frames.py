@@ -129,19 +129,27 @@ def _solid_collider_bounds(colliders: list[dict]) -> list[tuple[np.ndarray, np.n
     of a keyframed collider's path, so the camera frames them with the objects."""
     boxes = []
     for c in colliders:
-        boxes.extend(_swept(box, c.get("motion")) for box in _collider_bounds(c))
+        boxes.extend(_swept(box, c.get("motion"), c.get("pivot")) for box in _collider_bounds(c))
     return boxes
 
 
-def _swept(box: tuple[np.ndarray, np.ndarray], motion) -> tuple[np.ndarray, np.ndarray]:
-    """``box`` moved along every key of ``motion`` (``[time, [x, y, z]]`` translations), when it has one."""
+def _swept(box: tuple[np.ndarray, np.ndarray], motion, pivot) -> tuple[np.ndarray, np.ndarray]:
+    """``box`` over every key of ``motion`` (``[time, [x, y, z], [α, β, γ]]``), when it has one: a turning box
+    is first grown to the ball around ``pivot`` that holds it in any rotation, then moved by each translation."""
     try:
         shifts = np.asarray([key[1] for key in motion or []], dtype=float).reshape(-1, 3)
+        turns = np.asarray([key[2] for key in motion or []], dtype=float).reshape(-1, 3)
+        centre = np.asarray(pivot if pivot is not None else [0.0, 0.0, 0.0], dtype=float).reshape(3)
     except (TypeError, ValueError, IndexError):
-        shifts = np.zeros((0, 3))
-    if not len(shifts) or not np.isfinite(shifts).all():
         return box
-    return box[0] + shifts.min(axis=0), box[1] + shifts.max(axis=0)
+    if not len(shifts) or not (np.isfinite(shifts).all() and np.isfinite(turns).all() and np.isfinite(centre).all()):
+        return box
+    lo, hi = box
+    if np.any(turns != 0.0):
+        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+        radius = float(np.linalg.norm(corners - centre, axis=1).max())
+        lo, hi = centre - radius, centre + radius
+    return lo + shifts.min(axis=0), hi + shifts.max(axis=0)
 
 
 def _collider_bounds(c: dict) -> list[tuple[np.ndarray, np.ndarray]]:

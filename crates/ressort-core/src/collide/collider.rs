@@ -17,14 +17,14 @@
 //! The slide of the step that friction removed from the velocity is taken back from the position too,
 //! `x ← x − Δt (1 − keep) v_t`, so static friction holds a point in place at any step size.
 //!
-//! A keyframed collider moves by a translation `T(t)` (its `motion`): the shape is evaluated at `x − T`,
-//! and the response above acts on the velocity relative to the collider's, `v − Ṫ` (a moving floor
-//! carries what rests on it; a wall that hits a point gives it the wall's normal velocity, plus the
-//! restitution of the approach). [`Collider::move_over`] sets the translation of a step: `T` at its start
-//! (where the point was, for the approach and the crossing test) and at its end.
+//! A keyframed collider moves rigidly ([`ColliderMotion`]): the shape is evaluated at the shape's point
+//! found at `x`, normals are turned back to the world, and the response above acts on the velocity relative
+//! to the surface's there (a moving floor carries what rests on it, a turntable turns it, a paddle that hits
+//! a point gives it its own velocity plus the restitution of the approach). [`Collider::move_over`] sets the
+//! poses of a step: at its start (where the point was, for the approach and the crossing test) and at its end.
 
+use super::motion::{ColliderMotion, Pose};
 use super::shape::ColliderShape;
-use crate::keyframes::Keyframes;
 use crate::math::{DVec3, Real};
 use crate::state::State;
 use crate::world::ContactProperties;
@@ -33,18 +33,18 @@ use crate::world::ContactProperties;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Collider {
     pub name: String,
-    /// The shape where the motion's translation is zero.
+    /// The shape where its motion has not moved it.
     pub shape: ColliderShape,
     /// Coulomb coefficient μ ≥ 0.
     pub friction: Real,
     /// Restitution e ∈ [0, 1].
     pub restitution: Real,
-    /// The translation over time (empty: static).
-    pub motion: Keyframes,
-    /// The translation at the start and at the end of the current step, and its velocity over the step.
-    start: DVec3,
-    end: DVec3,
-    velocity: DVec3,
+    /// The keyframed motion (none: static).
+    pub motion: ColliderMotion,
+    /// The poses at the start and at the end of the current step, and the step's length.
+    start: Pose,
+    end: Pose,
+    step: Real,
 }
 
 /// How far off a mesh's face a point with no thickness is put back [m].
@@ -57,21 +57,20 @@ const APPROACH_ITERATIONS: usize = 8;
 impl Collider {
     /// A static collider.
     pub fn new(name: &str, shape: ColliderShape, friction: Real, restitution: Real) -> Self {
-        let zero = DVec3::ZERO;
         Self {
             name: name.into(),
             shape,
             friction,
             restitution,
-            motion: Keyframes::default(),
-            start: zero,
-            end: zero,
-            velocity: zero,
+            motion: ColliderMotion::default(),
+            start: Pose::IDENTITY,
+            end: Pose::IDENTITY,
+            step: 0.0,
         }
     }
 
-    /// The collider moved by the translation `motion` over time, placed at its time 0.
-    pub fn with_motion(mut self, motion: Keyframes) -> Self {
+    /// The collider moved by `motion`, placed at its time 0.
+    pub fn with_motion(mut self, motion: ColliderMotion) -> Self {
         self.motion = motion;
         self.move_over(0.0, 0.0);
         self
@@ -84,29 +83,41 @@ impl Collider {
 
     /// Whether the collider has a motion.
     pub fn is_moving(&self) -> bool {
-        !self.motion.is_empty()
+        !self.motion.is_static()
     }
 
-    /// Places the collider for a step from `t0` to `t1`: its translation at both ends, and the velocity
-    /// that carries one to the other (the keyframes' rate when the step has no length).
+    /// Places the collider for a step from `t0` to `t1`: its poses at both ends.
     pub fn move_over(&mut self, t0: Real, t1: Real) {
         if !self.is_moving() {
             return;
         }
-        let (start, rate) = self.motion.at(t0);
-        let end = self.motion.at(t1).0;
-        self.velocity = if t1 > t0 { (end - start) / (t1 - t0) } else { rate };
-        (self.start, self.end) = (start, end);
+        (self.start, self.end, self.step) = (self.motion.pose(t0), self.motion.pose(t1), t1 - t0);
     }
 
-    /// The translation at the end of the current step.
-    pub fn translation(&self) -> DVec3 {
+    /// The pose at the end of the current step.
+    pub fn pose(&self) -> Pose {
         self.end
+    }
+
+    /// The velocity of the collider's surface at `x` over the current step (module documentation of
+    /// [`ColliderMotion`]); the translation's rate for a step of no length.
+    pub fn surface_velocity(&self, x: DVec3) -> DVec3 {
+        if !self.is_moving() {
+            DVec3::ZERO
+        } else if self.step > 0.0 {
+            (x - self.start.to_world(self.end.to_shape(x))) / self.step
+        } else {
+            self.motion.translation_rate(0.0)
+        }
     }
 
     /// `(φ(x), n(x))` of the shape where it is at the end of the current step.
     pub fn distance(&self, x: DVec3) -> (Real, DVec3) {
-        self.shape.distance(x - self.end)
+        if !self.is_moving() {
+            return self.shape.distance(x);
+        }
+        let (phi, n) = self.shape.distance(self.end.to_shape(x));
+        (phi, self.end.rotation * n)
     }
 
     /// Pushes every free point that is inside (closer than its thickness) back to the surface and applies
@@ -130,7 +141,10 @@ impl Collider {
 
     /// The point of the surface nearest to `x`.
     pub fn closest_point(&self, x: DVec3) -> DVec3 {
-        self.shape.closest_point(x - self.end) + self.end
+        if !self.is_moving() {
+            return self.shape.closest_point(x);
+        }
+        self.end.to_world(self.shape.closest_point(self.end.to_shape(x)))
     }
 
     /// Whether a point that moved from `from` (at the start of the step) to `x` went through a face of a
@@ -138,8 +152,8 @@ impl Collider {
     pub fn went_through(&self, from: DVec3, x: DVec3) -> bool {
         match &self.shape {
             ColliderShape::Mesh(mesh) => {
-                let from = from - self.start;
-                !mesh.contains(from) && mesh.first_crossing(from, x - self.end).is_some()
+                let from = self.start.to_shape(from);
+                !mesh.contains(from) && mesh.first_crossing(from, self.end.to_shape(x)).is_some()
             }
             _ => false,
         }
@@ -176,12 +190,17 @@ impl Collider {
     ) -> bool {
         // In the collider's frame: where the point is against where the shape is now, where it was against
         // where the shape was, and the velocity relative to the shape's.
-        let (offset, from) = (self.end, from.map(|f| f - self.start));
-        let mut local = *x - offset;
-        let mut relative = *v - self.velocity;
+        if !self.is_moving() {
+            return self.respond_local(x, v, from, Coefficients { thickness, mu, e, dt });
+        }
+        let surface = self.surface_velocity(*x);
+        let turn = self.end.rotation;
+        let from = from.map(|f| self.start.to_shape(f));
+        let mut local = self.end.to_shape(*x);
+        let mut relative = turn.inverse() * (*v - surface);
         let touched = self.respond_local(&mut local, &mut relative, from, Coefficients { thickness, mu, e, dt });
         if touched {
-            (*x, *v) = (local + offset, relative + self.velocity);
+            (*x, *v) = (self.end.to_world(local), turn * relative + surface);
         }
         touched
     }
