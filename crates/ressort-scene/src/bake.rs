@@ -198,12 +198,15 @@ pub struct ColliderEntry {
     /// A keyframed collider's motion: `[time, [x, y, z], [α, β, γ]]` keys (translation, rotation in degrees
     /// for `Rz(γ) Ry(β) Rx(α)` about `pivot`), linear between them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub motion: Option<Vec<(f64, [f64; 3], [f64; 3])>>,
+    pub motion: Option<Vec<MotionKey>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pivot: Option<[f64; 3]>,
     pub friction: f64,
     pub restitution: f64,
 }
+
+/// One key of a collider's motion in the manifest: time [s], translation [m], rotation [°].
+pub type MotionKey = (f64, [f64; 3], [f64; 3]);
 
 impl ColliderEntry {
     fn of(c: &Collider) -> Self {
