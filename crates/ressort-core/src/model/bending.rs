@@ -38,6 +38,33 @@ pub struct QuadraticBending {
     rest: Vec<DVec3>,
 }
 
+/// Every pair of points of each four-point stencil: the couplings a bending model's Jacobian fills.
+pub(super) fn stencil_couplings(stencils: impl Iterator<Item = [usize; 4]>) -> Vec<(usize, usize)> {
+    let mut pairs = Vec::new();
+    for vertices in stencils {
+        for a in 0..4 {
+            for b in a + 1..4 {
+                pairs.push((vertices[a], vertices[b]));
+            }
+        }
+    }
+    pairs
+}
+
+/// The Jacobian slots of every pair `(a, b)` of a four-point stencil (the diagonal one for `a = b`).
+pub(super) fn stencil_slots(pattern: &BlockPattern, vertices: [usize; 4]) -> [[usize; 4]; 4] {
+    std::array::from_fn(|a| {
+        std::array::from_fn(|b| {
+            let (i, j) = (vertices[a], vertices[b]);
+            if i == j {
+                pattern.diagonal_slot(i)
+            } else {
+                pattern.slot(i, j).expect("bending couplings are in the pattern")
+            }
+        })
+    })
+}
+
 /// `cot` of the angle between `a` and `b`: `a·b / |a × b|`.
 fn cotangent(a: DVec3, b: DVec3) -> Real {
     a.dot(b) / a.cross(b).length()
@@ -78,29 +105,12 @@ impl ForceModel for QuadraticBending {
     }
 
     fn couplings(&self) -> Vec<(usize, usize)> {
-        let mut pairs = Vec::new();
-        for s in &self.stencils {
-            for a in 0..4 {
-                for b in a + 1..4 {
-                    pairs.push((s.vertices[a], s.vertices[b]));
-                }
-            }
-        }
-        pairs
+        stencil_couplings(self.stencils.iter().map(|s| s.vertices))
     }
 
     fn bind(&mut self, pattern: &BlockPattern) {
         for s in &mut self.stencils {
-            s.slots = std::array::from_fn(|a| {
-                std::array::from_fn(|b| {
-                    let (i, j) = (s.vertices[a], s.vertices[b]);
-                    if i == j {
-                        pattern.diagonal_slot(i)
-                    } else {
-                        pattern.slot(i, j).expect("bending couplings are in the pattern")
-                    }
-                })
-            });
+            s.slots = stencil_slots(pattern, s.vertices);
         }
     }
 

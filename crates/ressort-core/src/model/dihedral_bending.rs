@@ -21,6 +21,7 @@
 
 use ressort_sparse::BlockPattern;
 
+use super::bending::{stencil_couplings, stencil_slots};
 use super::dual::{Dual12, Scalar, Vec3};
 use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{DMat3, DVec3, Real};
@@ -118,29 +119,12 @@ impl ForceModel for DihedralBending {
     }
 
     fn couplings(&self) -> Vec<(usize, usize)> {
-        let mut pairs = Vec::new();
-        for s in &self.stencils {
-            for a in 0..4 {
-                for b in a + 1..4 {
-                    pairs.push((s.vertices[a], s.vertices[b]));
-                }
-            }
-        }
-        pairs
+        stencil_couplings(self.stencils.iter().map(|s| s.vertices))
     }
 
     fn bind(&mut self, pattern: &BlockPattern) {
         for s in &mut self.stencils {
-            s.slots = std::array::from_fn(|a| {
-                std::array::from_fn(|b| {
-                    let (i, j) = (s.vertices[a], s.vertices[b]);
-                    if i == j {
-                        pattern.diagonal_slot(i)
-                    } else {
-                        pattern.slot(i, j).expect("bending couplings are in the pattern")
-                    }
-                })
-            });
+            s.slots = stencil_slots(pattern, s.vertices);
         }
     }
 
