@@ -1,4 +1,5 @@
-//! A static collider (any [`ColliderShape`], triangle meshes included) with restitution and Coulomb friction.
+//! A collider (any [`ColliderShape`], triangle meshes included), static or keyframed, with restitution and
+//! Coulomb friction.
 //!
 //! Applied after each integrator call (contacts are frozen during the call, which keeps the right-hand
 //! side smooth across Runge–Kutta stages). For a point that ended inside, with `φ` the shape's signed

@@ -57,11 +57,11 @@ struct ParticleContacts<'a> {
 }
 
 impl ParticleContacts<'_> {
-    /// Every collider's response to one particle, recording the contacts; whether it dies of one.
+    /// Every collider's response to one particle, recording the contacts; whether it dies of one. `from` is
+    /// where the particle was at the start of the step: one that went through a face of a mesh collider is
+    /// caught too.
     #[cold]
     #[inline(never)]
-    /// `from` is where the particle was at the start of the step: one that went through a face of a mesh
-    /// collider is caught too.
     fn respond(&self, x: &mut DVec3, v: &mut DVec3, from: DVec3, hits: &mut Vec<ParticleEvent>) -> bool {
         let mut doomed = false;
         for c in self.colliders {
