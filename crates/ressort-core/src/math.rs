@@ -11,6 +11,12 @@ pub fn outer(a: DVec3, b: DVec3) -> DMat3 {
     DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
+/// The rotation `Rz(γ) Ry(β) Rx(α)` of the angles `[α, β, γ]` in degrees (the scene format's `rotate_deg`).
+pub fn rotation_from_degrees(angles: DVec3) -> DQuat {
+    let [a, b, c] = angles.to_array().map(Real::to_radians);
+    DQuat::from_rotation_z(c) * DQuat::from_rotation_y(b) * DQuat::from_rotation_x(a)
+}
+
 /// The lowest y of `points` (∞ for none): a comparison, not `f64::min`, so the loop vectorises.
 #[inline]
 pub fn lowest_height(points: &[DVec3]) -> Real {

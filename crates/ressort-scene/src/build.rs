@@ -1,11 +1,11 @@
 //! A validated scene becomes a `World`: objects concatenated into one mechanical system, forces and
 //! colliders, the integrator and its options. Command-line overrides apply here.
 
-use glam::DQuat;
 use glam::DVec3;
 use std::path::Path;
 
 use ressort_core::collide::{Collider, ColliderMotion, ColliderShape, TriangleMesh};
+use ressort_core::math::rotation_from_degrees;
 use ressort_core::model::{DihedralBending, Gravity, LinearDrag, QuadraticBending, Springs, Turbulence};
 use ressort_core::particles::CurlNoise;
 use ressort_core::{
@@ -334,14 +334,11 @@ fn collider(c: &ColliderDesc, base_dir: &Path) -> Result<Collider, String> {
             ColliderShape::Plane { normal: raw / scale / length, offset: plane.offset / scale / length }
         }
         ShapeDesc::Sphere(s) => ColliderShape::Sphere { center: DVec3::from_array(s.center), radius: s.radius },
-        ShapeDesc::Box(b) => {
-            let [x, y, z] = b.rotate_deg.map(f64::to_radians);
-            ColliderShape::Box {
-                center: DVec3::from_array(b.center),
-                half_extents: 0.5 * DVec3::from_array(b.size),
-                rotation: DQuat::from_rotation_z(z) * DQuat::from_rotation_y(y) * DQuat::from_rotation_x(x),
-            }
-        }
+        ShapeDesc::Box(b) => ColliderShape::Box {
+            center: DVec3::from_array(b.center),
+            half_extents: 0.5 * DVec3::from_array(b.size),
+            rotation: rotation_from_degrees(DVec3::from_array(b.rotate_deg)),
+        },
         ShapeDesc::Capsule(k) => {
             let (center, half) = (DVec3::from_array(k.center), 0.5 * k.height * unit(k.axis));
             ColliderShape::Capsule { a: center - half, b: center + half, radius: k.radius }

@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use glam::{DMat3, DVec3};
+use ressort_core::math::rotation_from_degrees;
 
 use crate::desc::ClothMeshDesc;
 use crate::obj::read_obj;
@@ -80,8 +81,7 @@ pub fn placement(
 ) -> impl Fn([f64; 3]) -> DVec3 {
     let scale = scale.unwrap_or(1.0);
     let translate = DVec3::from_array(translate.unwrap_or_default());
-    let [a, b, c] = rotate_deg.unwrap_or_default().map(f64::to_radians);
-    let rotation = DMat3::from_rotation_z(c) * DMat3::from_rotation_y(b) * DMat3::from_rotation_x(a);
+    let rotation = DMat3::from_quat(rotation_from_degrees(DVec3::from_array(rotate_deg.unwrap_or_default())));
     move |v| rotation * (scale * DVec3::from_array(v)) + translate
 }
 

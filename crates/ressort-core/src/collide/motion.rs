@@ -12,7 +12,7 @@
 use glam::DQuat;
 
 use crate::keyframes::Keyframes;
-use crate::math::{DVec3, Real};
+use crate::math::{rotation_from_degrees, DVec3, Real};
 
 /// A rigid placement of a shape: `x = rotation (p − pivot) + pivot + translation`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,9 +51,8 @@ impl ColliderMotion {
 
     /// The pose at time `t`.
     pub fn pose(&self, t: Real) -> Pose {
-        let [a, b, c] = self.rotation_deg.at(t).0.to_array().map(Real::to_radians);
         Pose {
-            rotation: DQuat::from_rotation_z(c) * DQuat::from_rotation_y(b) * DQuat::from_rotation_x(a),
+            rotation: rotation_from_degrees(self.rotation_deg.at(t).0),
             translation: self.translation.at(t).0,
             pivot: self.pivot,
         }

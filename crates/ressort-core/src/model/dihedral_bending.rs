@@ -24,7 +24,7 @@ use ressort_sparse::BlockPattern;
 use super::bending::{stencil_couplings, stencil_slots};
 use super::dual::{Dual12, Scalar, Vec3};
 use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
-use crate::math::{DMat3, DVec3, Real};
+use crate::math::{outer, DMat3, DVec3, Real};
 use crate::state::State;
 
 #[derive(Clone, Debug, PartialEq)]
@@ -178,11 +178,6 @@ impl ForceModel for DihedralBending {
             })
             .sum()
     }
-}
-
-/// `a bᵀ`.
-fn outer(a: DVec3, b: DVec3) -> DMat3 {
-    DMat3::from_cols(a * b.x, a * b.y, a * b.z)
 }
 
 #[cfg(test)]
