@@ -13,7 +13,7 @@
 //! Particle systems have simulations of their own (their point count changes every substep); the same
 //! integrator and step size move them.
 
-use crate::collide::{Collider, ColliderShape};
+use crate::collide::Collider;
 use crate::error::StepError;
 use crate::integrate::{Contact, IntegratorKind, StepReport};
 use crate::keyframes::Keyframes;
@@ -326,14 +326,16 @@ impl World {
         for substep in 0..substeps {
             let start = ((self.frame * substeps + substep) as Real) / (self.settings.fps * substeps as Real);
             let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
+            for collider in &mut self.colliders {
+                collider.move_over(start, target);
+            }
+            // Shapes other than planes push points out the way they came: keep where the step started.
+            let keep_start = self.colliders.iter().any(Collider::uses_step_start);
             if self.simulation.state().particle_count() == 0 {
                 self.simulation.modify_state(|state, _| {
                     state.time = target;
                     false
                 });
-                for collider in &mut self.colliders {
-                    collider.move_over(start, target);
-                }
             } else {
                 if !self.animated_pins.is_empty() {
                     self.place_animated_pins(start, target);
@@ -342,12 +344,7 @@ impl World {
                     let contacts = self.resting_contacts();
                     self.simulation.set_contacts(&contacts);
                 }
-                for collider in &mut self.colliders {
-                    collider.move_over(start, target);
-                }
-                // Shapes other than planes push points out the way they came: keep where the step started.
-                let curved = self.colliders.iter().any(|c| !matches!(c.shape, ColliderShape::Plane { .. }));
-                let step_start = curved.then(|| self.simulation.state().particle_x.clone());
+                let step_start = keep_start.then(|| self.simulation.state().particle_x.clone());
                 let report =
                     self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
                 steps.merge(&report);
@@ -371,7 +368,7 @@ impl World {
                     steps.merge(&report);
                     continue;
                 }
-                match system.integrate(target) {
+                match system.integrate(target, keep_start) {
                     Ok(report) => steps.merge(&report),
                     Err(error) => {
                         let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);

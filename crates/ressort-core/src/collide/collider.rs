@@ -87,6 +87,12 @@ impl Collider {
         !self.motion.is_static()
     }
 
+    /// Whether the response needs where a point started the step ([`Collider::respond_from`]): for every
+    /// shape but a plane, whose normal is the same everywhere.
+    pub fn uses_step_start(&self) -> bool {
+        !matches!(self.shape, ColliderShape::Plane { .. })
+    }
+
     /// Places the collider for a step from `t0` to `t1`: its poses at both ends.
     pub fn move_over(&mut self, t0: Real, t1: Real) {
         if !self.is_moving() {

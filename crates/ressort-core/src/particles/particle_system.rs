@@ -58,14 +58,14 @@ struct ParticleContacts<'a> {
 
 impl ParticleContacts<'_> {
     /// Every collider's response to one particle, recording the contacts; whether it dies of one. `from` is
-    /// where the particle was at the start of the step: one that went through a face of a mesh collider is
-    /// caught too.
+    /// where the particle was at the start of the step, when known: one that went through a face of a mesh
+    /// collider is caught too.
     #[cold]
     #[inline(never)]
-    fn respond(&self, x: &mut DVec3, v: &mut DVec3, from: DVec3, hits: &mut Vec<ParticleEvent>) -> bool {
+    fn respond(&self, x: &mut DVec3, v: &mut DVec3, from: Option<DVec3>, hits: &mut Vec<ParticleEvent>) -> bool {
         let mut doomed = false;
         for c in self.colliders {
-            if !c.is_inside(*x, 0.0) && !c.went_through(from, *x) {
+            if !c.is_inside(*x, 0.0) && !from.is_some_and(|from| c.went_through(from, *x)) {
                 continue;
             }
             let velocity = *v;
@@ -74,7 +74,7 @@ impl ParticleContacts<'_> {
             } else {
                 let mu = self.spec.friction.unwrap_or(c.friction);
                 let e = self.spec.restitution.unwrap_or(c.restitution);
-                c.respond_from(x, v, Some(from), 0.0, mu, e, self.h);
+                c.respond_from(x, v, from, 0.0, mu, e, self.h);
             }
             hits.push(ParticleEvent { position: c.closest_point(*x), velocity });
         }
@@ -135,7 +135,8 @@ pub struct ParticleSystem {
     lowest: Option<Real>,
     /// Whether [`ParticleSystem::run_fused`] may run (on unless turned off, e.g. to compare with the phases).
     fused: bool,
-    /// Where the particles were at the start of the last `integrate` (for the crossing test of meshes).
+    /// Where the particles were at the start of the last `integrate`, when asked to keep it (colliders other
+    /// than planes push a point out the way it came, and meshes catch one that went through a face).
     start: Vec<DVec3>,
 }
 
@@ -373,15 +374,18 @@ impl ParticleSystem {
         }
     }
 
-    /// The phase `integrate`: up to time `t`.
-    pub fn integrate(&mut self, t: Real) -> Result<StepReport, StepError> {
+    /// The phase `integrate`: up to time `t`, keeping where the particles started when `keep_start` (the
+    /// colliders of the `collide` to come use it: [`Collider::uses_step_start`]).
+    pub fn integrate(&mut self, t: Real, keep_start: bool) -> Result<StepReport, StepError> {
         self.lowest = None;
         if self.is_empty() {
             self.simulation.modify_particles(|state, _| state.time = t);
             return Ok(StepReport::default());
         }
         self.start.clear();
-        self.start.extend_from_slice(&self.simulation.state().particle_x);
+        if keep_start {
+            self.start.extend_from_slice(&self.simulation.state().particle_x);
+        }
         self.simulation.advance_to(t)
     }
 
@@ -396,7 +400,7 @@ impl ParticleSystem {
         let contacts = ParticleContacts { colliders, spec, h };
         self.simulation.modify_particles(|state, _| {
             for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
-                if contacts.respond(x, v, start[i], collisions) {
+                if contacts.respond(x, v, start.get(i).copied(), collisions) {
                     doomed[i] = true;
                 }
             }
@@ -473,7 +477,7 @@ impl ParticleSystem {
                     // `n·x − offset − 0 < 0` of `is_inside` is `n·x < offset`: the common case costs one test.
                     let near = others || planes.iter().any(|&(n, o)| n.dot(*x) < o);
                     // Symplectic Euler moved the particle by `step · v`: it started the step at `x − step · v`.
-                    let doomed = near && contacts.respond(x, v, *x - step * *v, &mut hits);
+                    let doomed = near && contacts.respond(x, v, Some(*x - step * *v), &mut hits);
                     if t >= death || doomed {
                         dead.push(offset + i);
                     } else if x.y < lowest {

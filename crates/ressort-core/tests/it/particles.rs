@@ -189,7 +189,7 @@ fn ballistic_particles_follow_the_free_fall_recursions_of_every_integrator() {
         p.emit(0.0, dt, None);
         let (x0, v0) = (p.state().particle_x.clone(), p.state().particle_v.clone());
         for k in 1..=60 {
-            p.integrate(k as Real * dt).unwrap();
+            p.integrate(k as Real * dt, false).unwrap();
             p.retire(k as Real * dt);
             let kf = k as Real;
             for i in 0..p.len() {
@@ -211,7 +211,7 @@ fn implicit_euler_solves_drag_exactly_as_backward_euler() {
     p.emit(0.0, dt, None);
     let mut v = DVec3::new(0.0, 4.0, 0.0);
     for k in 1..=40 {
-        p.integrate(k as Real * dt).unwrap();
+        p.integrate(k as Real * dt, false).unwrap();
         v = (v + dt * G) / (1.0 + c * dt);
         assert!((p.state().particle_v[0] - v).length() < 1e-13, "step {k}");
     }
@@ -441,7 +441,7 @@ fn keyframed_emitters_move_their_births_and_pass_on_their_velocity() {
         let newest = p.len() - 1;
         assert!((p.state().particle_x[newest] - DVec3::new(2.0 * t, 0.0, 0.0)).length() < 1e-12, "step {k}");
         assert_eq!(p.state().particle_v[newest], DVec3::new(2.0, 3.0, 0.0));
-        p.integrate(t + dt).unwrap();
+        p.integrate(t + dt, false).unwrap();
         p.retire(t + dt);
     }
     assert_eq!(p.totals().born, 30);
