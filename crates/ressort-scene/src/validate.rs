@@ -745,9 +745,7 @@ impl Checker {
         }
         if let Some(motion) = &c.motion {
             let kpath = format!("{path}.motion.keyframes");
-            let positions: Vec<KeyframeDesc> =
-                motion.keyframes.iter().map(|k| KeyframeDesc { time: k.time, position: k.position }).collect();
-            self.keyframes(&kpath, &positions);
+            self.keyframe_list(&kpath, motion.keyframes.iter().map(|k| (k.time, &k.position)));
             for (k, key) in motion.keyframes.iter().enumerate() {
                 self.finite3(&format!("{kpath}[{k}].rotate_deg"), &key.rotate_deg, "the rotation [°]");
             }
@@ -1068,19 +1066,26 @@ impl Checker {
 
     /// Keyframes `{ time, position }`: at least one, finite, times increasing.
     fn keyframes(&mut self, path: &str, keys: &[KeyframeDesc]) {
-        if keys.is_empty() {
-            self.error(path, "the list is empty; give at least one { time, position }");
-        }
-        for (k, key) in keys.iter().enumerate() {
+        self.keyframe_list(path, keys.iter().map(|k| (k.time, &k.position)));
+    }
+
+    /// Keys `(time, position)`: at least one, times finite and increasing, positions finite.
+    fn keyframe_list<'a>(&mut self, path: &str, keys: impl Iterator<Item = (f64, &'a [f64; 3])>) {
+        let mut previous: Option<f64> = None;
+        for (k, (time, position)) in keys.enumerate() {
             let kpath = format!("{path}[{k}]");
-            let previous = if k > 0 { keys[k - 1].time } else { f64::NEG_INFINITY };
-            if self.quantity(&format!("{kpath}.time"), key.time, Rule::Finite, "the time [s]") && key.time <= previous {
+            let after = previous.unwrap_or(f64::NEG_INFINITY);
+            if self.quantity(&format!("{kpath}.time"), time, Rule::Finite, "the time [s]") && time <= after {
                 self.error(
                     format!("{kpath}.time"),
-                    format!("{} is not valid; keyframe times must increase", num(key.time)),
+                    format!("{} is not valid; keyframe times must increase", num(time)),
                 );
             }
-            self.finite3(&format!("{kpath}.position"), &key.position, "a position [m]");
+            self.finite3(&format!("{kpath}.position"), position, "a position [m]");
+            previous = Some(time);
+        }
+        if previous.is_none() {
+            self.error(path, "the list is empty; give at least one { time, position }");
         }
     }
 
