@@ -14,6 +14,21 @@ BAKE_FORMAT_VERSION = 2
 """Version 2 adds particle systems (per-frame rows and attributes); a bake without them is written as version 1."""
 
 
+def read_json(path: Path, missing: str):
+    """The JSON value in ``path``; a BakeError naming the file when it cannot be read or parsed (``missing``
+    when it does not exist)."""
+    try:
+        return json.loads(path.read_bytes())
+    except FileNotFoundError:
+        raise BakeError(missing) from None
+    except PermissionError:
+        raise BakeError(f"{path}: cannot be read (permission denied)") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise BakeError(f"{path}: not valid JSON ({error})") from None
+    except OSError as error:
+        raise BakeError(f"{path}: cannot be read ({error.strerror or error})") from None
+
+
 class Bake:
     """A bake directory: ``manifest.json`` plus one float32 file per frame."""
 
@@ -28,16 +43,7 @@ class Bake:
             raise BakeError(f"{self.path}: not a bake directory (no such folder)")
         if not self.path.is_dir():
             raise BakeError(f"{self.path}: not a bake directory (it is a file; a bake is a folder with manifest.json)")
-        try:
-            self.manifest = json.loads(manifest_path.read_bytes())
-        except FileNotFoundError:
-            raise BakeError(f"{self.path}: not a bake directory (no manifest.json)") from None
-        except PermissionError:
-            raise BakeError(f"{manifest_path}: cannot be read (permission denied)") from None
-        except (json.JSONDecodeError, UnicodeDecodeError) as error:
-            raise BakeError(f"{manifest_path}: not valid JSON ({error})") from None
-        except OSError as error:
-            raise BakeError(f"{manifest_path}: cannot be read ({error.strerror or error})") from None
+        self.manifest = read_json(manifest_path, f"{self.path}: not a bake directory (no manifest.json)")
         if not isinstance(self.manifest, dict) or self.manifest.get("format") != "ressort-bake":
             raise BakeError(f'{manifest_path}: not a ressort bake manifest (no "format": "ressort-bake")')
         version = self.manifest.get("format_version")

@@ -3,13 +3,13 @@ step statistics of every frame over time (matplotlib, Agg backend)."""
 
 from __future__ import annotations
 
-import json
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from ressort.bake import read_json
 from ressort.errors import BakeError, ExportError
 
 # report.json frame keys → series names (a key missing from a frame, or null, reads as NaN)
@@ -40,14 +40,7 @@ def load_report(bake: Path) -> dict:
     path = Path(bake) / "report.json"
     if not Path(bake).is_dir():
         raise BakeError(f"{bake}: not a bake directory (no such folder)")
-    try:
-        report = json.loads(path.read_bytes())
-    except FileNotFoundError:
-        raise BakeError(f"{path}: no report (ressort run writes it when a bake ends; run or resume the bake)") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise BakeError(f"{path}: not valid JSON ({error})") from None
-    except OSError as error:
-        raise BakeError(f"{path}: cannot be read ({error.strerror or error})") from None
+    report = read_json(path, f"{path}: no report (ressort run writes it when a bake ends; run or resume the bake)")
     frames = report.get("frames") if isinstance(report, dict) else None
     if not isinstance(frames, list) or not frames:
         raise BakeError(f'{path}: malformed report: no "frames" list of per-frame figures')
@@ -84,34 +77,34 @@ def figures(data: dict[str, np.ndarray], title: str = "") -> tuple[dict, dict[st
     out: dict = {}
     skipped: dict[str, str] = {}
     suffix = f" — {title}" if title else ""
-    if _has(data, "kinetic", "potential", "total"):
+
+    def over_time(ylabel: str, name: str):
+        """A figure of one axes against time, titled, gridded."""
         fig = Figure(figsize=(8, 4.5), dpi=100)
         ax = fig.add_subplot()
+        ax.set(xlabel="time [s]", ylabel=ylabel, title=name + suffix)
+        ax.grid(alpha=0.3)
+        return fig, ax
+
+    if _has(data, "kinetic", "potential", "total"):
+        fig, ax = over_time("energy [J]", "Energy")
         for name, label in (("kinetic", "kinetic"), ("potential", "potential"), ("total", "total")):
             ax.plot(t, data[name], label=label, linewidth=2.0 if name == "total" else 1.2)
-        ax.set(xlabel="time [s]", ylabel="energy [J]", title="Energy" + suffix)
-        ax.grid(alpha=0.3)
         ax.legend()
         out["energy"] = fig
     else:
         skipped["energy"] = "the report has no energy (the scene's models have none)"
     if _has(data, "max_stretch"):
-        fig = Figure(figsize=(8, 4.5), dpi=100)
-        ax = fig.add_subplot()
+        fig, ax = over_time("max stretch [×]", "Largest stretch")
         ax.plot(t, data["max_stretch"], color="tab:red", label="largest spring length / rest length")
         ax.axhline(1.0, color="0.5", linewidth=0.8, linestyle="--")
-        ax.set(xlabel="time [s]", ylabel="max stretch [×]", title="Largest stretch" + suffix)
-        ax.grid(alpha=0.3)
         ax.legend()
         out["stretch"] = fig
     else:
         skipped["stretch"] = "the scene has no springs"
     if _has(data, "min_height"):
-        fig = Figure(figsize=(8, 4.5), dpi=100)
-        ax = fig.add_subplot()
+        fig, ax = over_time("y [m]", "Lowest point")
         ax.plot(t, data["min_height"], color="tab:green", label="lowest point (y)")
-        ax.set(xlabel="time [s]", ylabel="y [m]", title="Lowest point" + suffix)
-        ax.grid(alpha=0.3)
         ax.legend()
         out["height"] = fig
     fig = Figure(figsize=(8, 7.5), dpi=100)
