@@ -304,16 +304,25 @@ impl Simulation {
         self.stats.merge(report);
     }
 
-    /// [`Simulation::modify_particles`] with `change` running on the simulation's threads (for a kernel
-    /// that uses rayon), keeping the count the same.
-    pub fn modify_particles_in_pool(&mut self, change: impl FnOnce(&mut State, &mut ParticleDynamics) + Send) {
+    /// [`Simulation::modify_particles`] keeping the count the same, for a kernel that runs on the
+    /// simulation's threads: `change` is given the thread pool, when there is one.
+    pub fn modify_particles_on_threads(
+        &mut self,
+        change: impl FnOnce(&mut State, &mut ParticleDynamics, Option<&rayon::ThreadPool>),
+    ) {
         let Self { system, state, pool, integrator, .. } = self;
         let Some(dynamics) = system.as_particles_mut() else { return };
-        match pool {
-            Some(pool) => pool.install(|| change(state, dynamics)),
-            None => change(state, dynamics),
-        }
+        change(state, dynamics, pool.as_ref());
         integrator.state_changed();
+    }
+
+    /// Wakes one of the simulation's threads ahead of a parallel kernel, so it is running by the time the
+    /// kernel starts: a sleeping thread takes long to wake (tens of microseconds on a virtual machine), as
+    /// long as a whole short kernel.
+    pub fn wake_threads(&self) {
+        if let Some(pool) = &self.pool {
+            pool.spawn(|| ());
+        }
     }
 
     /// Runs kernels on `threads` threads (0 = every core) once the system may hold `particles` points,

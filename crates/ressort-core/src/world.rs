@@ -363,6 +363,7 @@ impl World {
                 let (before, rest) = self.particle_systems.split_at_mut(k);
                 let system = &mut rest[0];
                 let parent = system.spec().parent.map(|link| &before[link.parent]);
+                system.wake_threads();
                 system.emit(start, h, parent);
                 if let Some(report) = system.run_fused(target, h, &self.colliders) {
                     steps.merge(&report);

@@ -12,6 +12,7 @@ mod curl_noise;
 mod dynamics;
 mod emitter;
 mod fields;
+mod fused_step;
 mod particle_system;
 mod ramp;
 mod rng;

@@ -15,6 +15,7 @@
 
 use super::dynamics::ParticleDynamics;
 use super::emitter::{EmitterSpec, ParentEvent, RateMode};
+use super::fused_step::{FusedStep, SweepResult};
 use super::rng::Rng;
 use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
@@ -22,14 +23,12 @@ use crate::integrate::{IntegratorKind, StepReport};
 use crate::math::{lowest_height, DVec3, Real};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
-use rayon::prelude::*;
 
 /// Most particles a system reserves room for when it is made.
 const RESERVED_PARTICLES: usize = 1 << 20;
 
-/// Particles from which the fused kernel runs in parallel chunks of `FUSED_CHUNK`.
+/// Particles from which the fused kernel runs on every thread.
 const FUSED_PARALLEL_MIN: usize = 8192;
-const FUSED_CHUNK: usize = 4096;
 
 /// Where something happened to a particle, for child systems: its place (on a collider's surface for a
 /// contact) and its velocity as it arrived.
@@ -50,7 +49,7 @@ pub struct ParticleTotals {
 
 /// The collision response of one particle against every collider, with the emitter's coefficients: the
 /// phase `collide`, and the fused kernel's general path (kept out of its loop: most particles touch nothing).
-struct ParticleContacts<'a> {
+pub(super) struct ParticleContacts<'a> {
     colliders: &'a [Collider],
     spec: &'a EmitterSpec,
     h: Real,
@@ -62,7 +61,13 @@ impl ParticleContacts<'_> {
     /// collider is caught too.
     #[cold]
     #[inline(never)]
-    fn respond(&self, x: &mut DVec3, v: &mut DVec3, from: Option<DVec3>, hits: &mut Vec<ParticleEvent>) -> bool {
+    pub(super) fn respond(
+        &self,
+        x: &mut DVec3,
+        v: &mut DVec3,
+        from: Option<DVec3>,
+        hits: &mut Vec<ParticleEvent>,
+    ) -> bool {
         let mut doomed = false;
         for c in self.colliders {
             if !c.is_inside(*x, 0.0) && !from.is_some_and(|from| c.went_through(from, *x)) {
@@ -439,11 +444,18 @@ impl ParticleSystem {
         });
     }
 
-    /// `integrate`, `collide` and `retire` in one pass over the particles, when the integrator is symplectic
-    /// Euler, the acceleration a constant `g` and the step `h` one integrator step: per particle
-    /// `v ← v + h g`, `x ← x + h v`, each collider's response, the death test, in the order and with the
-    /// arithmetic of the separate phases (the results are bitwise the same), in parallel chunks for large
-    /// systems. Returns `None` (nothing done) when it does not apply.
+    /// Wakes a thread ahead of the fused kernel when it will run on several (see
+    /// [`Simulation::wake_threads`]), so it is running by the time `emit` is done.
+    pub fn wake_threads(&self) {
+        if self.fused && self.len() >= FUSED_PARALLEL_MIN {
+            self.simulation.wake_threads();
+        }
+    }
+
+    /// `integrate`, `collide` and `retire` in one sweep over the particles ([`FusedStep`]), when the
+    /// integrator is symplectic Euler, the acceleration a constant `g` and the step `h` one integrator step;
+    /// bitwise the same results as the separate phases, in parallel chunks for large systems. Returns `None`
+    /// (nothing done) when it does not apply.
     pub fn run_fused(&mut self, t: Real, h: Real, colliders: &[Collider]) -> Option<StepReport> {
         let simulation = &self.simulation;
         // The integrator's step is what is left to `t` (the simulation lands on `t` exactly), as in `advance_to`.
@@ -467,47 +479,23 @@ impl ParticleSystem {
             .collect();
         let others = planes.len() < colliders.len();
         let contacts = ParticleContacts { colliders, spec, h };
-        let mut found: Vec<(Vec<usize>, Vec<ParticleEvent>, Real)> = Vec::new();
-        self.simulation.modify_particles_in_pool(|state, _| {
-            let kernel = |offset: usize, x: &mut [DVec3], v: &mut [DVec3], death: &[Real]| {
-                let (mut dead, mut hits, mut lowest) = (Vec::new(), Vec::new(), Real::INFINITY);
-                for (i, ((x, v), &death)) in x.iter_mut().zip(v.iter_mut()).zip(death).enumerate() {
-                    *v += step * g;
-                    *x += step * *v;
-                    // `n·x − offset − 0 < 0` of `is_inside` is `n·x < offset`: the common case costs one test.
-                    let near = others || planes.iter().any(|&(n, o)| n.dot(*x) < o);
-                    // Symplectic Euler moved the particle by `step · v`: it started the step at `x − step · v`.
-                    let doomed = near && contacts.respond(x, v, Some(*x - step * *v), &mut hits);
-                    if t >= death || doomed {
-                        dead.push(offset + i);
-                    } else if x.y < lowest {
-                        lowest = x.y;
-                    }
-                }
-                (dead, hits, lowest)
-            };
-            let n = state.particle_count();
-            if n >= FUSED_PARALLEL_MIN {
-                found = state
-                    .particle_x
-                    .par_chunks_mut(FUSED_CHUNK)
-                    .zip(state.particle_v.par_chunks_mut(FUSED_CHUNK))
-                    .zip(death.par_chunks(FUSED_CHUNK))
-                    .enumerate()
-                    .map(|(k, ((x, v), d))| kernel(k * FUSED_CHUNK, x, v, d))
-                    .collect();
-            } else {
-                found.push(kernel(0, &mut state.particle_x, &mut state.particle_v, death));
+        let fused = FusedStep::new(step, t, g, &planes, others, &contacts);
+        let mut found: Vec<SweepResult> = Vec::new();
+        self.simulation.modify_particles_on_threads(|state, _, pool| {
+            let (x, v) = (&mut state.particle_x[..], &mut state.particle_v[..]);
+            match pool.filter(|_| x.len() >= FUSED_PARALLEL_MIN) {
+                Some(pool) => found = fused.sweep_on_threads(pool, x, v, death),
+                None => found.push(fused.sweep(0, x, v, death)),
             }
             state.time = t;
         });
         self.collisions.clear();
         let mut dead = Vec::new();
         let mut lowest = Real::INFINITY;
-        for (d, hits, low) in found {
-            dead.extend(d);
-            self.collisions.extend(hits);
-            lowest = if low < lowest { low } else { lowest };
+        for found in found {
+            dead.extend(found.dead);
+            self.collisions.extend(found.hits);
+            lowest = if found.lowest < lowest { found.lowest } else { lowest };
         }
         self.remove(&dead);
         self.lowest = Some(lowest);
@@ -560,6 +548,11 @@ impl ParticleSystem {
         self.deaths.clear();
         self.collisions.clear();
         Ok(())
+    }
+
+    /// The contacts of the last substep, in slot order (where children born on collision start).
+    pub fn collision_events(&self) -> &[ParticleEvent] {
+        &self.collisions
     }
 
     /// The slot of the particle with id `id`, if alive.

@@ -392,35 +392,50 @@ fn bakes_are_bitwise_identical_for_any_thread_count_and_change_with_the_seed() {
 
 #[test]
 fn the_fused_symplectic_kernel_gives_the_phases_results_bit_for_bit() {
-    let run = |fused: bool, threads: usize| {
-        let s = EmitterSpec {
-            rate: 40_000.0,
-            lifetime_mean: 0.6,
-            lifetime_spread: 0.2,
-            restitution: Some(0.5),
-            friction: Some(0.2),
-            velocity: VelocitySpec {
-                speed: 4.0,
-                speed_spread: 1.0,
-                cone: 0.6,
-                jitter: DVec3::splat(1.0),
-                ..spec().velocity
-            },
-            ..spec()
-        };
-        let mut p = system(s, vec![ParticleField::Gravity(G)], IntegratorKind::SymplecticEuler, 1.0 / 60.0, 8, threads);
-        p.set_fused(fused);
-        let mut w = world(vec![p], vec![ground(0.5)], 60.0, 1);
-        let lowest: Vec<Real> = (0..60).map(|_| w.step_frame().unwrap().min_height).collect();
-        let p = &w.particle_systems()[0];
-        assert!(p.len() > 16_000 && p.totals().died > 1000);
-        let exact = p.state().particle_x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
-        assert_eq!(lowest[59], exact, "the reported lowest point is the lowest living particle");
-        (p.ids().to_vec(), p.ages(), p.state().state_hash(), lowest)
+    // On a ground plane alone (tested inline), and with a sphere too (every particle takes the general path).
+    let sphere = || {
+        let shape = ressort_core::collide::ColliderShape::Sphere { center: DVec3::new(0.3, 0.5, 0.0), radius: 0.4 };
+        Collider::new("ball", shape, 0.3, 0.7)
     };
-    let phases = run(false, 1);
-    assert_eq!(phases, run(true, 1));
-    assert_eq!(phases, run(true, 2));
+    for colliders in [vec![ground(0.5)], vec![ground(0.5), sphere()]] {
+        let run = |fused: bool, threads: usize| {
+            let s = EmitterSpec {
+                rate: 40_000.0,
+                lifetime_mean: 0.6,
+                lifetime_spread: 0.2,
+                restitution: Some(0.5),
+                friction: Some(0.2),
+                velocity: VelocitySpec {
+                    speed: 4.0,
+                    speed_spread: 1.0,
+                    cone: 0.6,
+                    jitter: DVec3::splat(1.0),
+                    ..spec().velocity
+                },
+                ..spec()
+            };
+            let mut p =
+                system(s, vec![ParticleField::Gravity(G)], IntegratorKind::SymplecticEuler, 1.0 / 60.0, 8, threads);
+            p.set_fused(fused);
+            let mut w = world(vec![p], colliders.clone(), 60.0, 1);
+            let mut contacts = Vec::new();
+            let mut lowest = Vec::new();
+            for _ in 0..60 {
+                lowest.push(w.step_frame().unwrap().min_height);
+                contacts.extend_from_slice(w.particle_systems()[0].collision_events());
+            }
+            let p = &w.particle_systems()[0];
+            assert!(p.len() > 16_000 && p.totals().died > 1000, "the parallel path runs, with deaths");
+            let exact = p.state().particle_x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
+            assert_eq!(lowest[59], exact, "the reported lowest point is the lowest living particle");
+            (p.ids().to_vec(), p.ages(), p.state().state_hash(), lowest, contacts)
+        };
+        let phases = run(false, 1);
+        assert!(phases.4.len() > 1000, "particles touch the colliders");
+        for threads in [1, 2, 3] {
+            assert_eq!(phases, run(true, threads), "{} colliders, {threads} threads", colliders.len());
+        }
+    }
 }
 
 #[test]
