@@ -228,12 +228,33 @@ def main(name: str, out: Path | None, repeats: int) -> int:
     return 0
 
 
+def results_path(out: Path | None, name: str) -> Path | None:
+    """Where a benchmark's figures go: ``out``, or ``out/<name>.json`` when ``out`` is a folder (``-`` in the
+    name written ``_``). Refuses, before any run, a path whose folder cannot be made."""
+    if out is None:
+        return None
+    if out.is_dir():
+        out = out / f"{name.replace('-', '_')}.json"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ressort.ParameterError(
+            f"--output {out}: cannot make the folder {out.parent} ({error.strerror}); give a file in a folder"
+            " that exists or can be made"
+        ) from None
+    return out
+
+
 def write_results(out: Path | None, figures: dict) -> None:
-    """Writes a benchmark's figures as JSON to ``out`` (when given) and says where."""
+    """Writes a benchmark's figures as JSON to ``out`` (when given; a folder gets the benchmark's own file
+    name) and says where."""
+    out = results_path(out, figures["benchmark"])
     if out is None:
         return
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(figures, indent=2) + "\n")
+    try:
+        out.write_text(json.dumps(figures, indent=2) + "\n")
+    except OSError as error:
+        raise ressort.ParameterError(f"--output {out}: cannot write the figures ({error.strerror})") from None
     print(f"  written to {out}")
 
 

@@ -25,7 +25,10 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    out = Path(args.output) if args.output else None
+    from ressort.bench import results_path
+
+    # A path that cannot be written is refused now, not after minutes of runs.
+    out = results_path(Path(args.output), args.name) if args.output else None
     if args.name == "cloth-hang":
         from ressort import bench_cloth
 
@@ -259,7 +262,7 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "viewer-cloth"],
         help="which benchmark",
     )
-    bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file")
+    bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file (or, for a folder, to <benchmark>.json in it)")
     bench.add_argument(
         "--repeat", type=_bounded_int(1, 1000, "repetitions"), default=7, help="timed repetitions (median reported)"
     )

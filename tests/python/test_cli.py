@@ -433,3 +433,16 @@ def test_run_checks_the_expect_block_of_a_scene_in_toml_1_1(tmp_path):
     scene.write_text(scene.read_text().replace("min_height = 0.5", "min_height = 0.99"))
     failed = run_cli("run", scene, "-o", tmp_path / "low", "--quiet")
     assert failed.returncode == 1 and "below min_height = 0.99" in failed.stderr + failed.stdout
+
+
+def test_bench_output_may_be_a_folder_and_a_path_that_cannot_be_written_is_refused_before_the_run(tmp_path):
+    ran = run_cli("bench", "rk45-chain", "--repeat", "1", "-o", tmp_path)
+    assert ran.returncode == 0, ran.stderr
+    figures = json.loads((tmp_path / "rk45_chain.json").read_text())
+    assert figures["benchmark"] == "rk45-chain" and figures["ressort_nfev"] == figures["scipy_nfev"]
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    refused = run_cli("bench", "rk45-chain", "-o", blocker / "figures.json", timeout=20)
+    assert refused.returncode == 1
+    assert f"--output {blocker / 'figures.json'}: cannot make the folder {blocker}" in refused.stderr
+    assert "rk45-chain (" not in refused.stdout, "refused before running"
