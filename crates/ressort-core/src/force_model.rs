@@ -56,6 +56,12 @@ pub trait ForceModel: Send + Sync {
     /// dissipative model. Velocity-dependent forces (damping, drag) are not part of the gradient.
     fn potential_energy(&self, ctx: &ForceContext, state: &State) -> Real;
 
+    /// `Some(a)` when the model's force is `mᵢ a` on every point (uniform gravity): a first-order evaluation
+    /// adds `a` to the accelerations instead of `mᵢ a` to the forces, and skips the model's pass.
+    fn uniform_acceleration(&self) -> Option<DVec3> {
+        None
+    }
+
     /// The model as springs, for solvers that treat springs as constraints to project on (projective
     /// dynamics); `None` for every other model, whose forces such solvers take as external.
     fn as_springs(&self) -> Option<&crate::model::Springs> {

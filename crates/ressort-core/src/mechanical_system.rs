@@ -6,7 +6,7 @@ use ressort_sparse::{BlockMatrix, BlockPattern};
 
 use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{DVec3, Real};
-use crate::state::{State, StateDot};
+use crate::state::{flat_mut, State, StateDot};
 use crate::system::{Energy, System};
 
 /// Why a mechanical system could not be built.
@@ -44,6 +44,12 @@ pub struct MechanicalSystem {
     particle_pinned: Vec<bool>,
     models: Vec<Box<dyn ForceModel>>,
     pattern: Arc<BlockPattern>,
+    /// For [`System::eval`], per coordinate (`x₀ y₀ z₀ x₁ …`): `1/m` (0 when pinned), and the sum `a` of the
+    /// models' uniform accelerations (0 when pinned).
+    coordinate_inv_mass: Vec<Real>,
+    coordinate_acceleration: Vec<Real>,
+    /// The pinned points, ascending.
+    pins: Vec<usize>,
 }
 
 impl MechanicalSystem {
@@ -66,9 +72,23 @@ impl MechanicalSystem {
         for model in &mut models {
             model.bind(&pattern);
         }
-        let particle_inv_mass =
+        let particle_inv_mass: Vec<Real> =
             particle_mass.iter().zip(&particle_pinned).map(|(m, pinned)| if *pinned { 0.0 } else { 1.0 / m }).collect();
-        Ok(Self { particle_mass, particle_inv_mass, particle_pinned, models, pattern })
+        let uniform: DVec3 = models.iter().filter_map(|m| m.uniform_acceleration()).sum();
+        let coordinate_inv_mass = particle_inv_mass.iter().flat_map(|&w| [w; 3]).collect();
+        let coordinate_acceleration =
+            particle_pinned.iter().flat_map(|&pinned| if pinned { [0.0; 3] } else { uniform.to_array() }).collect();
+        let pins = (0..n).filter(|&i| particle_pinned[i]).collect();
+        Ok(Self {
+            particle_mass,
+            particle_inv_mass,
+            particle_pinned,
+            models,
+            pattern,
+            coordinate_inv_mass,
+            coordinate_acceleration,
+            pins,
+        })
     }
 
     /// Whether point `i` is pinned.
@@ -146,14 +166,21 @@ impl System for MechanicalSystem {
         self.particle_mass.len()
     }
 
+    /// `ẋ = v`, `v̇ = f/m + a` with `f` the forces of the models that are not a uniform acceleration `a`;
+    /// a pinned point has neither (inverse mass 0, `a` 0, position rate 0).
     fn eval(&self, state: &State, rate: &mut StateDot) {
-        self.total_forces(state, &mut rate.particle_dv);
-        // A pinned point has inverse mass 0: no acceleration and no position rate.
         let n = self.particle_inv_mass.len();
-        let (dv, dx, v) = (&mut rate.particle_dv[..n], &mut rate.particle_dx[..n], &state.particle_v[..n]);
-        for (i, &inv_mass) in self.particle_inv_mass.iter().enumerate() {
-            dv[i] *= inv_mass;
-            dx[i] = if inv_mass == 0.0 { DVec3::ZERO } else { v[i] };
+        self.sum_forces(state, &mut rate.particle_dv[..n], |m| m.uniform_acceleration().is_none());
+        let dv = flat_mut(&mut rate.particle_dv[..n]);
+        let (inv_mass, acceleration) =
+            (&self.coordinate_inv_mass[..dv.len()], &self.coordinate_acceleration[..dv.len()]);
+        for j in 0..dv.len() {
+            dv[j] = dv[j] * inv_mass[j] + acceleration[j];
+        }
+        let dx = &mut rate.particle_dx[..n];
+        dx.copy_from_slice(&state.particle_v[..n]);
+        for &pin in &self.pins {
+            dx[pin] = DVec3::ZERO;
         }
     }
 

@@ -21,6 +21,10 @@ impl ForceModel for Gravity {
         }
     }
 
+    fn uniform_acceleration(&self) -> Option<DVec3> {
+        Some(self.acceleration)
+    }
+
     /// A constant force: both Jacobians are zero.
     fn add_jacobian(&self, _ctx: &ForceContext, _state: &State, _jac: &mut ForceJacobian) {}
 

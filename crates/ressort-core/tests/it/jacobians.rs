@@ -205,6 +205,31 @@ fn all_models_together_match_finite_differences() {
     check_jacobians("gravity + drag + springs", &system, &net.state(net.v.clone()));
 }
 
+/// The first-order form every Runge–Kutta scheme steps: `ẋ = v`, `v̇ = f/m` with `f` the sum of the models
+/// (gravity is added as its acceleration, not as a force), and zero for both at a pinned point.
+#[test]
+fn the_first_order_rate_is_velocity_and_total_force_over_mass_and_zero_at_pins() {
+    let net = network(5);
+    let models: Vec<Box<dyn ForceModel>> =
+        vec![Box::new(Gravity { acceleration: G }), Box::new(drag()), Box::new(net.springs(true, false, 10))];
+    let pins = [2, 5];
+    let system = MechanicalSystem::new(net.masses.clone(), &pins, models).expect("valid");
+    let state = net.state(net.v.clone());
+    let mut rate = ressort_core::StateDot::zeros(POINTS);
+    ressort_core::System::eval(&system, &state, &mut rate);
+    let mut f = vec![DVec3::ZERO; POINTS];
+    system.total_forces(&state, &mut f);
+    for i in 0..POINTS {
+        if pins.contains(&i) {
+            assert_eq!((rate.particle_dx[i], rate.particle_dv[i]), (DVec3::ZERO, DVec3::ZERO), "pinned point {i}");
+        } else {
+            assert_eq!(rate.particle_dx[i], state.particle_v[i], "point {i}");
+            let expected = f[i] / net.masses[i];
+            assert!((rate.particle_dv[i] - expected).length() <= 1e-13 * expected.length(), "point {i}");
+        }
+    }
+}
+
 /// With every spring compressed (`l = L/3`) the exact transverse stiffness `(s/l) P = k(1 − L/l) P = −2k P`
 /// is negative, so the exact `K` is indefinite. The definite mode keeps only `k u uᵀ`, so
 /// `xᵀ K x = Σ k (u·(x_j − x_i))² ≥ 0`.
