@@ -219,12 +219,12 @@ fn the_first_order_rate_is_velocity_and_total_force_over_mass_and_zero_at_pins()
     ressort_core::System::eval(&system, &state, &mut rate);
     let mut f = vec![DVec3::ZERO; POINTS];
     system.total_forces(&state, &mut f);
-    for i in 0..POINTS {
+    for (i, f) in f.iter().enumerate() {
         if pins.contains(&i) {
             assert_eq!((rate.particle_dx[i], rate.particle_dv[i]), (DVec3::ZERO, DVec3::ZERO), "pinned point {i}");
         } else {
             assert_eq!(rate.particle_dx[i], state.particle_v[i], "point {i}");
-            let expected = f[i] / net.masses[i];
+            let expected = *f / net.masses[i];
             assert!((rate.particle_dv[i] - expected).length() <= 1e-13 * expected.length(), "point {i}");
         }
     }
