@@ -1,5 +1,5 @@
-//! Whole-step kernels: the 100-mass chain under Dormand–Prince (the scipy comparison's Rust side), and one
-//! fixed step of each scheme on a 64×64 spring grid.
+//! Whole-step kernels: the 100-mass chain under Dormand–Prince (the scipy comparison's Rust side) and one
+//! evaluation of its rate, and one fixed step of each scheme on a 64×64 spring grid.
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 use ressort_core::math::DVec3;
@@ -52,6 +52,18 @@ fn bench(c: &mut Criterion) {
             let mut sim = Simulation::new(Box::new(system), state, IntegratorKind::Rk45, &options, 2.0, 1).unwrap();
             sim.advance_to(2.0).unwrap();
             sim.stats().function_evaluations
+        })
+    });
+    // The chain's first-order rate alone (spring forces, mass scaling, position rate), at a bent state.
+    c.bench_function("rk45_chain_100_one_evaluation", |b| {
+        let (system, mut state) = chain(100);
+        for (i, x) in state.particle_x.iter_mut().enumerate() {
+            x.y = -0.002 * (i * i) as f64;
+        }
+        let mut rate = ressort_core::StateDot::zeros(100);
+        b.iter(|| {
+            ressort_core::System::eval(&system, &state, &mut rate);
+            rate.particle_dv[50]
         })
     });
     // One step from the initial state of a 64×64 grid (the set-up, not timed, builds a fresh simulation).
