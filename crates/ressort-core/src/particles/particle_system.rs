@@ -454,8 +454,8 @@ impl ParticleSystem {
 
     /// `integrate`, `collide` and `retire` in one sweep over the particles ([`FusedStep`]), when the
     /// integrator is symplectic Euler, the acceleration a constant `g` and the step `h` one integrator step;
-    /// bitwise the same results as the separate phases, in parallel chunks for large systems. Returns `None`
-    /// (nothing done) when it does not apply.
+    /// bitwise the same results as the separate phases, swept by the calling thread and the pool together
+    /// for large systems. Returns `None` (nothing done) when it does not apply.
     pub fn run_fused(&mut self, t: Real, h: Real, colliders: &[Collider]) -> Option<StepReport> {
         let simulation = &self.simulation;
         // The integrator's step is what is left to `t` (the simulation lands on `t` exactly), as in `advance_to`.
