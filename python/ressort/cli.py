@@ -262,7 +262,12 @@ def build_parser() -> argparse.ArgumentParser:
         choices=["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "viewer-cloth"],
         help="which benchmark",
     )
-    bench.add_argument("-o", "--output", default=None, help="write the figures as JSON to this file (or, for a folder, to <benchmark>.json in it)")
+    bench.add_argument(
+        "-o",
+        "--output",
+        default=None,
+        help="write the figures as JSON to this file (or, for a folder, to <benchmark>.json in it)",
+    )
     bench.add_argument(
         "--repeat", type=_bounded_int(1, 1000, "repetitions"), default=7, help="timed repetitions (median reported)"
     )
