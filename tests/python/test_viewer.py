@@ -9,6 +9,7 @@ import json
 import os
 import re
 import signal
+import socket
 import struct
 import subprocess
 import sys
@@ -135,6 +136,24 @@ def test_server_answers_the_api_and_errors_as_json(tmp_path):
                 urllib.request.urlopen(server.url + path)
             assert error.value.code == status
             assert text in json.loads(error.value.read())["error"]
+
+
+def test_a_connection_reset_by_the_page_prints_nothing(tmp_path, capfd):
+    # A kept-alive connection the browser resets while the server waits for its next request (what a
+    # renderer's browser does when it quits) used to print socketserver's traceback.
+    out = write_bake(tmp_path / "bake", [grid_cloth(4, 2)])
+    with ViewerServer(out) as server:
+        for _ in range(3):
+            connection = socket.create_connection(("127.0.0.1", server.port))
+            connection.sendall(b"GET /api/manifest HTTP/1.1\r\nHost: x\r\n\r\n")
+            assert connection.recv(4096).startswith(b"HTTP/1.1 200")
+            # Close with a reset (SO_LINGER 0) while the handler reads the next request line.
+            connection.setsockopt(socket.SOL_SOCKET, socket.SO_LINGER, struct.pack("ii", 1, 0))
+            connection.close()
+        time.sleep(0.3)
+        assert json.load(urllib.request.urlopen(server.url + "api/manifest"))["frame_count"] == 2
+    captured = capfd.readouterr()
+    assert "Traceback" not in captured.err and captured.err == "", captured.err
 
 
 def test_opening_a_long_bake_reads_a_handful_of_frames_not_all(tmp_path, monkeypatch):

@@ -148,6 +148,14 @@ class _Server(ThreadingHTTPServer):
             self._connections.add(request)
         super().process_request(request, client_address)
 
+    def handle_error(self, request, client_address) -> None:
+        """A connection the page dropped while a handler waited for its next request (a reload, a closed tab,
+        the renderer's browser quitting) is no error; anything else is said in one line, not a traceback."""
+        error = sys.exc_info()[1]
+        if isinstance(error, ConnectionError):
+            return
+        print(f"ressort view: connection from {client_address[0]} failed: {error!r}", file=sys.stderr)
+
     def shutdown_request(self, request) -> None:
         with self._connections_lock:
             self._connections.discard(request)
