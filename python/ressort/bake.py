@@ -14,6 +14,14 @@ BAKE_FORMAT_VERSION = 2
 """Version 2 adds particle systems (per-frame rows and attributes); a bake without them is written as version 1."""
 
 
+def require_folder(path: Path) -> None:
+    """A BakeError unless ``path`` is a folder, saying what it is instead."""
+    if not path.exists():
+        raise BakeError(f"{path}: not a bake directory (no such folder)")
+    if not path.is_dir():
+        raise BakeError(f"{path}: not a bake directory (it is a file; a bake is a folder with manifest.json)")
+
+
 def read_json(path: Path, missing: str):
     """The JSON value in ``path``; a BakeError naming the file when it cannot be read or parsed (``missing``
     when it does not exist)."""
@@ -39,10 +47,7 @@ class Bake:
         self.verify_reads = verify
         self._cache: dict[str, tuple[int, np.ndarray]] = {}  # key → (frame, rows) of the last frame read
         manifest_path = self.path / "manifest.json"
-        if not self.path.exists():
-            raise BakeError(f"{self.path}: not a bake directory (no such folder)")
-        if not self.path.is_dir():
-            raise BakeError(f"{self.path}: not a bake directory (it is a file; a bake is a folder with manifest.json)")
+        require_folder(self.path)
         self.manifest = read_json(manifest_path, f"{self.path}: not a bake directory (no manifest.json)")
         if not isinstance(self.manifest, dict) or self.manifest.get("format") != "ressort-bake":
             raise BakeError(f'{manifest_path}: not a ressort bake manifest (no "format": "ressort-bake")')

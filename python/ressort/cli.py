@@ -282,6 +282,17 @@ def main(argv: list[str] | None = None) -> int:
     except ressort.RessortError as error:
         print(f"ressort: error: {error}", file=sys.stderr)
         return 1
+    except OSError as error:
+        # A path the command cannot read or write (a file where a folder is asked for, no permission, a full
+        # disk): named, with the system's reason.
+        where = f"{error.filename}: " if error.filename else ""
+        hint = (
+            " (a file stands where a folder is needed)"
+            if isinstance(error, FileExistsError | NotADirectoryError)
+            else ""
+        )
+        print(f"ressort: error: {where}{error.strerror or error}{hint}", file=sys.stderr)
+        return 1
     except KeyboardInterrupt:
         print("ressort: interrupted", file=sys.stderr)
         return 130

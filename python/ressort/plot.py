@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ressort.bake import read_json
+from ressort.bake import read_json, require_folder
 from ressort.errors import BakeError, ExportError
 
 # report.json frame keys → series names (a key missing from a frame, or null, reads as NaN)
@@ -38,8 +38,7 @@ class PlotResult:
 def load_report(bake: Path) -> dict:
     """``bake/report.json`` as a dict; a BakeError that names the file when it is missing or malformed."""
     path = Path(bake) / "report.json"
-    if not Path(bake).is_dir():
-        raise BakeError(f"{bake}: not a bake directory (no such folder)")
+    require_folder(Path(bake))
     report = read_json(path, f"{path}: no report (ressort run writes it when a bake ends; run or resume the bake)")
     frames = report.get("frames") if isinstance(report, dict) else None
     if not isinstance(frames, list) or not frames:

@@ -446,3 +446,13 @@ def test_bench_output_may_be_a_folder_and_a_path_that_cannot_be_written_is_refus
     assert refused.returncode == 1
     assert f"--output {blocker / 'figures.json'}: cannot make the folder {blocker}" in refused.stderr
     assert "rk45-chain (" not in refused.stdout, "refused before running"
+
+
+@pytest.mark.parametrize("command", [["study", "integrators", "-o"], ["demo", "-o"]])
+def test_an_output_under_a_file_ends_in_one_line_naming_the_path(tmp_path, command):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    result = run_cli(*command, blocker / "out", timeout=60)
+    assert result.returncode == 1
+    assert result.stderr.startswith("ressort: error: ") and "a file stands where a folder is needed" in result.stderr
+    assert str(blocker) in result.stderr and result.stderr.count("\n") == 1
