@@ -2,6 +2,8 @@
 //!
 //! `World` (scene files, many objects, colliders, frames) builds on this; scripts use it directly.
 
+use std::sync::Arc;
+
 use crate::error::StepError;
 use crate::integrate::{
     build_integrator, Contact, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
@@ -79,7 +81,7 @@ pub struct Simulation {
     adaptive: bool,
     /// Threads for systems large enough to run kernels in parallel; small systems step on the caller's
     /// thread (a hand-off to a pool costs microseconds per step). Results are identical either way.
-    pool: Option<rayon::ThreadPool>,
+    pool: Option<Arc<rayon::ThreadPool>>,
 }
 
 /// Systems with fewer points step on the caller's thread: every parallel kernel has a threshold above
@@ -111,7 +113,7 @@ impl Simulation {
         let integrator = build_integrator(kind, options)?;
         let pool = if system.particle_count() >= POOL_MIN_PARTICLES {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
-            Some(pool.map_err(|e| SimulationError::Threads(e.to_string()))?)
+            Some(Arc::new(pool.map_err(|e| SimulationError::Threads(e.to_string()))?))
         } else {
             None
         };
@@ -312,8 +314,13 @@ impl Simulation {
     ) {
         let Self { system, state, pool, integrator, .. } = self;
         let Some(dynamics) = system.as_particles_mut() else { return };
-        change(state, dynamics, pool.as_ref());
+        change(state, dynamics, pool.as_deref());
         integrator.state_changed();
+    }
+
+    /// The simulation's threads, when it has some (to run a caller's loop of steps on them).
+    pub fn thread_pool(&self) -> Option<Arc<rayon::ThreadPool>> {
+        self.pool.clone()
     }
 
     /// Wakes one of the simulation's threads ahead of a parallel kernel, so it is running by the time the
@@ -330,7 +337,7 @@ impl Simulation {
     pub fn use_threads_for(&mut self, particles: usize, threads: usize) -> Result<(), SimulationError> {
         if particles >= POOL_MIN_PARTICLES && self.pool.is_none() {
             let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build();
-            self.pool = Some(pool.map_err(|e| SimulationError::Threads(e.to_string()))?);
+            self.pool = Some(Arc::new(pool.map_err(|e| SimulationError::Threads(e.to_string()))?));
         }
         Ok(())
     }

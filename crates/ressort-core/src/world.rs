@@ -314,15 +314,28 @@ impl World {
     /// Advances one frame (see the module documentation for the phases).
     pub fn step_frame(&mut self) -> Result<FrameReport, WorldStepError> {
         let frame = self.frame + 1;
-        let substeps = self.settings.substeps;
-        let h = 1.0 / (self.settings.fps * substeps as Real);
-        let mut steps = StepReport::default();
         // Each frame starts afresh from its state, so a run resumed at a frame boundary continues exactly
         // like an uninterrupted one.
         self.simulation.invalidate_derived();
         for system in &mut self.particle_systems {
             system.invalidate_derived();
         }
+        // The whole frame runs on the simulation's threads, when it has some: each substep's kernels then
+        // start on threads that are already running, where handing every substep over to the pool (and
+        // waiting to be handed back) would wake a sleeping thread twice per substep.
+        let steps = match self.simulation.thread_pool() {
+            Some(pool) => pool.install(|| self.substeps(frame)),
+            None => self.substeps(frame),
+        }?;
+        self.frame = frame;
+        Ok(self.report(steps))
+    }
+
+    /// The substeps of frame `frame`.
+    fn substeps(&mut self, frame: usize) -> Result<StepReport, WorldStepError> {
+        let substeps = self.settings.substeps;
+        let h = 1.0 / (self.settings.fps * substeps as Real);
+        let mut steps = StepReport::default();
         for substep in 0..substeps {
             let start = ((self.frame * substeps + substep) as Real) / (self.settings.fps * substeps as Real);
             let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
@@ -381,8 +394,7 @@ impl World {
                 system.retire(target);
             }
         }
-        self.frame = frame;
-        Ok(self.report(steps))
+        Ok(steps)
     }
 
     /// The points lying on a collider (within `CONTACT_GAP` of their thickness), with its normal there.
