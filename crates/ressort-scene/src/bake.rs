@@ -12,8 +12,10 @@
 //!
 //! Every file is written atomically (temporary file, fsync, rename, fsync of the folder), in the order
 //! frame → checkpoint → manifest, so after a crash at any moment the manifest lists only frames that are
-//! complete and there is a checkpoint for the last of them. The manifest holds no time stamps: a bake
-//! resumed after an interruption ends byte-identical to an uninterrupted one.
+//! complete and there is a checkpoint for the last of them. A frame's files are written on a thread of
+//! their own while the next frame is computed (`file_queue.rs`), in that same order; finishing waits
+//! for them. The manifest holds no time stamps: a bake resumed after an interruption ends byte-identical to
+//! an uninterrupted one.
 
 use std::fs;
 use std::io::Write;
@@ -28,6 +30,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::build::{build_world, run_settings, Overrides, RunSettings};
 use crate::error::SceneError;
+use crate::file_queue::{Batch, FileQueue};
 use crate::parse::{load_scene_file, sha256_hex, ValidScene};
 
 /// Version of the bake directory layout this build writes and reads.
@@ -305,6 +308,8 @@ pub struct Baker {
     manifest: Manifest,
     world: World,
     last_report: FrameReport,
+    /// Frames' files on their way to the disk, in order.
+    queue: FileQueue,
 }
 
 fn frame_name(index: usize, what: &str) -> String {
@@ -587,7 +592,7 @@ impl Baker {
             frames: Vec::new(),
         };
         let last_report = world.report(StepReport::default());
-        let mut baker = Self { dir: dir.to_path_buf(), manifest, world, last_report };
+        let mut baker = Self { dir: dir.to_path_buf(), manifest, world, last_report, queue: FileQueue::default() };
         baker.write_current_frame()?;
         if baker.is_complete() {
             baker.finish("complete", None)?;
@@ -656,7 +661,7 @@ impl Baker {
         manifest.status = "running".into();
         manifest.failure = None;
         let last_report = world.report(StepReport::default());
-        Ok(Self { dir: dir.to_path_buf(), manifest, world, last_report })
+        Ok(Self { dir: dir.to_path_buf(), manifest, world, last_report, queue: FileQueue::default() })
     }
 
     /// The world being baked.
@@ -697,20 +702,26 @@ impl Baker {
         }
     }
 
-    /// Records the final status ("complete", "interrupted", "failed").
+    /// Records the final status ("complete", "interrupted", "failed"), once every frame queued is on the disk.
     pub fn finish(&mut self, status: &str, failure: Option<String>) -> Result<(), BakeError> {
+        self.queue.flush()?;
         self.manifest.status = status.into();
         self.manifest.failure = failure;
         self.write_manifest()
     }
 
-    fn write_manifest(&self) -> Result<(), BakeError> {
-        let json = serde_json::to_vec_pretty(&self.manifest).expect("the manifest serialises");
-        write_atomic(&self.dir.join("manifest.json"), &json)
+    fn manifest_bytes(&self) -> Vec<u8> {
+        serde_json::to_vec_pretty(&self.manifest).expect("the manifest serialises")
     }
 
-    /// Frame file(s), then the checkpoint, then the manifest (see the module documentation).
+    fn write_manifest(&self) -> Result<(), BakeError> {
+        write_atomic(&self.dir.join("manifest.json"), &self.manifest_bytes())
+    }
+
+    /// Frame file(s), then the checkpoint, then the manifest (see the module documentation), queued to be
+    /// written while the next frames are computed ([`FileQueue`]).
     fn write_current_frame(&mut self) -> Result<(), BakeError> {
+        let mut batch = Batch::default();
         let index = self.world.frame();
         let state = self.world.state();
         let systems = self.world.particle_systems();
@@ -723,12 +734,13 @@ impl Baker {
         };
         let positions = frame_name(index, "pos");
         let bytes = rows(|s| &s.particle_x);
-        write_atomic(&self.dir.join(&positions), &bytes)?;
+        let positions_sha256 = sha256_hex(&bytes);
+        batch.writes.push((self.dir.join(&positions), bytes));
         let mut entry = FrameEntry {
             index,
             time: state.time,
             positions,
-            positions_sha256: sha256_hex(&bytes),
+            positions_sha256,
             velocities: None,
             velocities_sha256: None,
             point_count: None,
@@ -738,9 +750,9 @@ impl Baker {
         if self.manifest.settings.velocities {
             let name = frame_name(index, "vel");
             let bytes = rows(|s| &s.particle_v);
-            write_atomic(&self.dir.join(&name), &bytes)?;
-            entry.velocities = Some(name);
             entry.velocities_sha256 = Some(sha256_hex(&bytes));
+            batch.writes.push((self.dir.join(&name), bytes));
+            entry.velocities = Some(name);
         }
         if !systems.is_empty() {
             let mut first = state.particle_count();
@@ -764,22 +776,21 @@ impl Baker {
             ];
             for (key, extension, dtype, bytes) in files {
                 let file = format!("frames/{index:06}.{key}.{extension}");
-                write_atomic(&self.dir.join(&file), &bytes)?;
-                let attribute = AttributeFile { file, dtype: dtype.into(), sha256: sha256_hex(&bytes) };
-                entry.attributes.insert(key.into(), attribute);
+                let sha256 = sha256_hex(&bytes);
+                batch.writes.push((self.dir.join(&file), bytes));
+                entry.attributes.insert(key.into(), AttributeFile { file, dtype: dtype.into(), sha256 });
             }
         }
         let checkpoint = self.world.checkpoint();
-        let frame = checkpoint.frame;
-        write_atomic(&self.dir.join(checkpoint_name(frame)), &encode_checkpoint(&checkpoint))?;
+        batch.writes.push((self.dir.join(checkpoint_name(checkpoint.frame)), encode_checkpoint(&checkpoint)));
         self.manifest.frames.truncate(index);
         self.manifest.frames.push(entry);
         self.manifest.frames_complete = self.manifest.frames.len();
-        self.write_manifest()?;
+        batch.writes.push((self.dir.join("manifest.json"), self.manifest_bytes()));
         if index >= 2 {
-            let _ = fs::remove_file(self.dir.join(checkpoint_name(index - 2)));
+            batch.removals.push(self.dir.join(checkpoint_name(index - 2)));
         }
-        Ok(())
+        self.queue.push(batch)
     }
 }
 

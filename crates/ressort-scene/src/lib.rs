@@ -14,6 +14,7 @@ mod build_particles;
 pub mod cloth_mesh;
 mod desc;
 mod error;
+mod file_queue;
 pub mod grid;
 mod json_locate;
 pub mod obj;
