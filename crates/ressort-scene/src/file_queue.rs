@@ -14,7 +14,7 @@ use std::thread::JoinHandle;
 use crate::bake::{write_atomic, BakeError};
 
 /// Batches that may wait behind the one being written.
-const QUEUED_BATCHES: usize = 4;
+const QUEUED_BATCHES: usize = 2;
 
 /// Files to write in order, then files to remove (whose removal may fail: they are leftovers).
 #[derive(Default)]
