@@ -29,3 +29,24 @@ def test_different_initial_state_changes_the_hash(make_chain):
     b.step()
     assert a.state_hash() != b.state_hash()
     assert not np.array_equal(a.positions(), b.positions())
+
+
+def test_a_world_of_cloth_and_particles_is_identical_on_one_two_and_three_threads():
+    # A frame runs on the cloth's thread pool in one hand-over, and inside it the fountain's fused step
+    # is swept by that thread and the fountain's own pool: the results still do not depend on either.
+    import ressort
+    from ressort.bench_cloth import cloth_hang_scene
+    from ressort.bench_particles import fountain_scene
+
+    scene = fountain_scene()
+    scene["settings"] |= {"duration": 0.6, "substeps": 110}  # stable for the 40×40 cloth's stiffest springs
+    scene["cloth"] = cloth_hang_scene(40, "symplectic_euler", 110)["cloth"]
+    results = []
+    for threads in (1, 2, 3):
+        world = ressort.World.from_dict(scene, threads=threads)
+        for _ in range(world.frame_count):
+            world.step_frame()
+        particles = world.positions("fountain")
+        assert len(particles) > 8192, "the fountain's fused step ran on several threads"
+        results.append((world.positions("sheet").tobytes(), particles.tobytes()))
+    assert results[0] == results[1] == results[2]
