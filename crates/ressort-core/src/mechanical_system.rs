@@ -39,8 +39,6 @@ impl std::error::Error for MechanicalSystemError {}
 /// under every integrator, and implicit Euler removes them from the linear solve by filtering.
 pub struct MechanicalSystem {
     particle_mass: Vec<Real>,
-    /// `1/m`, and 0 for a pinned point (which then never accelerates).
-    particle_inv_mass: Vec<Real>,
     particle_pinned: Vec<bool>,
     models: Vec<Box<dyn ForceModel>>,
     pattern: Arc<BlockPattern>,
@@ -72,23 +70,14 @@ impl MechanicalSystem {
         for model in &mut models {
             model.bind(&pattern);
         }
-        let particle_inv_mass: Vec<Real> =
-            particle_mass.iter().zip(&particle_pinned).map(|(m, pinned)| if *pinned { 0.0 } else { 1.0 / m }).collect();
+        // A pinned point has inverse mass 0: it never accelerates.
+        let inv_mass = |(m, &pinned): (&Real, &bool)| [if pinned { 0.0 } else { 1.0 / m }; 3];
+        let coordinate_inv_mass = particle_mass.iter().zip(&particle_pinned).flat_map(inv_mass).collect();
         let uniform: DVec3 = models.iter().filter_map(|m| m.uniform_acceleration()).sum();
-        let coordinate_inv_mass = particle_inv_mass.iter().flat_map(|&w| [w; 3]).collect();
         let coordinate_acceleration =
             particle_pinned.iter().flat_map(|&pinned| if pinned { [0.0; 3] } else { uniform.to_array() }).collect();
         let pins = (0..n).filter(|&i| particle_pinned[i]).collect();
-        Ok(Self {
-            particle_mass,
-            particle_inv_mass,
-            particle_pinned,
-            models,
-            pattern,
-            coordinate_inv_mass,
-            coordinate_acceleration,
-            pins,
-        })
+        Ok(Self { particle_mass, particle_pinned, models, pattern, coordinate_inv_mass, coordinate_acceleration, pins })
     }
 
     /// Whether point `i` is pinned.
@@ -169,7 +158,7 @@ impl System for MechanicalSystem {
     /// `ẋ = v`, `v̇ = f/m + a` with `f` the forces of the models that are not a uniform acceleration `a`;
     /// a pinned point has neither (inverse mass 0, `a` 0, position rate 0).
     fn eval(&self, state: &State, rate: &mut StateDot) {
-        let n = self.particle_inv_mass.len();
+        let n = self.particle_mass.len();
         self.sum_forces(state, &mut rate.particle_dv[..n], |m| m.uniform_acceleration().is_none());
         let dv = flat_mut(&mut rate.particle_dv[..n]);
         let (inv_mass, acceleration) =
