@@ -111,6 +111,18 @@ def write_json_scene(path: Path, scene: dict) -> Path:
     return path
 
 
+def write_rock_scene(path: Path, duration: float) -> Path:
+    """A dot above the scene folder's rock mesh as a collider, halved and raised 0.3 m."""
+    rock = SCENES_DIR / "meshes" / "rock.obj"
+    path.write_text(
+        f"format = 1\n[settings]\nduration = {duration}\n"
+        '[[particles]]\nname = "dot"\npositions = [[0.0, 2.0, 0.0]]\nmass = 1.0\n'
+        f'[[collider]]\nname = "rock"\nshape = {{ mesh = {{ file = "{rock}", '
+        "scale = 0.5, translate = [0.0, 0.3, 0.0] } }\n"
+    )
+    return path
+
+
 def bake_files(out: Path) -> dict[str, bytes]:
     """Every file of a bake but report.json (whose wall time differs between runs), by relative path."""
     return {

@@ -868,15 +868,9 @@ def test_an_interrupted_bake_exports_its_complete_frames_with_a_warning(damaged,
 
 
 def test_a_mesh_collider_is_exported_as_its_own_triangles(tmp_path):
-    from conftest import SCENES_DIR
+    from conftest import write_rock_scene
 
-    scene = tmp_path / "rock.toml"
-    scene.write_text(
-        "format = 1\n[settings]\nduration = 0.05\n"
-        '[[particles]]\nname = "dot"\npositions = [[0.0, 2.0, 0.0]]\nmass = 1.0\n'
-        f'[[collider]]\nname = "rock"\nshape = {{ mesh = {{ file = "{SCENES_DIR / "meshes" / "rock.obj"}", '
-        "scale = 0.5, translate = [0.0, 0.3, 0.0] } }\n"
-    )
+    scene = write_rock_scene(tmp_path / "rock.toml", duration=0.05)
     out = tmp_path / "bake"
     assert run_cli("run", scene, "-o", out, "--quiet").returncode == 0
     entry = ressort.open_bake(out).colliders[0]

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SCENES_DIR, run_cli
+from conftest import SCENES_DIR, run_cli, write_rock_scene
 from synthetic_bakes import grid_cloth, particle_cloud, write_bake
 
 import ressort
@@ -524,13 +524,7 @@ def test_an_engine_bake_of_emitters_and_shaped_colliders_is_drawn(open_page, tmp
     without = open_page(solids, "?ui=0&play=0&grid=0&colliders=0").pixels()
     changed = np.abs(with_colliders - without).sum(axis=2) > 30
     assert changed.mean() > 0.01, "the ball, the crate and the pole are not drawn"
-    rock = tmp_path / "rock.toml"
-    rock.write_text(
-        "format = 1\n[settings]\nduration = 0.1\n"
-        '[[particles]]\nname = "dot"\npositions = [[0.0, 2.0, 0.0]]\nmass = 1.0\n'
-        f'[[collider]]\nname = "rock"\nshape = {{ mesh = {{ file = "{SCENES_DIR / "meshes" / "rock.obj"}", '
-        "scale = 0.5, translate = [0.0, 0.3, 0.0] } }\n"
-    )
+    rock = write_rock_scene(tmp_path / "rock.toml", duration=0.1)
     rock_bake = tmp_path / "rock"
     assert run_cli("run", rock, "-o", rock_bake, "--quiet").returncode == 0
     assert ressort.open_bake(rock_bake).colliders[0]["kind"] == "mesh"
