@@ -7,7 +7,7 @@ export PYO3_PYTHON := $(abspath $(PY))
 export VIRTUAL_ENV := $(abspath $(VENV))
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: demo test lint rust-test python-test build bench study clean viewer chromium
+.PHONY: demo test lint rust-test python-test build bench study clean viewer chromium golden
 
 $(STAMP): requirements-dev.txt
 	python3 -m venv $(VENV)
@@ -65,3 +65,7 @@ bench: build
 
 clean:
 	rm -rf target $(VENV) out
+
+## golden: re-mint the frame-hash table of every scene under every integrator (a deliberate change of results)
+golden:
+	RESSORT_GOLDEN=update cargo test --release -p ressort-scene --test golden
