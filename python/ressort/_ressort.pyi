@@ -9,6 +9,10 @@ import numpy.typing as npt
 
 __version__: str
 INTEGRATORS: list[str]
+MAX_FRAMES: int
+
+def integrator_order(name: str, base: str = "explicit_euler") -> int: ...
+def step_doubling_e_min(e_max: float, base: str) -> float: ...
 
 ArrayLike = npt.ArrayLike
 

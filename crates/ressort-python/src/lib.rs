@@ -15,13 +15,39 @@ use pyo3::prelude::*;
 fn _ressort(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("INTEGRATORS", ressort_core::IntegratorKind::ALL.map(|k| k.name()).to_vec())?;
+    m.add("MAX_FRAMES", ressort_scene::MAX_FRAMES)?;
     m.add_class::<spring_network::SpringNetwork>()?;
     m.add_class::<linear_system::LinearSystem>()?;
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<world::World>()?;
     m.add_class::<world::BakeWriter>()?;
+    m.add_function(pyo3::wrap_pyfunction!(integrator_order, m)?)?;
+    m.add_function(pyo3::wrap_pyfunction!(step_doubling_e_min, m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(world::check_scene, m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(world::scene_stability, m)?)?;
     m.add_function(pyo3::wrap_pyfunction!(world::scene_expect, m)?)?;
     Ok(())
+}
+
+fn integrator_kind(name: &str) -> PyResult<ressort_core::IntegratorKind> {
+    ressort_core::IntegratorKind::from_name(name)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("{}: {}", e.option, e.message)))
+}
+
+/// The order of accuracy the engine's integrator `name` promises (step doubling: its base scheme's).
+#[pyfunction]
+#[pyo3(signature = (name, base = "explicit_euler"))]
+fn integrator_order(name: &str, base: &str) -> PyResult<u32> {
+    let options = ressort_core::IntegratorOptions { base: integrator_kind(base)?, ..Default::default() };
+    let integrator = ressort_core::build_integrator(integrator_kind(name)?, &options)
+        .map_err(|e| pyo3::exceptions::PyValueError::new_err(format!("{}: {}", e.option, e.message)))?;
+    Ok(integrator.order())
+}
+
+/// Step doubling's default E_min for a tolerance `e_max` around the scheme `base`.
+#[pyfunction]
+fn step_doubling_e_min(e_max: f64, base: &str) -> PyResult<f64> {
+    let order = integrator_order(base, "explicit_euler")?;
+    let options = ressort_core::IntegratorOptions { e_max, ..Default::default() };
+    Ok(options.e_min_for(order))
 }

@@ -22,7 +22,7 @@ mod parse;
 mod spans;
 mod validate;
 
-pub use build::{build_world, run_settings, Overrides, RunSettings};
+pub use build::{build_world, run_settings, Overrides, RunSettings, MAX_FRAMES};
 pub use desc::*;
 pub use error::{SceneError, SceneIssue};
 pub use parse::{load_scene_file, load_scene_str, SceneFormat, ValidScene};
