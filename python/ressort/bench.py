@@ -1,8 +1,14 @@
-"""Whole-scene benchmarks against reference implementations, run in the same process.
+"""Whole-scene benchmarks against reference implementations, run in the same process, and the writing of
+every benchmark's figures (``results_path``, ``write_results``).
 
 ``ressort bench rk45-chain``: Dormand–Prince on a hanging chain of 100 point masses against SciPy's
 ``solve_ivp(method="RK45")`` on the same equations, tolerances and state layout. Both solutions are
 compared with a tight DOP853 reference, so the speed-up is quoted at equal accuracy.
+
+``ressort bench bake-cost``: the cost of writing frames, the same 10,000-point net stepped in memory and
+baked to disk.
+
+Which benchmarks ``ressort bench`` runs is :data:`ressort.bench_registry.BENCHMARKS`.
 """
 
 from __future__ import annotations
@@ -200,31 +206,34 @@ def bench_bake_cost(repeats: int = 3, n: int = 100, frames: int = 60) -> BakeCos
     )
 
 
-def main(name: str, out: Path | None, repeats: int) -> int:
-    if name == "rk45-chain":
-        result = bench_rk45_chain(repeats)
-        print(
-            f"rk45-chain (100 masses, 600 unknowns, t in [0, 2] s, rtol {RTOL:g}, atol {ATOL:g})\n"
-            f"  ressort rk45      median {result.ressort_median_s * 1e3:9.3f} ms   nfev {result.ressort_nfev:6d}   "
-            f"max error {result.ressort_max_error_m:.2e} m\n"
-            f"  scipy solve_ivp   median {result.scipy_median_s * 1e3:9.3f} ms   nfev {result.scipy_nfev:6d}   "
-            f"max error {result.scipy_max_error_m:.2e} m\n"
-            f"  speed-up {result.speedup:.1f}x   ({result.machine})"
-        )
-    elif name == "bake-cost":
-        result = bench_bake_cost(repeats)
-        print(
-            f"bake-cost ({result.points} points, {result.springs} springs, {result.frames} frames, "
-            f"{result.integrator} × {result.substeps} substeps)\n"
-            f"  stepping only     median {result.step_only_median_s:.3f} s\n"
-            f"  stepping+writing  median {result.bake_median_s:.3f} s   writing = {100 * result.writing_fraction:.1f}% "
-            f"of the run\n"
-            f"  startup of `ressort run` on a one-particle scene: median {result.startup_median_s * 1e3:.0f} ms   "
-            f"({result.machine})"
-        )
-    else:
-        raise ressort.ParameterError(f"unknown benchmark {name!r}; valid: {', '.join(BENCHMARKS)}")
-    write_results(out, {"benchmark": name, **asdict(result)})
+def main_rk45_chain(out: Path | None, repeats: int) -> int:
+    """``ressort bench rk45-chain``: prints the figures and writes them to ``out`` (when given)."""
+    result = bench_rk45_chain(repeats)
+    print(
+        f"rk45-chain (100 masses, 600 unknowns, t in [0, 2] s, rtol {RTOL:g}, atol {ATOL:g})\n"
+        f"  ressort rk45      median {result.ressort_median_s * 1e3:9.3f} ms   nfev {result.ressort_nfev:6d}   "
+        f"max error {result.ressort_max_error_m:.2e} m\n"
+        f"  scipy solve_ivp   median {result.scipy_median_s * 1e3:9.3f} ms   nfev {result.scipy_nfev:6d}   "
+        f"max error {result.scipy_max_error_m:.2e} m\n"
+        f"  speed-up {result.speedup:.1f}x   ({result.machine})"
+    )
+    write_results(out, {"benchmark": "rk45-chain", **asdict(result)})
+    return 0
+
+
+def main_bake_cost(out: Path | None, repeats: int) -> int:
+    """``ressort bench bake-cost``: prints the figures and writes them to ``out`` (when given)."""
+    result = bench_bake_cost(repeats)
+    print(
+        f"bake-cost ({result.points} points, {result.springs} springs, {result.frames} frames, "
+        f"{result.integrator} × {result.substeps} substeps)\n"
+        f"  stepping only     median {result.step_only_median_s:.3f} s\n"
+        f"  stepping+writing  median {result.bake_median_s:.3f} s   writing = {100 * result.writing_fraction:.1f}% "
+        f"of the run\n"
+        f"  startup of `ressort run` on a one-particle scene: median {result.startup_median_s * 1e3:.0f} ms   "
+        f"({result.machine})"
+    )
+    write_results(out, {"benchmark": "bake-cost", **asdict(result)})
     return 0
 
 
@@ -256,6 +265,3 @@ def write_results(out: Path | None, figures: dict) -> None:
     except OSError as error:
         raise ressort.ParameterError(f"--output {out}: cannot write the figures ({error.strerror})") from None
     print(f"  written to {out}")
-
-
-BENCHMARKS = ("rk45-chain", "bake-cost")

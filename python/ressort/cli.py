@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 import ressort
+from ressort import _ressort, bench_registry
 
 
 def _study(args: argparse.Namespace) -> int:
@@ -25,29 +26,7 @@ def _study(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from ressort.bench import results_path
-
-    # A path that cannot be written is refused now, not after minutes of runs.
-    out = results_path(Path(args.output), args.name) if args.output else None
-    if args.name == "cloth-hang":
-        from ressort import bench_cloth
-
-        return bench_cloth.main(out, args.repeat)
-    if args.name == "particles-fountain":
-        from ressort import bench_particles
-
-        return bench_particles.main(out, args.repeat)
-    if args.name == "viewer-cloth":
-        from ressort import bench_viewer
-
-        return bench_viewer.main(out, args.repeat)
-    if args.name == "export-usd":
-        from ressort import bench_export
-
-        return bench_export.main(out, args.repeat)
-    from ressort import bench
-
-    return bench.main(args.name, out, args.repeat)
+    return bench_registry.run(args.name, Path(args.output) if args.output else None, args.repeat)
 
 
 def _check(args: argparse.Namespace) -> int:
@@ -165,9 +144,8 @@ def _bounded_int(low: int, high: int, meaning: str):
     return parse
 
 
-MAX_FRAMES = 100_000_000
 _substeps = _bounded_int(1, 1_000_000, "substeps per frame")
-_frames = _bounded_int(0, MAX_FRAMES, "frames after the initial one")
+_frames = _bounded_int(0, _ressort.MAX_FRAMES, "frames after the initial one")
 _threads = _bounded_int(0, 1024, "worker threads, 0 = all cores")
 
 
@@ -256,12 +234,13 @@ def build_parser() -> argparse.ArgumentParser:
     plot.add_argument("--quiet", action="store_true", help="print nothing")
     plot.set_defaults(run=_plot)
 
-    bench = commands.add_parser("bench", help="run a whole-scene benchmark against its reference implementation")
-    bench.add_argument(
-        "name",
-        choices=["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "viewer-cloth"],
-        help="which benchmark",
+    bench = commands.add_parser(
+        "bench",
+        help="run a whole-scene benchmark against its reference implementation",
+        epilog="benchmarks:\n" + bench_registry.help_text(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    bench.add_argument("name", choices=list(bench_registry.BENCHMARKS), help="which benchmark")
     bench.add_argument(
         "-o",
         "--output",

@@ -448,6 +448,21 @@ def test_bench_output_may_be_a_folder_and_a_path_that_cannot_be_written_is_refus
     assert "rk45-chain (" not in refused.stdout, "refused before running"
 
 
+def test_bench_offers_every_registered_benchmark_with_its_description_and_runner():
+    from ressort.bench_registry import BENCHMARKS
+
+    names = ["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "viewer-cloth"]
+    assert list(BENCHMARKS) == names
+    shown = run_cli("bench", "--help", timeout=20)
+    assert shown.returncode == 0
+    for name, benchmark in BENCHMARKS.items():
+        assert f"  {name}  " in shown.stdout and benchmark.description in shown.stdout, name
+        assert callable(benchmark.runner()), name
+    refused = run_cli("bench", "no-such-benchmark", timeout=20)
+    assert refused.returncode == 2 and "invalid choice: 'no-such-benchmark'" in refused.stderr
+    assert all(repr(name) in refused.stderr for name in names)
+
+
 @pytest.mark.parametrize("command", [["study", "integrators", "-o"], ["demo", "-o"]])
 def test_an_output_under_a_file_ends_in_one_line_naming_the_path(tmp_path, command):
     blocker = tmp_path / "a-file"

@@ -8,6 +8,7 @@ import pathlib
 
 import pytest
 
+from ressort import _ressort
 from ressort.study import run
 from ressort.study.integrators import analytic_threshold
 
@@ -73,6 +74,7 @@ def test_convergence_orders(study):
     for name, order in EXPECTED_SLOPES.items():
         assert abs(slopes[name] - order) <= 0.25, f"{name}: slope {slopes[name]:.3f}, expected {order}"
     for name, scheme in result["convergence"]["schemes"].items():
+        assert scheme["expected_order"] == EXPECTED_SLOPES[name] == _ressort.integrator_order(name), name
         errors = scheme["error"]
         assert all(b < a for a, b in itertools.pairwise(errors)), f"{name}: error not decreasing"
         assert scheme["final_error"] == errors[-1] > 0.0
@@ -132,3 +134,4 @@ def test_step_doubling(study):
     assert sd["accepted"] == sd["stats_steps_accepted"] and sd["rejected"] == sd["stats_steps_rejected"]
     assert 0.0 < sd["dt_min"] < sd["dt_max"]
     assert sd["dt_max"] / sd["dt_min"] >= 16  # the step spans several halvings/doublings
+    assert sd["e_min"] == _ressort.step_doubling_e_min(sd["e_max"], sd["base"])  # the engine's own rule

@@ -57,13 +57,13 @@ fn bench(c: &mut Criterion) {
     // The chain's first-order rate alone (spring forces, mass scaling, position rate), at a bent state.
     c.bench_function("rk45_chain_100_one_evaluation", |b| {
         let (system, mut state) = chain(100);
-        for (i, x) in state.particle_x.iter_mut().enumerate() {
+        for (i, x) in state.points.x.iter_mut().enumerate() {
             x.y = -0.002 * (i * i) as f64;
         }
         let mut rate = ressort_core::StateDot::zeros(100);
         b.iter(|| {
             ressort_core::System::eval(&system, &state, &mut rate);
-            rate.particle_dv[50]
+            rate.points.dv[50]
         })
     });
     // One step from the initial state of a 64×64 grid (the set-up, not timed, builds a fresh simulation).

@@ -18,5 +18,5 @@ fn main() {
     let state = State::new(x, vec![DVec3::ZERO; n]);
     let mut sim = Simulation::new(Box::new(system), state, IntegratorKind::Rk45, &options, 2.0, 1).expect("valid");
     sim.advance_to(2.0).expect("stable");
-    println!("nfev {} last point {:?}", sim.stats().function_evaluations, sim.state().particle_x[n - 1]);
+    println!("nfev {} last point {:?}", sim.stats().function_evaluations, sim.state().points.x[n - 1]);
 }

@@ -62,9 +62,26 @@ pub trait ForceModel: Send + Sync {
         None
     }
 
-    /// The model as springs, for solvers that treat springs as constraints to project on (projective
-    /// dynamics); `None` for every other model, whose forces such solvers take as external.
-    fn as_springs(&self) -> Option<&crate::model::Springs> {
+    /// Dissipation potential ψ(x, v) [W] of the model's velocity-dependent force, `f_v = −∂ψ/∂v` (Rayleigh's
+    /// function; 0 for a conservative model). The Newton solve of implicit Euler adds `Δt ψ` to its merit.
+    fn dissipation(&self, _ctx: &ForceContext, _state: &State) -> Real {
+        0.0
+    }
+
+    /// The model's springs between two points, for solvers that project onto them (projective dynamics);
+    /// `None` for every other model, whose forces such solvers take as external.
+    fn distance_terms(&self) -> Option<DistanceTerms<'_>> {
         None
     }
+}
+
+/// Springs `½ k (|x_j − x_i| − L)²` as a solver that projects onto rest lengths sees them.
+#[derive(Clone, Copy, Debug)]
+pub struct DistanceTerms<'a> {
+    /// The two points of each term.
+    pub ends: &'a [[usize; 2]],
+    /// Stiffness of each term [N/m].
+    pub stiffness: &'a [Real],
+    /// Rest length of each term [m].
+    pub rest_lengths: &'a [Real],
 }

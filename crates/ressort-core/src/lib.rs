@@ -28,7 +28,7 @@ mod system;
 mod world;
 
 pub use error::StepError;
-pub use force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
+pub use force_model::{DistanceTerms, ForceContext, ForceJacobian, ForceModel, JacobianMode};
 pub use integrate::{
     build_integrator, Contact, ImplicitMethod, Integrator, IntegratorKind, IntegratorOptions, LinearSolverKind,
     StepLogEntry, StepReport, DEFAULT_CHEBYSHEV_RHO,
@@ -39,8 +39,8 @@ pub use math::Real;
 pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};
 pub use simulation::{Simulation, SimulationCheckpoint, SimulationError};
 pub use stability::StabilityAdvice;
-pub use state::{flat, NonFiniteAt, State, StateDot};
-pub use system::{Energy, System};
+pub use state::{flat, Block, NonFiniteAt, PointRates, Points, State, StateDot};
+pub use system::{Energy, IndependentPoints, Linear, Mechanical, System};
 pub use world::{
     AnimatedPin, ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldCheckpoint, WorldObject,
     WorldStepError,

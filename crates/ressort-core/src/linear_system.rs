@@ -6,7 +6,7 @@
 use crate::dense::DenseMatrix;
 use crate::math::{DVec3, Real};
 use crate::state::{State, StateDot};
-use crate::system::System;
+use crate::system::{Linear, System};
 
 /// Why a linear system could not be built.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -58,16 +58,6 @@ impl LinearSystem {
         Ok(Self { particle_count, matrix: DenseMatrix { size: m, data: a }, offset: b })
     }
 
-    /// `A`.
-    pub fn matrix(&self) -> &DenseMatrix {
-        &self.matrix
-    }
-
-    /// `b`.
-    pub fn offset(&self) -> &[Real] {
-        &self.offset
-    }
-
     fn rate_flat(&self, state: &State) -> Vec<Real> {
         let u = state.to_flat();
         let mut du = vec![0.0; u.len()];
@@ -88,19 +78,29 @@ impl System for LinearSystem {
         let du = self.rate_flat(state);
         let n = self.particle_count;
         for i in 0..n {
-            rate.particle_dx[i] = DVec3::from_slice(&du[3 * i..3 * i + 3]);
-            rate.particle_dv[i] = DVec3::from_slice(&du[3 * (n + i)..3 * (n + i) + 3]);
+            rate.points.dx[i] = DVec3::from_slice(&du[3 * i..3 * i + 3]);
+            rate.points.dv[i] = DVec3::from_slice(&du[3 * (n + i)..3 * (n + i) + 3]);
         }
     }
 
-    fn position_rate(&self, state: &State, dx: &mut [DVec3]) {
+    fn position_rate(&self, state: &State, rate: &mut StateDot) {
         let du = self.rate_flat(state);
-        for (i, dxi) in dx.iter_mut().enumerate() {
+        for (i, dxi) in rate.points.dx.iter_mut().enumerate() {
             *dxi = DVec3::from_slice(&du[3 * i..3 * i + 3]);
         }
     }
 
-    fn as_linear(&self) -> Option<&LinearSystem> {
+    fn linear(&self) -> Option<&dyn Linear> {
         Some(self)
+    }
+}
+
+impl Linear for LinearSystem {
+    fn matrix(&self) -> &DenseMatrix {
+        &self.matrix
+    }
+
+    fn offset(&self) -> &[Real] {
+        &self.offset
     }
 }

@@ -4,10 +4,10 @@ use std::sync::Arc;
 
 use ressort_sparse::{BlockMatrix, BlockPattern};
 
-use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
+use crate::force_model::{DistanceTerms, ForceContext, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{DVec3, Real};
 use crate::state::{flat_mut, State, StateDot};
-use crate::system::{Energy, System};
+use crate::system::{Energy, Mechanical, System};
 
 /// Why a mechanical system could not be built.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,39 +80,8 @@ impl MechanicalSystem {
         Ok(Self { particle_mass, particle_pinned, models, pattern, coordinate_inv_mass, coordinate_acceleration, pins })
     }
 
-    /// Whether point `i` is pinned.
-    pub fn is_pinned(&self, i: usize) -> bool {
-        self.particle_pinned[i]
-    }
-
-    /// Pinned flags, one per point.
-    pub fn pinned(&self) -> &[bool] {
-        &self.particle_pinned
-    }
-
-    /// The force models, in the order their forces are summed.
-    pub fn models(&self) -> &[Box<dyn ForceModel>] {
-        &self.models
-    }
-
-    /// The shared Jacobian pattern.
-    pub fn pattern(&self) -> &Arc<BlockPattern> {
-        &self.pattern
-    }
-
     fn context(&self) -> ForceContext<'_> {
         ForceContext { particle_mass: &self.particle_mass }
-    }
-
-    /// `f ← Σ f_model(x, v)` over the models that are not springs [N] (what projective dynamics treats as
-    /// external forces).
-    pub fn forces_other_than_springs(&self, state: &State, f: &mut [DVec3]) {
-        self.sum_forces(state, f, |m| m.as_springs().is_none());
-    }
-
-    /// `f ← Σ_models f_model(x, v)` [N], pinned points included (their reaction is the force shown).
-    pub fn total_forces(&self, state: &State, f: &mut [DVec3]) {
-        self.sum_forces(state, f, |_| true);
     }
 
     /// `f ← Σ f_model(x, v)` over the models `include` keeps, in model order.
@@ -123,9 +92,26 @@ impl MechanicalSystem {
             model.add_forces(&ctx, state, f);
         }
     }
+}
 
-    /// An all-zero Jacobian on this system's pattern.
-    pub fn new_jacobian(&self, mode: JacobianMode) -> ForceJacobian {
+impl Mechanical for MechanicalSystem {
+    fn masses(&self) -> &[Real] {
+        &self.particle_mass
+    }
+
+    fn pinned(&self) -> &[bool] {
+        &self.particle_pinned
+    }
+
+    fn models(&self) -> &[Box<dyn ForceModel>] {
+        &self.models
+    }
+
+    fn pattern(&self) -> &Arc<BlockPattern> {
+        &self.pattern
+    }
+
+    fn new_jacobian(&self, mode: JacobianMode) -> ForceJacobian {
         ForceJacobian {
             stiffness: BlockMatrix::zeros(self.pattern.clone()),
             damping: BlockMatrix::zeros(self.pattern.clone()),
@@ -133,8 +119,11 @@ impl MechanicalSystem {
         }
     }
 
-    /// Re-assembles `K` and `D` at `state` (values only; no allocation).
-    pub fn assemble_jacobian(&self, state: &State, jac: &mut ForceJacobian) {
+    fn total_forces(&self, state: &State, f: &mut [DVec3]) {
+        self.sum_forces(state, f, |_| true);
+    }
+
+    fn assemble_jacobian(&self, state: &State, jac: &mut ForceJacobian) {
         jac.stiffness.set_zero();
         jac.damping.set_zero();
         let ctx = self.context();
@@ -143,10 +132,22 @@ impl MechanicalSystem {
         }
     }
 
-    /// Sum of the models' potential energies [J].
-    pub fn potential_energy(&self, state: &State) -> Real {
+    fn potential_energy(&self, state: &State) -> Real {
         let ctx = self.context();
         self.models.iter().map(|m| m.potential_energy(&ctx, state)).sum()
+    }
+
+    fn dissipation(&self, state: &State) -> Real {
+        let ctx = self.context();
+        self.models.iter().map(|m| m.dissipation(&ctx, state)).sum()
+    }
+
+    fn distance_terms(&self) -> Vec<DistanceTerms<'_>> {
+        self.models.iter().filter_map(|m| m.distance_terms()).collect()
+    }
+
+    fn forces_other_than_distance_terms(&self, state: &State, f: &mut [DVec3]) {
+        self.sum_forces(state, f, |m| m.distance_terms().is_none());
     }
 }
 
@@ -159,32 +160,32 @@ impl System for MechanicalSystem {
     /// a pinned point has neither (inverse mass 0, `a` 0, position rate 0).
     fn eval(&self, state: &State, rate: &mut StateDot) {
         let n = self.particle_mass.len();
-        self.sum_forces(state, &mut rate.particle_dv[..n], |m| m.uniform_acceleration().is_none());
-        let dv = flat_mut(&mut rate.particle_dv[..n]);
+        self.sum_forces(state, &mut rate.points.dv[..n], |m| m.uniform_acceleration().is_none());
+        let dv = flat_mut(&mut rate.points.dv[..n]);
         let (inv_mass, acceleration) =
             (&self.coordinate_inv_mass[..dv.len()], &self.coordinate_acceleration[..dv.len()]);
         for j in 0..dv.len() {
             dv[j] = dv[j] * inv_mass[j] + acceleration[j];
         }
-        let dx = &mut rate.particle_dx[..n];
-        dx.copy_from_slice(&state.particle_v[..n]);
+        let dx = &mut rate.points.dx[..n];
+        dx.copy_from_slice(&state.points.v[..n]);
         for &pin in &self.pins {
             dx[pin] = DVec3::ZERO;
         }
     }
 
-    fn position_rate(&self, state: &State, dx: &mut [DVec3]) {
-        for (i, dxi) in dx.iter_mut().enumerate() {
-            *dxi = if self.particle_pinned[i] { DVec3::ZERO } else { state.particle_v[i] };
+    fn position_rate(&self, state: &State, rate: &mut StateDot) {
+        for (i, dxi) in rate.points.dx.iter_mut().enumerate() {
+            *dxi = if self.particle_pinned[i] { DVec3::ZERO } else { state.points.v[i] };
         }
     }
 
-    fn as_mechanical(&self) -> Option<&MechanicalSystem> {
+    fn mechanical(&self) -> Option<&dyn Mechanical> {
         Some(self)
     }
 
     fn energy(&self, state: &State) -> Option<Energy> {
-        let kinetic = self.particle_mass.iter().zip(&state.particle_v).map(|(m, v)| 0.5 * m * v.length_squared()).sum();
+        let kinetic = self.particle_mass.iter().zip(&state.points.v).map(|(m, v)| 0.5 * m * v.length_squared()).sum();
         Some(Energy { kinetic, potential: self.potential_energy(state) })
     }
 

@@ -9,7 +9,6 @@ use crate::integrate::{
     build_integrator, Contact, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
 };
 use crate::math::Real;
-use crate::particles::ParticleDynamics;
 use crate::stability::StabilityAdvice;
 use crate::state::State;
 use crate::system::{Energy, System};
@@ -193,8 +192,13 @@ impl Simulation {
     }
 
     /// Advances to time `t` exactly. Fixed-step schemes take steps of `dt`, the last one shortened.
+    /// A system without unknowns only moves its clock.
     pub fn advance_to(&mut self, t: Real) -> Result<StepReport, StepError> {
         let mut total = StepReport::default();
+        if self.state.scalar_count() == 0 {
+            self.state.time = t;
+            return Ok(total);
+        }
         if self.adaptive {
             let span = t - self.state.time;
             if span > 0.0 {
@@ -256,7 +260,7 @@ impl Simulation {
                 if !energy.is_finite() || energy > limit {
                     let particle = (0..self.state.particle_count())
                         .max_by(|&a, &b| {
-                            let speed = |i: usize| self.state.particle_v[i].length_squared();
+                            let speed = |i: usize| self.state.dof_velocities()[i].length_squared();
                             speed(a).total_cmp(&speed(b))
                         })
                         .unwrap_or(0);
@@ -281,14 +285,15 @@ impl Simulation {
         }
     }
 
-    /// Lets `change` resize a particle system's state and masses together (births and deaths). When the
-    /// number of points changed, the integrator starts afresh (adaptive schemes choose a new first step);
-    /// otherwise it re-derives what it carried. Does nothing for other systems.
-    pub fn modify_particles(&mut self, change: impl FnOnce(&mut State, &mut ParticleDynamics)) {
-        let Some(dynamics) = self.system.as_particles_mut() else { return };
+    /// Lets `change` edit the state and the system together, when the system is an `S` (a particle
+    /// system's births and deaths resize both). When the number of points changed, the integrator starts
+    /// afresh (adaptive schemes choose a new first step); otherwise it re-derives what it carried. Does
+    /// nothing for systems of another type.
+    pub fn modify_system<S: System>(&mut self, change: impl FnOnce(&mut State, &mut S)) {
+        let Some(system) = self.system.as_mut().as_any_mut().downcast_mut::<S>() else { return };
         let before = self.state.particle_count();
-        change(&mut self.state, dynamics);
-        debug_assert_eq!(dynamics.mass.len(), self.state.particle_count());
+        change(&mut self.state, system);
+        debug_assert_eq!(self.system.particle_count(), self.state.particle_count());
         if self.state.particle_count() != before {
             self.integrator.reset();
         } else {
@@ -296,7 +301,19 @@ impl Simulation {
         }
     }
 
-    /// Resting contacts for the next steps (implicit Euler keeps them in its solve).
+    /// Whether the integrator keeps resting contacts in its solve (see [`Integrator::uses_contacts`]).
+    pub fn integrator_uses_contacts(&self) -> bool {
+        self.integrator.uses_contacts()
+    }
+
+    /// Whether the integrator's step is symplectic Euler's kick then drift (see
+    /// [`Integrator::is_kick_drift`]).
+    pub fn integrator_is_kick_drift(&self) -> bool {
+        self.integrator.is_kick_drift()
+    }
+
+    /// Resting contacts for the next steps (an integrator that [uses them](Self::integrator_uses_contacts)
+    /// keeps them in its solve).
     pub fn set_contacts(&mut self, contacts: &[Contact]) {
         self.integrator.set_contacts(contacts);
     }
@@ -306,15 +323,15 @@ impl Simulation {
         self.stats.merge(report);
     }
 
-    /// [`Simulation::modify_particles`] keeping the count the same, for a kernel that runs on the
+    /// [`Simulation::modify_system`] keeping the count the same, for a kernel that runs on the
     /// simulation's threads: `change` is given the thread pool, when there is one.
-    pub fn modify_particles_on_threads(
+    pub fn modify_system_on_threads<S: System>(
         &mut self,
-        change: impl FnOnce(&mut State, &mut ParticleDynamics, Option<&rayon::ThreadPool>),
+        change: impl FnOnce(&mut State, &mut S, Option<&rayon::ThreadPool>),
     ) {
         let Self { system, state, pool, integrator, .. } = self;
-        let Some(dynamics) = system.as_particles_mut() else { return };
-        change(state, dynamics, pool.as_deref());
+        let Some(system) = system.as_mut().as_any_mut().downcast_mut::<S>() else { return };
+        change(state, system, pool.as_deref());
         integrator.state_changed();
     }
 
@@ -369,13 +386,13 @@ impl Simulation {
 
     /// The stability bounds at the initial state, when the system is mechanical.
     pub fn stability_advice(&self) -> Option<StabilityAdvice> {
-        self.system.as_mechanical().map(|m| StabilityAdvice::of(m, &self.initial_state))
+        self.system.mechanical().map(|m| StabilityAdvice::of(m, &self.initial_state))
     }
 
     /// Advice from the stiffness of the current state (after a failure: the last good state, where
     /// stretched springs may be stiffer than at the start).
     fn with_advice(&self, error: StepError) -> StepError {
-        let advice = self.system.as_mechanical().map(|m| StabilityAdvice::of(m, &self.state));
+        let advice = self.system.mechanical().map(|m| StabilityAdvice::of(m, &self.state));
         match advice {
             Some(advice) => error.with_advice(advice.advise(self.kind, self.dt)),
             None => error.with_advice(format!("try a smaller step than dt = {} s or implicit_euler", self.dt)),

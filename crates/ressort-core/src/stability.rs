@@ -17,8 +17,8 @@
 use crate::force_model::JacobianMode;
 use crate::integrate::IntegratorKind;
 use crate::math::{DVec3, Real};
-use crate::mechanical_system::MechanicalSystem;
 use crate::state::State;
+use crate::system::Mechanical;
 
 /// Stiffness and damping bounds of a mechanical system at a state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -43,10 +43,10 @@ const ESTIMATE_MARGIN: Real = 1.25;
 
 impl StabilityAdvice {
     /// Bounds for `system` at `state`, on the free degrees of freedom (pinned points do not move).
-    pub fn of(system: &MechanicalSystem, state: &State) -> Self {
+    pub fn of(system: &dyn Mechanical, state: &State) -> Self {
         let mut jac = system.new_jacobian(JacobianMode::Definite);
         system.assemble_jacobian(state, &mut jac);
-        let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
+        let masses = system.masses();
         let pattern = system.pattern().clone();
         let free = |i: usize| !system.is_pinned(i);
         // Gershgorin: λ_max(M⁻¹K) ≤ maxᵢ Σⱼ |(M⁻¹K)ᵢⱼ| over the scalar rows and columns of free points.

@@ -1,10 +1,20 @@
-//! What every integrator consumes: a system in first-order form `u' = F(t, u)`, with optional richer
-//! forms (mechanical, linear) that implicit Euler uses when a system offers them.
+//! What every integrator consumes: a system in first-order form `u' = F(t, u)`, and the capabilities
+//! some systems offer on top of it, asked for by what they are, never by concrete type:
+//!
+//! * [`Mechanical`] — `M ẍ = f(x, v)` with masses, pins, forces, their Jacobians and potential energy (implicit
+//!   Euler's Newton and Baraff–Witkin solves, projective dynamics, the stability advisor);
+//! * [`Linear`] — `U' = A U + b` (implicit Euler's exact solve);
+//! * [`IndependentPoints`] — points that do not interact, each under an acceleration field (implicit Euler
+//!   solves each point on its own).
 
-use crate::linear_system::LinearSystem;
-use crate::math::{DVec3, Real};
-use crate::mechanical_system::MechanicalSystem;
-use crate::particles::ParticleDynamics;
+use std::any::Any;
+use std::sync::Arc;
+
+use ressort_sparse::BlockPattern;
+
+use crate::dense::DenseMatrix;
+use crate::force_model::{DistanceTerms, ForceJacobian, ForceModel, JacobianMode};
+use crate::math::{DMat3, DVec3, Real};
 use crate::state::{State, StateDot};
 
 /// Energy of a state, split so a report can show where it went [J].
@@ -26,27 +36,33 @@ impl Energy {
 /// A system of ordinary differential equations on a [`State`].
 ///
 /// The Runge–Kutta family needs only [`System::eval`]. Symplectic Euler also asks for
-/// [`System::position_rate`] at the updated velocities. Implicit Euler uses the mechanical form
-/// (`M ẍ = f(x, v)` with force Jacobians) or the linear form (`U' = A U + b`), whichever is offered.
-pub trait System: Send + Sync {
+/// [`System::position_rate`] at the updated velocities. Implicit Euler uses whichever capability the system
+/// offers ([`System::mechanical`], [`System::linear`], [`System::independent_points`]).
+pub trait System: Send + Sync + AsAny {
     /// Number of point masses in the state.
     fn particle_count(&self) -> usize;
 
-    /// `rate ← F(t, u)`: position rates and accelerations. `rate` already holds `particle_count()` entries.
+    /// `rate ← F(t, u)`: every block's rate. `rate` already holds `particle_count()` entries.
     fn eval(&self, state: &State, rate: &mut StateDot);
 
-    /// `dx ← ∂x/∂t` at `state`; for a mechanical system simply the velocities.
-    fn position_rate(&self, state: &State, dx: &mut [DVec3]) {
-        dx.copy_from_slice(&state.particle_v);
+    /// The position-like part of `rate` at `state` (the velocity-like part is left as it is); for a
+    /// mechanical system simply the velocities.
+    fn position_rate(&self, state: &State, rate: &mut StateDot) {
+        rate.points.dx.copy_from_slice(&state.points.v);
     }
 
     /// The mechanical form, when the system is `M ẍ = f(x, v, t)`.
-    fn as_mechanical(&self) -> Option<&MechanicalSystem> {
+    fn mechanical(&self) -> Option<&dyn Mechanical> {
         None
     }
 
     /// The linear form, when the system is `U' = A U + b`.
-    fn as_linear(&self) -> Option<&LinearSystem> {
+    fn linear(&self) -> Option<&dyn Linear> {
+        None
+    }
+
+    /// The pointwise form, when the points are independent of each other.
+    fn independent_points(&self) -> Option<&dyn IndependentPoints> {
         None
     }
 
@@ -59,15 +75,83 @@ pub trait System: Send + Sync {
     fn particle_mass(&self) -> Option<&[Real]> {
         None
     }
+}
 
-    /// The particle-system form, when the points are independent under force fields (implicit Euler
-    /// solves each point on its own).
-    fn as_particles(&self) -> Option<&ParticleDynamics> {
-        None
+/// The system as [`Any`], so the family that built a system can have its own type back (a particle system
+/// changes its dynamics between steps) without the [`System`] trait naming any concrete type.
+pub trait AsAny: Any {
+    fn as_any(&self) -> &dyn Any;
+    fn as_any_mut(&mut self) -> &mut dyn Any;
+}
+
+impl<T: Any> AsAny for T {
+    fn as_any(&self) -> &dyn Any {
+        self
     }
 
-    /// The same, for births and deaths between steps.
-    fn as_particles_mut(&mut self) -> Option<&mut ParticleDynamics> {
-        None
+    fn as_any_mut(&mut self) -> &mut dyn Any {
+        self
     }
+}
+
+/// `M ẍ = f(x, v)`: lumped masses, pinned points and a sum of force models, one degree of freedom (a 3-vector)
+/// per point, with the force Jacobians `K = −∂f/∂x`, `D = −∂f/∂v` on a block pattern built once.
+pub trait Mechanical: Send + Sync {
+    /// Mass of each degree of freedom [kg].
+    fn masses(&self) -> &[Real];
+
+    /// Whether each degree of freedom is held (pinned): its velocity is prescribed, no solver moves it.
+    fn pinned(&self) -> &[bool];
+
+    /// Whether degree of freedom `i` is held.
+    fn is_pinned(&self, i: usize) -> bool {
+        self.pinned()[i]
+    }
+
+    /// The force models, in the order their forces are summed.
+    fn models(&self) -> &[Box<dyn ForceModel>];
+
+    /// The Jacobian's block pattern (every model's couplings).
+    fn pattern(&self) -> &Arc<BlockPattern>;
+
+    /// An all-zero Jacobian on the pattern.
+    fn new_jacobian(&self, mode: JacobianMode) -> ForceJacobian;
+
+    /// `f ← Σ_models f_model(x, v)` [N], held points included.
+    fn total_forces(&self, state: &State, f: &mut [DVec3]);
+
+    /// `K` and `D` at `state` (values only).
+    fn assemble_jacobian(&self, state: &State, jac: &mut ForceJacobian);
+
+    /// Sum of the models' potential energies [J].
+    fn potential_energy(&self, state: &State) -> Real;
+
+    /// Sum of the models' dissipation potentials ψ(x, v) [W], whose negative velocity gradient is their
+    /// velocity-dependent force (Rayleigh); the Newton solve's merit function adds `Δt ψ`.
+    fn dissipation(&self, state: &State) -> Real;
+
+    /// The models' terms that are springs between two points, for solvers that project onto them.
+    fn distance_terms(&self) -> Vec<DistanceTerms<'_>>;
+
+    /// `f ← Σ f_model(x, v)` over the models that have no distance terms [N] (what projective dynamics
+    /// treats as external forces).
+    fn forces_other_than_distance_terms(&self, state: &State, f: &mut [DVec3]);
+}
+
+/// `U' = A U + b` with constant `A` and `b`, on the state's flat unknowns ([`State::to_flat`]).
+pub trait Linear: Send + Sync {
+    /// `A`.
+    fn matrix(&self) -> &DenseMatrix;
+
+    /// `b`.
+    fn offset(&self) -> &[Real];
+}
+
+/// Points that do not interact: each moves under `ẍ = a(x, v, t)` alone.
+pub trait IndependentPoints: Send + Sync {
+    /// `a(x, v, t)` [m/s²].
+    fn acceleration(&self, x: DVec3, v: DVec3, t: Real) -> DVec3;
+
+    /// `(∂a/∂x, ∂a/∂v)` at `(x, v, t)`.
+    fn jacobian(&self, x: DVec3, v: DVec3, t: Real) -> (DMat3, DMat3);
 }

@@ -1,21 +1,27 @@
 //! The World: named objects in one mechanical system, colliders, and the frame loop.
 //!
-//! One frame of `World::step_frame`, phase by phase:
+//! One frame of `World::step_frame`, phase by phase (one function each, in this order):
 //!
 //! ```text
 //! for each substep s of the frame (target time t = (frame·S + s + 1) / (fps·S), hit exactly):
-//!   integrate   simulation.advance_to(t)       fixed scheme: one step; adaptive: its own steps
-//!   check       non-finite values, runaway energy (inside the simulation) → WorldStepError
-//!   project     colliders push points out and apply restitution and friction
-//!   particles   each particle system, parents before children: emit → integrate → collide → retire
-//! report        energy, lowest point, largest spring stretch, the frame's step statistics
+//!   prescribed motion   keyframed colliders posed over the substep; animated pins placed, moving
+//!   contacts            resting contacts, for an integrator that keeps them in its solve
+//!   integrate           simulation.advance_to(t): fixed scheme, one step; adaptive, its own steps;
+//!                       non-finite values and runaway energy caught inside → WorldStepError
+//!   constraints         (empty today: rigid contacts and joints act here)
+//!   collision           colliders push points out, with restitution and friction
+//!   prescribed motion   animated pins put on their keyframes at t
+//!   particle systems    each, parents before children: emit → integrate → collide → retire
+//! report                energy, lowest point, largest spring stretch, the frame's step statistics
 //! ```
-//! Particle systems have simulations of their own (their point count changes every substep); the same
-//! integrator and step size move them.
+//! No phase asks which integrator runs: an integrator states what it needs through its own interface
+//! ([`crate::Integrator::uses_contacts`], [`crate::Integrator::is_kick_drift`]). Particle systems have
+//! simulations of their own (their point count changes every substep); the same integrator and step size
+//! move them.
 
 use crate::collide::Collider;
 use crate::error::StepError;
-use crate::integrate::{Contact, IntegratorKind, StepReport};
+use crate::integrate::{Contact, StepReport};
 use crate::keyframes::Keyframes;
 use crate::math::{lowest_height, DVec3, Real};
 use crate::particles::{ParticleSystem, ParticleSystemCheckpoint};
@@ -192,7 +198,7 @@ impl World {
         settings: FrameSettings,
     ) -> Self {
         let n = simulation.state().particle_count();
-        let pinned = simulation.system().as_mechanical().map_or_else(|| vec![false; n], |m| m.pinned().to_vec());
+        let pinned = simulation.system().mechanical().map_or_else(|| vec![false; n], |m| m.pinned().to_vec());
         let mut contact = ContactProperties { pinned, thickness: vec![0.0; n], friction: vec![None; n] };
         for o in &objects {
             for i in o.first_particle..(o.first_particle + o.particle_count).min(n) {
@@ -237,8 +243,8 @@ impl World {
         self.simulation.modify_state(|state, _| {
             for pin in pins {
                 let (a, b) = (pin.motion.at(start).0, pin.motion.at(end).0);
-                state.particle_x[pin.point] = pin.origin + a;
-                state.particle_v[pin.point] = (b - a) / (end - start);
+                state.points.x[pin.point] = pin.origin + a;
+                state.points.v[pin.point] = (b - a) / (end - start);
             }
             !pins.is_empty()
         });
@@ -331,68 +337,104 @@ impl World {
         Ok(self.report(steps))
     }
 
-    /// The substeps of frame `frame`.
+    /// The substeps of frame `frame`, each running the phases in order (see the module documentation).
     fn substeps(&mut self, frame: usize) -> Result<StepReport, WorldStepError> {
         let substeps = self.settings.substeps;
-        let h = 1.0 / (self.settings.fps * substeps as Real);
+        let rate = self.settings.fps * substeps as Real;
+        let h = 1.0 / rate;
         let mut steps = StepReport::default();
         for substep in 0..substeps {
-            let start = ((self.frame * substeps + substep) as Real) / (self.settings.fps * substeps as Real);
-            let target = ((self.frame * substeps + substep + 1) as Real) / (self.settings.fps * substeps as Real);
-            for collider in &mut self.colliders {
-                collider.move_over(start, target);
-            }
+            let start = ((self.frame * substeps + substep) as Real) / rate;
+            let target = ((self.frame * substeps + substep + 1) as Real) / rate;
+            self.prescribed_motion(start, target);
+            self.contacts();
             // Shapes other than planes push points out the way they came: keep where the step started.
             let keep_start = self.colliders.iter().any(Collider::uses_step_start);
-            if self.simulation.state().particle_count() == 0 {
-                self.simulation.modify_state(|state, _| {
-                    state.time = target;
-                    false
-                });
-            } else {
-                if !self.animated_pins.is_empty() {
-                    self.place_animated_pins(start, target);
-                }
-                if self.simulation.integrator_kind() == IntegratorKind::ImplicitEuler && !self.colliders.is_empty() {
-                    let contacts = self.resting_contacts();
-                    self.simulation.set_contacts(&contacts);
-                }
-                let step_start = keep_start.then(|| self.simulation.state().particle_x.clone());
-                let report =
-                    self.simulation.advance_to(target).map_err(|error| self.step_error(frame, substep, error))?;
+            let step_start = keep_start.then(|| self.simulation.state().points.x.clone());
+            steps.merge(&self.integrate(target).map_err(|error| self.step_error(frame, substep, error))?);
+            self.constraints(h);
+            self.project_collisions(step_start.as_deref(), h);
+            self.prescribed_motion_end(target);
+            steps.merge(&self.particle_systems_phase(frame, substep, (start, target, h), keep_start)?);
+        }
+        Ok(steps)
+    }
+
+    /// Phase *prescribed motion*: keyframed colliders take their poses at the substep's start and end, and
+    /// animated pins their place at the start, moving at the velocity that reaches their next place.
+    fn prescribed_motion(&mut self, start: Real, target: Real) {
+        for collider in &mut self.colliders {
+            collider.move_over(start, target);
+        }
+        if !self.animated_pins.is_empty() {
+            self.place_animated_pins(start, target);
+        }
+    }
+
+    /// The end of the prescribed motion: integrators hold pinned points still, so animated pins are put
+    /// where their keyframes say at the end of the substep (hit exactly, not reached by a velocity).
+    fn prescribed_motion_end(&mut self, target: Real) {
+        if self.animated_pins.is_empty() {
+            return;
+        }
+        let pins = &self.animated_pins;
+        self.simulation.modify_state(|state, _| {
+            for pin in pins {
+                state.points.x[pin.point] = pin.origin + pin.motion.at(target).0;
+            }
+            true
+        });
+    }
+
+    /// Phase *contacts*: the points resting on colliders, handed to an integrator that keeps them in its
+    /// solve (it says so through [`crate::Integrator::uses_contacts`]).
+    fn contacts(&mut self) {
+        if self.simulation.integrator_uses_contacts() && !self.colliders.is_empty() {
+            let contacts = self.resting_contacts();
+            self.simulation.set_contacts(&contacts);
+        }
+    }
+
+    /// Phase *integrate*: the mechanical system to the end of the substep (the integrator's own steps for an
+    /// adaptive scheme).
+    fn integrate(&mut self, target: Real) -> Result<StepReport, StepError> {
+        self.simulation.advance_to(target)
+    }
+
+    /// Phase *constraints*: where the impulses of rigid contacts and joints will act, between the free
+    /// motion of the integrator and the collision projection. Nothing to do yet.
+    fn constraints(&mut self, _h: Real) {}
+
+    /// Phase *particle systems*: each system, parents before children, runs emit → integrate → collide →
+    /// retire over the substep (or the fused kernel, where it applies).
+    fn particle_systems_phase(
+        &mut self,
+        frame: usize,
+        substep: usize,
+        (start, target, h): (Real, Real, Real),
+        keep_start: bool,
+    ) -> Result<StepReport, WorldStepError> {
+        let mut steps = StepReport::default();
+        for k in 0..self.particle_systems.len() {
+            let (before, rest) = self.particle_systems.split_at_mut(k);
+            let system = &mut rest[0];
+            let parent = system.spec().parent.map(|link| &before[link.parent]);
+            system.wake_threads();
+            system.emit(start, h, parent);
+            if let Some(report) = system.run_fused(target, h, &self.colliders) {
                 steps.merge(&report);
-                self.project_collisions(step_start.as_deref(), h);
-                if !self.animated_pins.is_empty() {
-                    let pins = &self.animated_pins;
-                    self.simulation.modify_state(|state, _| {
-                        for pin in pins {
-                            state.particle_x[pin.point] = pin.origin + pin.motion.at(target).0;
-                        }
-                        true
-                    });
+                continue;
+            }
+            match system.integrate(target, keep_start) {
+                Ok(report) => steps.merge(&report),
+                Err(error) => {
+                    let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
+                    let object = Some(system.name.clone());
+                    return Err(WorldStepError { frame, substep, object, element, error });
                 }
             }
-            for k in 0..self.particle_systems.len() {
-                let (before, rest) = self.particle_systems.split_at_mut(k);
-                let system = &mut rest[0];
-                let parent = system.spec().parent.map(|link| &before[link.parent]);
-                system.wake_threads();
-                system.emit(start, h, parent);
-                if let Some(report) = system.run_fused(target, h, &self.colliders) {
-                    steps.merge(&report);
-                    continue;
-                }
-                match system.integrate(target, keep_start) {
-                    Ok(report) => steps.merge(&report),
-                    Err(error) => {
-                        let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
-                        let object = Some(system.name.clone());
-                        return Err(WorldStepError { frame, substep, object, element, error });
-                    }
-                }
-                system.collide(&self.colliders, h);
-                system.retire(target);
-            }
+            system.collide(&self.colliders, h);
+            system.retire(target);
         }
         Ok(steps)
     }
@@ -401,7 +443,7 @@ impl World {
     fn resting_contacts(&self) -> Vec<Contact> {
         let state = self.simulation.state();
         let mut contacts = Vec::new();
-        for (i, &x) in state.particle_x.iter().enumerate() {
+        for (i, &x) in state.points.x.iter().enumerate() {
             if self.contact.pinned.get(i).copied().unwrap_or(false) {
                 continue;
             }
@@ -459,12 +501,12 @@ impl World {
             .particle_systems
             .iter()
             .map(ParticleSystem::lowest_height)
-            .fold(lowest_height(&state.particle_x), |a, b| if b < a { b } else { a });
+            .fold(lowest_height(&state.points.x), |a, b| if b < a { b } else { a });
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {
             for (&[i, j], rest) in object.springs.iter().zip(&object.rest_lengths) {
                 let (a, b) = (object.first_particle + i, object.first_particle + j);
-                let ratio = (state.particle_x[b] - state.particle_x[a]).length() / rest;
+                let ratio = (state.points.x[b] - state.points.x[a]).length() / rest;
                 max_stretch = Some(max_stretch.map_or(ratio, |m| m.max(ratio)));
             }
         }

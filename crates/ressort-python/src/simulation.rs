@@ -22,8 +22,9 @@ struct ObjectRange {
 
 /// Every keyword option an integrator accepts, for the error message.
 const OPTION_NAMES: &str = "rtol, atol, dt_min, dt_max, first_step, safety, min_factor, max_factor, max_rejections, \
-                            max_steps, adaptive, e_max, e_min, base, implicit_method, projective_iterations, \
-                            chebyshev_rho, linear_solver, cg_tolerance, cg_max_iterations";
+                            max_steps, adaptive, e_max, e_min, base, implicit_method, newton_iterations, \
+                            newton_tolerance, projective_iterations, chebyshev_rho, linear_solver, cg_tolerance, \
+                            cg_max_iterations";
 
 fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptions> {
     let mut o = IntegratorOptions::default();
@@ -72,6 +73,8 @@ fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptio
                 o.implicit_method =
                     ressort_core::ImplicitMethod::from_name(&name).map_err(|e| parameter_error(e.to_string()))?;
             }
+            "newton_iterations" => o.newton_iterations = count(&value)?,
+            "newton_tolerance" => o.newton_tolerance = real(&value)?,
             "projective_iterations" => o.projective_iterations = count(&value)?,
             "chebyshev_rho" => o.chebyshev_rho = real(&value)?,
             "cg_tolerance" => o.cg_tolerance = real(&value)?,
@@ -276,7 +279,7 @@ impl Simulation {
         which: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let range = self.range(which)?;
-        Ok(points_to_numpy(py, &self.inner.state().particle_x[range]))
+        Ok(points_to_numpy(py, &self.inner.state().points.x[range]))
     }
 
     /// Velocities `(n, 3)` [m/s] of one object (by name or index), or of every point.
@@ -287,7 +290,7 @@ impl Simulation {
         which: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let range = self.range(which)?;
-        Ok(points_to_numpy(py, &self.inner.state().particle_v[range]))
+        Ok(points_to_numpy(py, &self.inner.state().points.v[range]))
     }
 
     /// Counters since the start.

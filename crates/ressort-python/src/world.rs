@@ -150,7 +150,7 @@ impl World {
     /// The points of object `name`: a block of the mechanical state, or a particle system's state.
     fn points(&self, name: &str) -> PyResult<(&[DVec3], &[DVec3])> {
         if let Some(p) = self.world.particle_system(name) {
-            return Ok((&p.state().particle_x, &p.state().particle_v));
+            return Ok((&p.state().points.x, &p.state().points.v));
         }
         let object = self.world.object(name).ok_or_else(|| {
             let names: Vec<String> = self.objects().iter().map(|o| format!("{o:?}")).collect();
@@ -158,7 +158,7 @@ impl World {
         })?;
         let range = object.first_particle..object.first_particle + object.particle_count;
         let state = self.world.state();
-        Ok((&state.particle_x[range.clone()], &state.particle_v[range]))
+        Ok((&state.points.x[range.clone()], &state.points.v[range]))
     }
 }
 

@@ -353,9 +353,7 @@ impl Words {
     }
     fn simulation(&mut self, c: &SimulationCheckpoint) {
         let s = &c.stats;
-        self.real(c.state.time);
-        self.reals(ressort_core::flat(&c.state.particle_x));
-        self.reals(ressort_core::flat(&c.state.particle_v));
+        self.0.extend(c.state.encode());
         for n in [s.steps_accepted, s.steps_rejected, s.function_evaluations, s.cg_iterations] {
             self.count(n);
         }
@@ -387,22 +385,8 @@ impl WordReader<'_> {
         }
         (0..n).map(|_| self.real()).collect()
     }
-    fn points(&mut self) -> Result<Vec<glam::DVec3>, BakeError> {
-        let flat = self.reals()?;
-        if flat.len() % 3 != 0 {
-            return Err(self.corrupt());
-        }
-        Ok(flat.chunks_exact(3).map(glam::DVec3::from_slice).collect())
-    }
     fn simulation(&mut self) -> Result<SimulationCheckpoint, BakeError> {
-        let time = self.real()?;
-        let x = self.points()?;
-        let v = self.points()?;
-        if x.len() != v.len() {
-            return Err(self.corrupt());
-        }
-        let mut state = State::new(x, v);
-        state.time = time;
+        let state = State::decode(&mut self.words).ok_or_else(|| self.corrupt())?;
         let stats = StepReport {
             steps_accepted: self.count()?,
             steps_rejected: self.count()?,
@@ -733,7 +717,7 @@ impl Baker {
             bytes
         };
         let positions = frame_name(index, "pos");
-        let bytes = rows(|s| &s.particle_x);
+        let bytes = rows(|s| &s.points.x);
         let positions_sha256 = sha256_hex(&bytes);
         batch.writes.push((self.dir.join(&positions), bytes));
         let mut entry = FrameEntry {
@@ -749,7 +733,7 @@ impl Baker {
         };
         if self.manifest.settings.velocities {
             let name = frame_name(index, "vel");
-            let bytes = rows(|s| &s.particle_v);
+            let bytes = rows(|s| &s.points.v);
             entry.velocities_sha256 = Some(sha256_hex(&bytes));
             batch.writes.push((self.dir.join(&name), bytes));
             entry.velocities = Some(name);

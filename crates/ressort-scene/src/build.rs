@@ -556,6 +556,9 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         e_min: settings.e_min,
         base: IntegratorKind::from_name(&settings.base).map_err(|e| internal(e.message))?,
         implicit_method: ImplicitMethod::from_name(&settings.implicit_method).map_err(|e| internal(e.message))?,
+        // `iterations` counts the chosen method's iterations: Newton's (1: the linearised step) or
+        // local–global ones.
+        newton_iterations: if settings.implicit_method == "newton" { settings.iterations } else { 1 },
         projective_iterations: settings.iterations,
         chebyshev_rho: settings.chebyshev_rho,
         linear_solver: LinearSolverKind::from_name(&settings.linear_solver).map_err(|e| internal(e.message))?,

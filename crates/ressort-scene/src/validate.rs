@@ -318,15 +318,6 @@ impl Checker {
         }
         if s.iterations < 1 {
             self.error("settings.implicit.iterations", format!("{} is not valid; must be at least 1", s.iterations));
-        } else if s.iterations > 1 && matches!(method, Ok(ressort_core::ImplicitMethod::Newton)) {
-            self.error(
-                "settings.implicit.iterations",
-                format!(
-                    "not supported yet: {} Newton iterations (newton takes the linearised step); valid: 1, or \
-                     method = \"projective\" with any number of local–global iterations",
-                    s.iterations
-                ),
-            );
         }
         if let Some(rho) = s.chebyshev_rho {
             if !matches!(method, Ok(ressort_core::ImplicitMethod::Projective)) {

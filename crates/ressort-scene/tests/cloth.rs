@@ -4,7 +4,8 @@
 //! path as a scene file. Measured figures are printed with `eprintln!` (run with `--nocapture`).
 
 use ressort_core::math::DVec3;
-use ressort_core::{IntegratorKind, MechanicalSystem, SimulationCheckpoint, World};
+use ressort_core::Mechanical;
+use ressort_core::{IntegratorKind, SimulationCheckpoint, World};
 use ressort_scene::{build_world, load_scene_str, Overrides, SceneFormat};
 
 const G: f64 = 9.81;
@@ -14,8 +15,8 @@ fn world(toml: &str) -> World {
     build_world(&scene, &Overrides::default()).unwrap_or_else(|e| panic!("{e}")).0
 }
 
-fn mechanical(world: &World) -> &MechanicalSystem {
-    world.simulation().system().as_mechanical().expect("scenes build mechanical systems")
+fn mechanical(world: &World) -> &dyn Mechanical {
+    world.simulation().system().mechanical().expect("scenes build mechanical systems")
 }
 
 fn forces(world: &World) -> Vec<DVec3> {
@@ -29,7 +30,7 @@ fn masses(world: &World) -> Vec<f64> {
 }
 
 fn max_speed(world: &World) -> f64 {
-    world.state().particle_v.iter().map(|v| v.length()).fold(0.0, f64::max)
+    world.state().points.v.iter().map(|v| v.length()).fold(0.0, f64::max)
 }
 
 fn energy(world: &World) -> f64 {
@@ -54,21 +55,21 @@ fn settle(world: &mut World, speed: f64, frames: usize) -> usize {
 fn com(world: &World) -> DVec3 {
     let m = masses(world);
     let total: f64 = m.iter().sum();
-    world.state().particle_x.iter().zip(&m).map(|(x, m)| *x * *m).sum::<DVec3>() / total
+    world.state().points.x.iter().zip(&m).map(|(x, m)| *x * *m).sum::<DVec3>() / total
 }
 
 fn com_velocity(world: &World) -> DVec3 {
     let m = masses(world);
     let total: f64 = m.iter().sum();
-    world.state().particle_v.iter().zip(&m).map(|(v, m)| *v * *m).sum::<DVec3>() / total
+    world.state().points.v.iter().zip(&m).map(|(v, m)| *v * *m).sum::<DVec3>() / total
 }
 
 /// Moves the world's state to `x` (velocities `v`), keeping its time, through a checkpoint.
 fn set_state(world: &mut World, x: Vec<DVec3>, v: Vec<DVec3>) {
     let mut checkpoint = world.checkpoint();
     let mut state = checkpoint.simulation.state.clone();
-    state.particle_x = x;
-    state.particle_v = v;
+    state.points.x = x;
+    state.points.v = v;
     checkpoint.simulation = SimulationCheckpoint { state, stats: checkpoint.simulation.stats, integrator: Vec::new() };
     world.restore(&checkpoint).unwrap();
 }
@@ -134,7 +135,7 @@ pins = [{ box = { min = [-0.6, 0.9, -0.51], max = [0.6, 1.1, -0.49] } }]
     let free_weight: f64 = (0..f.len()).filter(|&i| !pinned[i]).map(|i| m[i] * G).sum();
     assert!((spring_reaction - free_weight).abs() < 0.01 * free_weight, "{spring_reaction} vs {free_weight}");
     // And it hangs: the far edge is now below the pinned one.
-    let low = w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+    let low = w.state().points.x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
     assert!(low < 0.1, "lowest point at y = {low}");
 }
 
@@ -169,7 +170,7 @@ drag = {{ coefficient = 2.0 }}
         springs.join(", ")
     ));
     let frames = settle(&mut w, 1e-9, 3000);
-    let x = &w.state().particle_x;
+    let x = &w.state().points.x;
     let mut worst: f64 = 0.0;
     let mut worst_length: f64 = 0.0;
     for s in 1..n {
@@ -261,7 +262,7 @@ fn implicit_euler_only_removes_energy_from_a_released_stretched_cloth() {
     // rises once, by 1.8 % of E0 at frame 4, as the compressed sheet buckles; see the report.)
     let mut w = world(&sheet_scene("implicit_euler", 60.0, 1.0, 0.0, "pins = [0, 11]"));
     let x: Vec<DVec3> =
-        w.state().particle_x.iter().map(|p| DVec3::new(1.1 * p.x + 0.05 * p.z, p.y, 1.05 * p.z)).collect();
+        w.state().points.x.iter().map(|p| DVec3::new(1.1 * p.x + 0.05 * p.z, p.y, 1.05 * p.z)).collect();
     let n = x.len();
     set_state(&mut w, x, vec![DVec3::ZERO; n]);
     let e0 = energy(&w);
@@ -348,7 +349,7 @@ fn a_hanging_cloth_has_the_same_shape_at_32_and_64_vertices_per_side() {
         for frame in 1..=180 {
             step(&mut w);
             if checkpoints.contains(&frame) {
-                snapshots.push(w.state().particle_x.clone());
+                snapshots.push(w.state().points.x.clone());
             }
         }
         eprintln!(
@@ -432,12 +433,12 @@ fn a_dropped_cloth_never_ends_a_frame_inside_the_ground_under_any_integrator() {
         let mut lowest = f64::INFINITY;
         for frame in 1..=36 {
             let report = step(&mut w);
-            let low = w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+            let low = w.state().points.x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
             assert_eq!(report.min_height, low);
             assert!(low >= thickness - 1e-9, "{kind}, frame {frame}: a vertex at y = {low}");
             lowest = lowest.min(low);
         }
-        let top = w.state().particle_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
+        let top = w.state().points.x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
         eprintln!(
             "drop, {kind}: {substeps} substeps (ω_max = {:.0} rad/s, d_max = {:.0} /s), lowest vertex {:.1e} m \
              from the thickness, highest at the end {top:.4} m",
@@ -546,7 +547,7 @@ fn grid_triangles_face_the_way_the_grid_normal_points() {
         ));
         let n: Vec<f64> = normal.trim_matches(['[', ']']).split(',').map(|c| c.trim().parse().unwrap()).collect();
         let n = DVec3::new(n[0], n[1], n[2]).normalize();
-        let x = &w.state().particle_x;
+        let x = &w.state().points.x;
         let triangles = &w.objects()[0].triangles;
         assert_eq!(triangles.len(), 2 * 3 * 2);
         for &[a, b, c] in triangles {
@@ -618,7 +619,7 @@ fn a_cloth_draped_on_a_sphere_a_box_a_capsule_and_a_mesh_never_ends_a_frame_insi
                 step(&mut w);
                 for c in w.colliders() {
                     let closest =
-                        w.state().particle_x.iter().map(|&x| c.shape.distance(x).0).fold(f64::INFINITY, f64::min);
+                        w.state().points.x.iter().map(|&x| c.shape.distance(x).0).fold(f64::INFINITY, f64::min);
                     assert!(
                         closest >= thickness - 1e-9,
                         "{kind} on {shape}, frame {frame}: a vertex {closest} m from {}",
@@ -671,11 +672,11 @@ friction = 0.3
     for frame in 1..=36 {
         step(&mut w);
         fastest = fastest.max(max_speed(&w));
-        let lowest = w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+        let lowest = w.state().points.x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
         assert!(lowest >= 0.2 + 0.002 - 1e-9, "frame {frame}: a vertex at y = {lowest} went through the shelf");
     }
     assert!(fastest / 240.0 > 5.0 * 0.002, "the cloth moved {} m a step at most", fastest / 240.0);
-    let highest = w.state().particle_x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
+    let highest = w.state().points.x.iter().map(|x| x.y).fold(f64::NEG_INFINITY, f64::max);
     assert!(highest < 0.25, "the cloth came to rest on the shelf (highest vertex {highest} m)");
 }
 
@@ -722,7 +723,7 @@ fn a_rising_box_and_a_rising_mesh_lift_a_cloth_which_never_ends_a_frame_inside_t
             for frame in 1..=90 {
                 step(&mut w);
                 let lift = &w.colliders()[0];
-                let closest = w.state().particle_x.iter().map(|&x| lift.distance(x).0).fold(f64::INFINITY, f64::min);
+                let closest = w.state().points.x.iter().map(|&x| lift.distance(x).0).fold(f64::INFINITY, f64::min);
                 assert!(closest >= thickness - 1e-9, "{kind} on {shape}, frame {frame}: a vertex {closest} m from it");
                 if frame == 72 {
                     // Mid-rise (t = 1.2 s): carried at the lift's 0.5 m/s.
@@ -772,7 +773,7 @@ motion = {{ pivot = [0.0, 0.05, 0.0], keyframes = [{{ time = 0.0 }}, {{ time = 0
         for frame in 1..=108 {
             step(&mut w);
             let table = &w.colliders()[0];
-            let closest = w.state().particle_x.iter().map(|&x| table.distance(x).0).fold(f64::INFINITY, f64::min);
+            let closest = w.state().points.x.iter().map(|&x| table.distance(x).0).fold(f64::INFINITY, f64::min);
             assert!(closest >= 0.005 - 1e-9, "{integrator}, frame {frame}: a vertex {closest} m from the table");
         }
         // A quarter turn about +y takes (0.3, ·, 0) to (0, ·, −0.3).
@@ -813,7 +814,7 @@ motion = { keyframes = [{ time = 0.0, position = [0.0, 0.0, 0.0] }, { time = 10.
     }
     let v = com_velocity(&w);
     assert!((v.x - 0.5).abs() < 0.01 && v.y.abs() < 0.01, "the cloth moves at {v} on a belt at 0.5 m/s");
-    let lowest = w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
+    let lowest = w.state().points.x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min);
     assert!(lowest >= 0.005 - 1e-9, "a vertex at {lowest} m, under the belt's surface plus thickness");
 }
 
@@ -842,14 +843,14 @@ pins = [{{ index = 0, motion = {{ keyframes = [{{ time = 0.0, position = [0.0, 0
 "#,
             kind.name()
         ));
-        let origin = w.state().particle_x[0];
-        let still = w.state().particle_x[4];
+        let origin = w.state().points.x[0];
+        let still = w.state().points.x[4];
         for frame in 1..=45 {
             step(&mut w);
             let t = frame as f64 / 60.0;
             let expected = origin + DVec3::new(0.0, 0.4, 0.1) * (t / 0.5).min(1.0);
-            assert!((w.state().particle_x[0] - expected).length() < 1e-12, "{kind}, frame {frame}");
-            assert_eq!(w.state().particle_x[4], still, "{kind}: the still pin moved");
+            assert!((w.state().points.x[0] - expected).length() < 1e-12, "{kind}, frame {frame}");
+            assert_eq!(w.state().points.x[4], still, "{kind}: the still pin moved");
         }
         // The cloth follows the corner up: its centre of mass has risen although gravity pulls it down.
         assert!(com(&w).y > -0.05, "{kind}: centre of mass at {}", com(&w).y);
@@ -879,7 +880,7 @@ pins = [{{ box = {{ min = [-0.01, 0.9, -1.0], max = [0.06, 1.1, 1.0] }} }}]  # t
         for _ in 0..180 {
             step(&mut w);
         }
-        w.state().particle_x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min)
+        w.state().points.x.iter().map(|x| x.y).fold(f64::INFINITY, f64::min)
     };
     let limp = strip("quadratic", 0.0);
     let soft = strip("quadratic", 2e-3);
@@ -903,7 +904,7 @@ pins = [{{ box = {{ min = [-0.01, 0.9, -1.0], max = [0.06, 1.1, 1.0] }} }}]  # t
          resolution = [6, 6], normal = [0.2, 1.0, 0.3] } }\nareal_density = 0.2\nstretch_stiffness = 100.0\nbend_stiffness = 0.1\n\
          bend_model = \"quadratic\"\n",
     );
-    let before = flat.state().particle_x.clone();
+    let before = flat.state().points.x.clone();
     step(&mut flat);
-    assert!(flat.state().particle_x.iter().zip(&before).all(|(a, b)| (*a - *b).length() < 1e-12));
+    assert!(flat.state().points.x.iter().zip(&before).all(|(a, b)| (*a - *b).length() < 1e-12));
 }

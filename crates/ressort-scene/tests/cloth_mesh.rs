@@ -65,7 +65,7 @@ fn a_mesh_cloth_has_its_area_as_mass_its_edges_as_springs_and_hangs_on_its_pins(
     // Scale 2: a 2 m × 2 m sheet of 0.3 kg/m².
     assert!((m.iter().sum::<f64>() - 0.3 * 4.0).abs() < 1e-12);
     // Rotated 90° about x, the sheet hangs in the xy plane from its top edge at y = 3.
-    let x = world.state().particle_x.clone();
+    let x = world.state().points.x.clone();
     assert!(x.iter().all(|p| p.z.abs() < 1e-12 && p.y <= 3.0 + 1e-12 && p.y >= 1.0 - 1e-12));
     let pinned = x.iter().filter(|p| (p.y - 3.0).abs() < 0.01).count();
     assert_eq!(pinned, n);
@@ -74,7 +74,7 @@ fn a_mesh_cloth_has_its_area_as_mass_its_edges_as_springs_and_hangs_on_its_pins(
     }
     // At rest, the springs into the pinned row carry the whole weight of the free vertices.
     let free_weight: f64 = m.iter().zip(&x).filter(|(_, p)| (p.y - 3.0).abs() >= 0.01).map(|(m, _)| m * 9.81).sum();
-    let mechanical = world.simulation().system().as_mechanical().unwrap();
+    let mechanical = world.simulation().system().mechanical().unwrap();
     let mut f = vec![DVec3::ZERO; x.len()];
     mechanical.total_forces(world.state(), &mut f);
     let reaction: f64 = f.iter().zip(&x).filter(|(_, p)| (p.y - 3.0).abs() < 0.01).map(|(f, _)| f.y).sum();
@@ -138,9 +138,9 @@ fn split_seams_are_welded_and_the_count_is_reported() {
     let world = build(&d, &scene("{ file = \"sheet.obj\" }", "[7]")).unwrap();
     assert_eq!(world.state().particle_count(), 6, "the two seam vertices are one each");
     let pinned: Vec<usize> =
-        (0..6).filter(|&i| world.simulation().system().as_mechanical().unwrap().is_pinned(i)).collect();
+        (0..6).filter(|&i| world.simulation().system().mechanical().unwrap().is_pinned(i)).collect();
     assert_eq!(pinned.len(), 1);
-    assert_eq!(world.state().particle_x[pinned[0]], DVec3::new(1.0, 0.0, 1.0));
+    assert_eq!(world.state().points.x[pinned[0]], DVec3::new(1.0, 0.0, 1.0));
     // One sheet: the seam edge is shared, so it bends (2 quads → 7 face edges, 1 interior).
     assert_eq!(world.objects()[0].springs.len(), 7 + 1);
     let note = world.notes().join("\n");

@@ -38,13 +38,14 @@ fn an_obj_surface_emits_on_its_scaled_and_moved_triangles_by_area() {
     assert_eq!(p.len(), 2000);
     let on_square = p
         .state()
-        .particle_x
+        .points
+        .x
         .iter()
         .filter(|x| (x.y - 1.0).abs() < 1e-12 && (0.0..=2.0).contains(&x.x) && (0.0..=2.0).contains(&x.z))
         .count();
     // The sliver holds 1e-6 of the area of the square: every particle is on the square.
     assert_eq!(on_square, 2000);
-    let left = p.state().particle_x.iter().filter(|x| x.x < 1.0).count() as f64;
+    let left = p.state().points.x.iter().filter(|x| x.x < 1.0).count() as f64;
     assert!((left - 1000.0).abs() < 4.0 * 500.0_f64.sqrt(), "{left}");
 }
 

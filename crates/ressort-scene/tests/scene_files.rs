@@ -586,3 +586,28 @@ fn a_huge_plane_normal_is_normalised_without_overflow() {
     }
     assert!((-0.01..0.1).contains(&lowest), "the ball rests on the plane y = 0: lowest {lowest}");
 }
+
+#[test]
+fn newton_iterations_above_one_run_the_full_newton_solve() {
+    // `iterations > 1` with method = "newton" (refused before the full Newton solve existed) loads, builds
+    // and runs: the chain falls from horizontal, implicit Euler loses energy (it never gains any), and the
+    // result differs from the linearised step's.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good/newton_iterations.toml");
+    let scene = load_scene_file(&path).unwrap();
+    assert_eq!(scene.desc.settings.implicit.iterations, 8);
+    let run = |iterations: i64| {
+        let mut scene = scene.clone();
+        scene.desc.settings.implicit.iterations = iterations;
+        let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap();
+        let initial = world.report(Default::default()).energy.unwrap().total();
+        let mut last = initial;
+        for _ in 0..settings.frame_count {
+            last = world.step_frame().unwrap().energy.unwrap().total();
+        }
+        (initial, last, world.state().state_hash())
+    };
+    let (initial, newton, newton_hash) = run(8);
+    let (_, _, linearised_hash) = run(1);
+    assert!(newton <= initial + 1e-9, "energy grew from {initial} J to {newton} J");
+    assert_ne!(newton_hash, linearised_hash);
+}

@@ -2,7 +2,7 @@
 
 * :mod:`ressort.study.integrators`: §2, the integrators (free fall, convergence orders, energy behaviour,
   the stability threshold of explicit Euler, adaptive step doubling). ``run(out_dir)`` writes the figures
-  and ``study.json``.
+  and ``study.json``. Its problems are :mod:`ressort.study.problems`, its figures :mod:`ressort.study.plots`.
 """
 
 from ressort.study.integrators import run

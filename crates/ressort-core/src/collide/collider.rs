@@ -133,7 +133,7 @@ impl Collider {
     /// curved or cornered shape is pushed back out the way it came (see [`Collider::respond_from`]).
     pub fn project(&self, state: &mut State, start: Option<&[DVec3]>, contact: &ContactProperties, dt: Real) -> bool {
         let mut touched = false;
-        for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
+        for (i, (x, v)) in state.points.x.iter_mut().zip(state.points.v.iter_mut()).enumerate() {
             if contact.pinned.get(i).copied().unwrap_or(false) {
                 continue;
             }
@@ -318,18 +318,18 @@ mod tests {
     fn a_point_inside_is_projected_and_bounces_with_restitution() {
         let mut s = State::new(vec![DVec3::new(0.0, -0.1, 0.0)], vec![DVec3::new(0.0, -2.0, 0.0)]);
         assert!(ground(0.0, 0.5).project(&mut s, None, &free(1), 0.0));
-        assert_eq!(s.particle_x[0], DVec3::ZERO);
-        assert_eq!(s.particle_v[0], DVec3::new(0.0, 1.0, 0.0));
+        assert_eq!(s.points.x[0], DVec3::ZERO);
+        assert_eq!(s.points.v[0], DVec3::new(0.0, 1.0, 0.0));
     }
 
     #[test]
     fn friction_removes_at_most_mu_times_the_normal_impulse_and_sticks_below_it() {
         let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(3.0, -1.0, 0.0)]);
         ground(0.5, 0.0).project(&mut s, None, &free(1), 0.0);
-        assert!((s.particle_v[0] - DVec3::new(2.5, 0.0, 0.0)).length() < 1e-15);
+        assert!((s.points.v[0] - DVec3::new(2.5, 0.0, 0.0)).length() < 1e-15);
         let mut s = State::new(vec![DVec3::new(0.0, -0.01, 0.0)], vec![DVec3::new(0.3, -1.0, 0.0)]);
         ground(0.5, 0.0).project(&mut s, None, &free(1), 0.0);
-        assert_eq!(s.particle_v[0], DVec3::ZERO);
+        assert_eq!(s.points.v[0], DVec3::ZERO);
     }
 
     #[test]
@@ -347,9 +347,9 @@ mod tests {
         let mut s = State::new(vec![DVec3::new(0.0, 0.001, 0.0)], vec![DVec3::new(1.0, -1.0, 0.0)]);
         let contact = ContactProperties { pinned: vec![false], thickness: vec![0.002], friction: vec![Some(0.25)] };
         assert!(ground(1.0, 0.0).project(&mut s, None, &contact, 0.0));
-        assert_eq!(s.particle_x[0].y, 0.002);
+        assert_eq!(s.points.x[0].y, 0.002);
         // μ = sqrt(0.25 · 1.0) = 0.5: the tangential speed loses 0.5 · |v_n| = 0.5.
-        assert!((s.particle_v[0] - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
+        assert!((s.points.v[0] - DVec3::new(0.5, 0.0, 0.0)).length() < 1e-15);
     }
 
     #[test]
@@ -357,7 +357,7 @@ mod tests {
         // Slid 0.01 m during a step of 0.01 s at 1 m/s; friction stops it: the slide is undone.
         let mut s = State::new(vec![DVec3::new(0.01, -0.001, 0.0)], vec![DVec3::new(1.0, -5.0, 0.0)]);
         ground(1.0, 0.0).project(&mut s, None, &free(1), 0.01);
-        assert!((s.particle_x[0] - DVec3::ZERO).length() < 1e-15);
-        assert_eq!(s.particle_v[0], DVec3::ZERO);
+        assert!((s.points.x[0] - DVec3::ZERO).length() < 1e-15);
+        assert_eq!(s.points.v[0], DVec3::ZERO);
     }
 }

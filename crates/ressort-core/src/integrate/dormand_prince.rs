@@ -14,13 +14,14 @@
 //!
 //! Failures are explicit: a non-finite `F` at an accepted state is reported as such; a trial state whose `F`
 //! is non-finite is rejected like a large error, and if that persists down to `dt_min` the report says the
-//! right-hand side was non-finite, never "step too small". Every loop is bounded by `max_rejections` and
-//! `max_steps`, so a call always returns.
+//! right-hand side was non-finite, never "step too small". The loop over steps is the shared
+//! [`AdaptiveController`].
 
-use super::{Integrator, IntegratorOptions, StepLogEntry, StepReport, STEP_LOG_CAPACITY};
+use super::adaptive::{AdaptiveController, AdaptiveScheme};
+use super::{Integrator, IntegratorOptions, StepLogEntry, StepReport};
 use crate::error::StepError;
 use crate::math::Real;
-use crate::state::{flat, State, StateDot};
+use crate::state::{NonFiniteAt, State, StateDot, PARTS};
 use crate::system::System;
 
 const C: [Real; 6] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0];
@@ -43,15 +44,18 @@ const ERROR_EXPONENT: Real = -1.0 / 5.0;
 
 /// Dormand–Prince 5(4) with step-size control, or fixed steps when `adaptive = false`.
 pub struct DormandPrince {
+    controller: AdaptiveController,
+    stages: Stages,
+}
+
+/// The stages, trial state and step-size rule of one Dormand–Prince step.
+struct Stages {
     options: IntegratorOptions,
     k: [StateDot; 7],
     stage: State,
     trial: State,
-    /// Step proposed for the next attempt; `None` before the first step.
-    next_dt: Option<Real>,
     /// Whether `k[0]` holds `F` at the current state (FSAL).
     first_stage_valid: bool,
-    log: Vec<StepLogEntry>,
     /// Scaled error of each unknown, reused between steps.
     error_scratch: Vec<Real>,
 }
@@ -59,47 +63,23 @@ pub struct DormandPrince {
 impl DormandPrince {
     pub fn new(options: IntegratorOptions) -> Self {
         Self {
-            options,
-            k: Default::default(),
-            stage: State::default(),
-            trial: State::default(),
-            next_dt: None,
-            first_stage_valid: false,
-            log: Vec::new(),
-            error_scratch: Vec::new(),
+            controller: AdaptiveController::new(&options),
+            stages: Stages {
+                options,
+                k: Default::default(),
+                stage: State::default(),
+                trial: State::default(),
+                first_stage_valid: false,
+                error_scratch: Vec::new(),
+            },
         }
     }
+}
 
-    /// Hairer's starting step (II.4): `h₀ = 0.01 d₀/d₁`, one explicit Euler probe, then
-    /// `h₁ = (0.01 / max(d₁, d₂))^{1/5}` and `h = min(100 h₀, h₁)`. Costs one evaluation.
-    fn initial_step(&mut self, system: &dyn System, state: &State, report: &mut StepReport) -> Real {
-        let u = state.to_flat();
-        let f0 = flat_rate(&self.k[0]);
-        let scale: Vec<Real> = u.iter().map(|x| self.options.atol + self.options.rtol * x.abs()).collect();
-        let rms = |v: &[Real]| {
-            (v.iter().zip(&scale).map(|(x, s)| (x / s).powi(2)).sum::<Real>() / v.len().max(1) as Real).sqrt()
-        };
-        let (d0, d1) = (rms(&u), rms(&f0));
-        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
-        self.trial.advance_from(state, h0, &self.k[0]);
-        let mut probe = StateDot::zeros(state.particle_count());
-        system.eval(&self.trial, &mut probe);
-        report.function_evaluations += 1;
-        let f1 = flat_rate(&probe);
-        let diff: Vec<Real> = f1.iter().zip(&f0).map(|(a, b)| (a - b) / h0).collect();
-        let d2 = rms(&diff);
-        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / 5.0) };
-        let h = (100.0 * h0).min(h1);
-        if h.is_finite() && h > 0.0 {
-            h
-        } else {
-            h0
-        }
-    }
-
+impl Stages {
     /// Evaluates `k₀ = F(state)` unless the last step left it (FSAL).
     fn ensure_first_stage(&mut self, system: &dyn System, state: &State, report: &mut StepReport) {
-        if !self.first_stage_valid || self.k[0].particle_dx.len() != state.particle_count() {
+        if !self.first_stage_valid || self.k[0].particle_count() != state.particle_count() {
             self.k[0].reset(state.particle_count());
             system.eval(state, &mut self.k[0]);
             report.function_evaluations += 1;
@@ -110,34 +90,31 @@ impl DormandPrince {
     /// One Dormand–Prince step of size `h` from `state` into `self.trial`; `k[0]` must hold `F(state)`.
     /// A non-finite stage propagates into the trial state and so into the error norm, which the caller
     /// checks: no per-stage scan is needed.
-    fn try_step(&mut self, system: &dyn System, state: &State, h: Real) {
+    fn stages(&mut self, system: &dyn System, state: &State, h: Real) {
         let n = state.particle_count();
         for s in 1..7 {
             let (done, rest) = self.k.split_at_mut(s);
             let target = if s < 6 { &mut self.stage } else { &mut self.trial };
-            target.advance_from_sum(state, h, A.get(s).copied().unwrap_or(&B), done);
-            target.time = state.time + C.get(s).map_or(h, |c| c * h);
+            target.stage(state, h, C.get(s).copied().unwrap_or(1.0), A.get(s).copied().unwrap_or(&B), done);
             rest[0].reset(n);
             system.eval(target, &mut rest[0]);
         }
     }
 
-    /// `‖Δt Σ eᵢ kᵢ‖` in the weighted RMS norm with scale `atol + rtol · max(|u|, |u'|)`: one pass that
-    /// writes the scaled errors (vectorises: no reduction), then eight fixed partial sums added in order.
+    /// `‖Δt Σ eᵢ kᵢ‖` in the weighted RMS norm with scale `atol + rtol · max(|u|, |u'|)`: one pass per part
+    /// of the state that writes the scaled errors (vectorises: no reduction), then eight fixed partial sums
+    /// added in order.
     fn error_norm(&mut self, h: Real, state: &State) -> Real {
         let (atol, rtol) = (self.options.atol, self.options.rtol);
         let mut sum = 0.0;
         let mut count = 0usize;
-        for block in 0..2 {
-            fn pick(s: &State, block: usize) -> &[Real] {
-                flat(if block == 0 { &s.particle_x } else { &s.particle_v })
-            }
-            let (u, u_new) = (pick(state, block), pick(&self.trial, block));
+        let (u_parts, u_new_parts) = (state.parts(), self.trial.parts());
+        let k_parts: [[&[Real]; PARTS]; 7] = std::array::from_fn(|s| self.k[s].parts());
+        for part in 0..PARTS {
+            let (u, u_new) = (u_parts[part], u_new_parts[part]);
             let len = u.len();
             let u_new = &u_new[..len];
-            let k: [&[Real]; 7] = std::array::from_fn(|s| {
-                &flat(if block == 0 { &self.k[s].particle_dx } else { &self.k[s].particle_dv })[..len]
-            });
+            let k: [&[Real]; 7] = std::array::from_fn(|s| &k_parts[s][part][..len]);
             let [k0, _, k2, k3, k4, k5, k6] = k;
             self.error_scratch.resize(len, 0.0);
             let ratio = &mut self.error_scratch[..len];
@@ -165,7 +142,7 @@ impl DormandPrince {
     fn fixed_step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         let mut report = StepReport::default();
         self.ensure_first_stage(system, state, &mut report);
-        self.try_step(system, state, dt);
+        self.stages(system, state, dt);
         report.function_evaluations += 6;
         std::mem::swap(state, &mut self.trial);
         self.k.swap(0, 6);
@@ -175,8 +152,88 @@ impl DormandPrince {
     }
 }
 
-fn flat_rate(rate: &StateDot) -> Vec<Real> {
-    flat(&rate.particle_dx).iter().chain(flat(&rate.particle_dv)).copied().collect()
+impl AdaptiveScheme for Stages {
+    /// Hairer's starting step (II.4): `h₀ = 0.01 d₀/d₁`, one explicit Euler probe, then
+    /// `h₁ = (0.01 / max(d₁, d₂))^{1/5}` and `h = min(100 h₀, h₁)`. Costs one evaluation.
+    fn initial_step(&mut self, system: &dyn System, state: &State, _dt: Real, report: &mut StepReport) -> Real {
+        let u = state.to_flat();
+        let f0 = self.k[0].to_flat();
+        let scale: Vec<Real> = u.iter().map(|x| self.options.atol + self.options.rtol * x.abs()).collect();
+        let rms = |v: &[Real]| {
+            (v.iter().zip(&scale).map(|(x, s)| (x / s).powi(2)).sum::<Real>() / v.len().max(1) as Real).sqrt()
+        };
+        let (d0, d1) = (rms(&u), rms(&f0));
+        let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
+        self.trial.advance_from(state, h0, &self.k[0]);
+        let mut probe = StateDot::zeros(state.particle_count());
+        system.eval(&self.trial, &mut probe);
+        report.function_evaluations += 1;
+        let f1 = probe.to_flat();
+        let diff: Vec<Real> = f1.iter().zip(&f0).map(|(a, b)| (a - b) / h0).collect();
+        let d2 = rms(&diff);
+        let h1 = if d1.max(d2) <= 1e-15 { (h0 * 1e-3).max(1e-6) } else { (0.01 / d1.max(d2)).powf(1.0 / 5.0) };
+        let h = (100.0 * h0).min(h1);
+        if h.is_finite() && h > 0.0 {
+            h
+        } else {
+            h0
+        }
+    }
+
+    fn try_step(
+        &mut self,
+        system: &dyn System,
+        state: &State,
+        h: Real,
+        report: &mut StepReport,
+    ) -> Result<Real, StepError> {
+        self.stages(system, state, h);
+        report.function_evaluations += 6;
+        Ok(self.error_norm(h, state))
+    }
+
+    fn accepts(&self, error: Real) -> bool {
+        error <= 1.0
+    }
+
+    fn accept(&mut self, state: &mut State, time: Real) {
+        self.trial.time = time;
+        std::mem::swap(state, &mut self.trial);
+        self.k.swap(0, 6);
+    }
+
+    /// `h_try · min(max_factor, safety · ‖err‖^{−1/5})`, no growth right after a rejection; a clipped step
+    /// keeps the larger of that and the proposal it was cut from.
+    fn grow(&self, h: Real, h_try: Real, error: Real, clipped: bool, after_rejection: bool) -> Real {
+        let o = &self.options;
+        let mut factor =
+            if error == 0.0 { o.max_factor } else { o.max_factor.min(o.safety * error.powf(ERROR_EXPONENT)) };
+        if after_rejection {
+            factor = factor.min(1.0);
+        }
+        if clipped {
+            (h_try * factor).max(h.min(o.dt_max))
+        } else {
+            h_try * factor
+        }
+    }
+
+    /// `h_try · max(min_factor, safety · ‖err‖^{−1/5})`, a quarter after a non-finite trial.
+    fn shrink(&self, h_try: Real, error: Real) -> Real {
+        let o = &self.options;
+        h_try * if error.is_finite() { o.min_factor.max(o.safety * error.powf(ERROR_EXPONENT)) } else { 0.25 }
+    }
+
+    /// A non-finite trial is reported by where `F` is non-finite after an Euler step of `h_try`.
+    fn non_finite_at(&mut self, system: &dyn System, state: &State, h_try: Real, finite: bool) -> Option<NonFiniteAt> {
+        if finite {
+            return None;
+        }
+        let mut probe = StateDot::zeros(state.particle_count());
+        self.stage.advance_from(state, h_try, &self.k[0]);
+        system.eval(&self.stage, &mut probe);
+        Some(probe.find_non_finite().unwrap_or(NonFiniteAt { particle: 0, quantity: "acceleration" }))
+    }
 }
 
 impl Integrator for DormandPrince {
@@ -189,130 +246,37 @@ impl Integrator for DormandPrince {
     }
 
     fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
-        if !self.options.adaptive {
-            return self.fixed_step(system, state, dt);
+        if !self.stages.options.adaptive {
+            return self.stages.fixed_step(system, state, dt);
         }
-        let o = self.options.clone();
         let mut report = StepReport::default();
-        let t_end = state.time + dt;
-        self.ensure_first_stage(system, state, &mut report);
-        if let Some(at) = self.k[0].find_non_finite() {
-            self.first_stage_valid = false;
+        self.stages.ensure_first_stage(system, state, &mut report);
+        if let Some(at) = self.stages.k[0].find_non_finite() {
+            self.stages.first_stage_valid = false;
             return Err(StepError::NonFinite { time: state.time, at, advice: None });
         }
-        let mut h = match (self.next_dt, o.first_step) {
-            (Some(h), _) => h,
-            (None, Some(h)) => h,
-            (None, None) => self.initial_step(system, state, &mut report),
-        }
-        .min(o.dt_max);
-        let mut steps = 0usize;
-        while state.time < t_end {
-            steps += 1;
-            if steps > o.max_steps {
-                self.next_dt = Some(h);
-                return Err(StepError::TooManySteps { time: state.time, max_steps: o.max_steps });
-            }
-            let mut rejections = 0usize;
-            let mut rejected_since_accept = false;
-            loop {
-                // Land exactly on t_end; a clipped step does not shrink the proposal for later steps.
-                let remaining = t_end - state.time;
-                let clipped = h >= remaining;
-                let h_try = if clipped { remaining } else { h };
-                if !clipped && (h < o.dt_min || state.time + h_try == state.time) {
-                    self.next_dt = None;
-                    return Err(StepError::StepTooSmall {
-                        time: state.time,
-                        dt: h,
-                        dt_min: o.dt_min,
-                        error_norm: None,
-                    });
-                }
-                self.try_step(system, state, h_try);
-                report.function_evaluations += 6;
-                let mut error = self.error_norm(h_try, state);
-                let finite = error.is_finite();
-                if !finite {
-                    error = Real::INFINITY;
-                }
-                let accepted = error <= 1.0;
-                if self.log.len() < STEP_LOG_CAPACITY {
-                    self.log.push(StepLogEntry { time: state.time, dt: h_try, error, accepted });
-                }
-                if accepted {
-                    let mut factor = if error == 0.0 {
-                        o.max_factor
-                    } else {
-                        o.max_factor.min(o.safety * error.powf(ERROR_EXPONENT))
-                    };
-                    if rejected_since_accept {
-                        factor = factor.min(1.0);
-                    }
-                    h = if clipped { (h_try * factor).max(h.min(o.dt_max)) } else { h_try * factor };
-                    h = h.min(o.dt_max);
-                    if clipped {
-                        self.trial.time = t_end;
-                    }
-                    std::mem::swap(state, &mut self.trial);
-                    self.k.swap(0, 6);
-                    report.steps_accepted += 1;
-                    report.last_dt = h_try;
-                    break;
-                }
-                report.steps_rejected += 1;
-                rejections += 1;
-                rejected_since_accept = true;
-                let shrink =
-                    if error.is_finite() { o.min_factor.max(o.safety * error.powf(ERROR_EXPONENT)) } else { 0.25 };
-                h = h_try * shrink;
-                if h < o.dt_min {
-                    self.next_dt = None;
-                    if !finite {
-                        let mut probe = StateDot::zeros(state.particle_count());
-                        self.stage.advance_from(state, h_try, &self.k[0]);
-                        system.eval(&self.stage, &mut probe);
-                        let at = probe
-                            .find_non_finite()
-                            .unwrap_or(crate::state::NonFiniteAt { particle: 0, quantity: "acceleration" });
-                        return Err(StepError::NonFinite { time: state.time, at, advice: None });
-                    }
-                    return Err(StepError::StepTooSmall {
-                        time: state.time,
-                        dt: h,
-                        dt_min: o.dt_min,
-                        error_norm: Some(error),
-                    });
-                }
-                if rejections >= o.max_rejections {
-                    self.next_dt = Some(h);
-                    return Err(StepError::TooManyRejections { time: state.time, dt: h, rejections });
-                }
-            }
-        }
-        self.next_dt = Some(h);
-        Ok(report)
+        self.controller.run(&mut self.stages, system, state, dt, report)
     }
 
     fn reset(&mut self) {
-        self.next_dt = None;
-        self.first_stage_valid = false;
+        self.controller.next_dt = None;
+        self.stages.first_stage_valid = false;
     }
 
     fn state_changed(&mut self) {
-        self.first_stage_valid = false;
+        self.stages.first_stage_valid = false;
     }
 
     fn checkpoint(&self) -> Vec<Real> {
-        self.next_dt.into_iter().collect()
+        self.controller.next_dt.into_iter().collect()
     }
 
     fn restore_checkpoint(&mut self, data: &[Real]) {
-        self.next_dt = data.first().copied();
-        self.first_stage_valid = false;
+        self.controller.next_dt = data.first().copied();
+        self.stages.first_stage_valid = false;
     }
 
     fn step_log(&self) -> &[StepLogEntry] {
-        &self.log
+        &self.controller.log
     }
 }

@@ -4,18 +4,18 @@
 //! |--------------------|-------|----------------------|----------------------------------------------|
 //! | `explicit_euler`   | 1     | 1                    | `u ← u + Δt F(u)`                            |
 //! | `symplectic_euler` | 1     | 1                    | `v ← v + Δt a(x, v)`, then `x ← x + Δt v`    |
-//! | `implicit_euler`   | 1     | 1 + CG               | exact for `U' = AU + b`; Baraff–Witkin else  |
+//! | `implicit_euler`   | 1     | 1 + CG (per Newton)  | exact for `U' = AU + b`; Newton else         |
 //! | `midpoint`         | 2     | 2                    | RK2, exact on free fall                      |
 //! | `rk4`              | 4     | 4                    | classic Runge–Kutta                          |
 //! | `rk45`             | 5(4)  | 6 (FSAL)             | Dormand–Prince, adaptive                     |
 //! | `step_doubling`    | base  | 3 × base             | one Δt step against two Δt/2 steps, adaptive |
 
+mod adaptive;
 mod dormand_prince;
 mod explicit_euler;
 mod implicit_euler;
 mod midpoint;
 mod options;
-mod projective;
 mod rk4;
 mod step_doubling;
 mod symplectic_euler;
@@ -23,11 +23,11 @@ mod symplectic_euler;
 pub use dormand_prince::DormandPrince;
 pub use explicit_euler::ExplicitEuler;
 pub use implicit_euler::ImplicitEuler;
+pub use implicit_euler::ProjectiveSolver;
 pub use midpoint::Midpoint;
 pub use options::{
     ImplicitMethod, IntegratorKind, IntegratorOptions, LinearSolverKind, OptionError, DEFAULT_CHEBYSHEV_RHO,
 };
-pub use projective::ProjectiveSolver;
 pub use rk4::Rk4;
 pub use step_doubling::StepDoubling;
 pub use symplectic_euler::SymplecticEuler;
@@ -124,10 +124,21 @@ pub trait Integrator: Send + Sync {
     /// what was derived from the old state (Dormand–Prince's first stage), keep the step size.
     fn state_changed(&mut self) {}
 
-    /// Resting contacts for the next step: point `i` lies on a collider whose outward normal there is `n`.
-    /// Implicit Euler keeps such a point's normal velocity in its solve (Baraff–Witkin constraint
+    /// Whether the scheme keeps resting contacts in its solve ([`Integrator::set_contacts`]), so the world's
+    /// contacts phase finds them before each step. Implicit Euler does (Baraff–Witkin constraint
     /// filtering); the other schemes leave contacts to the collision phase.
+    fn uses_contacts(&self) -> bool {
+        false
+    }
+
+    /// Resting contacts for the next step: point `i` lies on a collider whose outward normal there is `n`.
     fn set_contacts(&mut self, _contacts: &[Contact]) {}
+
+    /// Whether one step is symplectic Euler's `v ← v + Δt a(x, v)`, then `x ← x + Δt v`: a kernel that does
+    /// exactly that in one sweep (the fused particle step) may take its place.
+    fn is_kick_drift(&self) -> bool {
+        false
+    }
 
     /// What the integrator carries from one call to the next (step size, warm start), as numbers, so a
     /// resumed run continues bit for bit like an uninterrupted one.

@@ -186,6 +186,12 @@ pub struct IntegratorOptions {
     pub base: IntegratorKind,
     /// `implicit_euler`: Newton (Baraff–Witkin) or projective dynamics.
     pub implicit_method: ImplicitMethod,
+    /// `implicit_euler`, newton: Newton iterations per step (1: the linearised Baraff–Witkin step; more: the
+    /// full Newton solve with a line search).
+    pub newton_iterations: usize,
+    /// `implicit_euler`, newton with more than one iteration: stop when the gradient norm has fallen by this
+    /// factor.
+    pub newton_tolerance: Real,
     /// `implicit_euler`, projective: local–global iterations per step.
     pub projective_iterations: usize,
     /// `implicit_euler`, projective: the spectral radius of Chebyshev acceleration, in [0, 1); 0 turns it off.
@@ -221,6 +227,8 @@ impl Default for IntegratorOptions {
             e_min: None,
             base: IntegratorKind::ExplicitEuler,
             implicit_method: ImplicitMethod::Newton,
+            newton_iterations: 1,
+            newton_tolerance: 1e-6,
             projective_iterations: 10,
             chebyshev_rho: DEFAULT_CHEBYSHEV_RHO,
             linear_solver: LinearSolverKind::Cg,
@@ -292,6 +300,13 @@ impl IntegratorOptions {
             }
         }
         positive("cg_tolerance", self.cg_tolerance)?;
+        positive("newton_tolerance", self.newton_tolerance)?;
+        if self.newton_iterations == 0 {
+            return Err(OptionError {
+                option: "newton_iterations",
+                message: "0 is not valid; must be at least 1".into(),
+            });
+        }
         if !(0.0..1.0).contains(&self.chebyshev_rho) {
             return Err(OptionError {
                 option: "chebyshev_rho",

@@ -38,9 +38,8 @@ impl Integrator for Rk4 {
         self.stage.advance_from(state, dt, k3);
         system.eval(&self.stage, k4);
         let sixth = 1.0 / 6.0;
-        self.stage.advance_from_sum(state, dt, &[sixth, 2.0 * sixth, 2.0 * sixth, sixth], &self.k);
+        self.stage.stage(state, dt, 1.0, &[sixth, 2.0 * sixth, 2.0 * sixth, sixth], &self.k);
         std::mem::swap(state, &mut self.stage);
-        state.time = self.stage.time + dt;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 4, last_dt: dt, ..Default::default() })
     }
 

@@ -28,16 +28,16 @@ impl Integrator for SymplecticEuler {
     fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
         self.rate.reset(state.particle_count());
         system.eval(state, &mut self.rate);
-        for (v, a) in state.particle_v.iter_mut().zip(&self.rate.particle_dv) {
-            *v += dt * *a;
-        }
-        system.position_rate(state, &mut self.rate.particle_dx);
-        for (x, dx) in state.particle_x.iter_mut().zip(&self.rate.particle_dx) {
-            *x += dt * *dx;
-        }
+        state.kick(dt, &self.rate);
+        system.position_rate(state, &mut self.rate);
+        state.drift(dt, &self.rate);
         state.time += dt;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })
     }
 
     fn reset(&mut self) {}
+
+    fn is_kick_drift(&self) -> bool {
+        true
+    }
 }

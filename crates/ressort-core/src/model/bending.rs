@@ -117,7 +117,7 @@ impl ForceModel for QuadraticBending {
     /// `fₐ −= Σᵦ k Qₐᵦ (xᵦ − x̄ᵦ)` per stencil, in stencil order.
     fn add_forces(&self, _ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
         for s in &self.stencils {
-            let d = s.vertices.map(|i| state.particle_x[i] - self.rest[i]);
+            let d = s.vertices.map(|i| state.points.x[i] - self.rest[i]);
             for a in 0..4 {
                 let force = (0..4).fold(DVec3::ZERO, |acc, b| acc + s.kq[a][b] * d[b]);
                 f[s.vertices[a]] -= force;
@@ -139,7 +139,7 @@ impl ForceModel for QuadraticBending {
         self.stencils
             .iter()
             .map(|s| {
-                let d = s.vertices.map(|i| state.particle_x[i] - self.rest[i]);
+                let d = s.vertices.map(|i| state.points.x[i] - self.rest[i]);
                 let mut e = 0.0;
                 for a in 0..4 {
                     for b in 0..4 {

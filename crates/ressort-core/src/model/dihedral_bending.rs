@@ -131,7 +131,7 @@ impl ForceModel for DihedralBending {
     /// `fᵢ −= k w (φ − φ̄) ∂φ/∂xᵢ` per stencil, in stencil order.
     fn add_forces(&self, _ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
         for s in &self.stencils {
-            let x = s.vertices.map(|i| plain(state.particle_x[i]));
+            let x = s.vertices.map(|i| plain(state.points.x[i]));
             let Some((phi, grad)) = dihedral(x) else { continue };
             let scale = s.weight * deviation(phi, s.rest_angle);
             for (p, &i) in s.vertices.iter().enumerate() {
@@ -142,7 +142,7 @@ impl ForceModel for DihedralBending {
 
     fn add_jacobian(&self, _ctx: &ForceContext, state: &State, jac: &mut ForceJacobian) {
         for s in &self.stencils {
-            let x = s.vertices.map(|i| state.particle_x[i]);
+            let x = s.vertices.map(|i| state.points.x[i]);
             let blocks: [[DMat3; 4]; 4] = match jac.mode {
                 JacobianMode::Exact => {
                     let Some(h) = Self::hessian(s, x) else { continue };
@@ -172,7 +172,7 @@ impl ForceModel for DihedralBending {
         self.stencils
             .iter()
             .filter_map(|s| {
-                let (phi, _) = dihedral(s.vertices.map(|i| plain(state.particle_x[i])))?;
+                let (phi, _) = dihedral(s.vertices.map(|i| plain(state.points.x[i])))?;
                 let delta = deviation(phi, s.rest_angle);
                 Some(0.5 * s.weight * delta * delta)
             })

@@ -70,8 +70,8 @@ impl ForceModel for LinearDrag {
     fn add_forces(&self, ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
         let t = state.time;
         for i in self.range(f.len()) {
-            let w = if self.turbulence.is_empty() { self.wind } else { self.wind_at(state.particle_x[i], t) };
-            f[i] -= self.coefficient * ctx.particle_mass[i] * (state.particle_v[i] - w);
+            let w = if self.turbulence.is_empty() { self.wind } else { self.wind_at(state.points.x[i], t) };
+            f[i] -= self.coefficient * ctx.particle_mass[i] * (state.points.v[i] - w);
         }
     }
 
@@ -82,7 +82,7 @@ impl ForceModel for LinearDrag {
             let cm = self.coefficient * ctx.particle_mass[i];
             jac.damping.add_at(pattern.diagonal_slot(i), DMat3::from_diagonal(DVec3::splat(cm)));
             if exact {
-                let (x, t) = (state.particle_x[i], state.time);
+                let (x, t) = (state.points.x[i], state.time);
                 let grad = self.turbulence.iter().fold(DMat3::ZERO, |g, k| g + k.gradient(x, t));
                 jac.stiffness.add_at(pattern.diagonal_slot(i), -cm * grad);
             }
@@ -91,5 +91,16 @@ impl ForceModel for LinearDrag {
 
     fn potential_energy(&self, _ctx: &ForceContext, _state: &State) -> Real {
         0.0
+    }
+
+    /// `ψ = Σ ½ c m |v − w|²` (the wind `w` taken where each point is).
+    fn dissipation(&self, ctx: &ForceContext, state: &State) -> Real {
+        let t = state.time;
+        self.range(ctx.particle_mass.len())
+            .map(|i| {
+                let w = if self.turbulence.is_empty() { self.wind } else { self.wind_at(state.points.x[i], t) };
+                0.5 * self.coefficient * ctx.particle_mass[i] * (state.points.v[i] - w).length_squared()
+            })
+            .sum()
     }
 }

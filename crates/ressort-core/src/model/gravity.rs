@@ -29,6 +29,6 @@ impl ForceModel for Gravity {
     fn add_jacobian(&self, _ctx: &ForceContext, _state: &State, _jac: &mut ForceJacobian) {}
 
     fn potential_energy(&self, ctx: &ForceContext, state: &State) -> Real {
-        -ctx.particle_mass.iter().zip(&state.particle_x).map(|(m, x)| m * self.acceleration.dot(*x)).sum::<Real>()
+        -ctx.particle_mass.iter().zip(&state.points.x).map(|(m, x)| m * self.acceleration.dot(*x)).sum::<Real>()
     }
 }

@@ -26,7 +26,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use ressort_sparse::BlockPattern;
 
-use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
+use crate::force_model::{DistanceTerms, ForceContext, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{outer, DMat3, DVec3, Real};
 use crate::state::State;
 
@@ -187,7 +187,7 @@ impl Springs {
         self.spring_ends
             .iter()
             .zip(&self.spring_rest_length)
-            .map(|(&[i, j], rest)| (state.particle_x[j] - state.particle_x[i]).length() / rest)
+            .map(|(&[i, j], rest)| (state.points.x[j] - state.points.x[i]).length() / rest)
             .collect()
     }
 
@@ -202,7 +202,7 @@ impl Springs {
     /// spring) run several lanes at a time.
     #[inline(always)]
     fn for_each_force_in_chunk(&self, first: usize, count: usize, state: &State, mut emit: impl FnMut(usize, DVec3)) {
-        let (x, v) = (&state.particle_x, &state.particle_v);
+        let (x, v) = (&state.points.x, &state.points.v);
         let mut d = [DVec3::ZERO; FORCE_CHUNK];
         let mut l2 = [0.0; FORCE_CHUNK];
         let mut wd = [0.0; FORCE_CHUNK];
@@ -239,7 +239,7 @@ impl Springs {
     fn jacobian(&self, s: usize, state: &State, mode: JacobianMode) -> SpringJacobian {
         let [i, j] = self.spring_ends[s];
         let (k, c, rest) = (self.spring_stiffness[s], self.spring_damping[s], self.spring_rest_length[s]);
-        let d = state.particle_x[j] - state.particle_x[i];
+        let d = state.points.x[j] - state.points.x[i];
         let l = d.length();
         if l <= Real::EPSILON * rest {
             return SpringJacobian { j: DMat3::ZERO, d: DMat3::ZERO };
@@ -249,7 +249,7 @@ impl Springs {
         let p = DMat3::IDENTITY - uu;
         let j = match mode {
             JacobianMode::Exact => {
-                let w = state.particle_v[j] - state.particle_v[i];
+                let w = state.points.v[j] - state.points.v[i];
                 let tension = k * (l - rest) + c * w.dot(u);
                 uu * k + outer(u, p * w) * (c / l) + p * (tension / l)
             }
@@ -268,8 +268,28 @@ impl ForceModel for Springs {
         self.spring_ends.iter().map(|&[i, j]| (i, j)).collect()
     }
 
-    fn as_springs(&self) -> Option<&Springs> {
-        Some(self)
+    fn distance_terms(&self) -> Option<DistanceTerms<'_>> {
+        Some(DistanceTerms {
+            ends: &self.spring_ends,
+            stiffness: &self.spring_stiffness,
+            rest_lengths: &self.spring_rest_length,
+        })
+    }
+
+    /// `ψ = Σ ½ c (w·u)²`, whose velocity gradient is the damping part of the tension along each spring.
+    fn dissipation(&self, _ctx: &ForceContext, state: &State) -> Real {
+        if !self.has_damping {
+            return 0.0;
+        }
+        let (x, v) = (&state.points.x, &state.points.v);
+        self.spring_ends
+            .iter()
+            .zip(&self.spring_damping)
+            .map(|(&[i, j], &c)| {
+                let u = (x[j] - x[i]).normalize_or_zero();
+                0.5 * c * (v[j] - v[i]).dot(u).powi(2)
+            })
+            .sum()
     }
 
     fn bind(&mut self, pattern: &BlockPattern) {
@@ -342,7 +362,7 @@ impl ForceModel for Springs {
             (first..(first + CHUNK).min(self.spring_count()))
                 .map(|s| {
                     let [i, j] = self.spring_ends[s];
-                    let stretch = (state.particle_x[j] - state.particle_x[i]).length() - self.spring_rest_length[s];
+                    let stretch = (state.points.x[j] - state.points.x[i]).length() - self.spring_rest_length[s];
                     0.5 * self.spring_stiffness[s] * stretch * stretch
                 })
                 .sum()

@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::fields::ParticleField;
 use crate::math::{DMat3, DVec3, Real};
 use crate::state::{State, StateDot};
-use crate::system::{Energy, System};
+use crate::system::{Energy, IndependentPoints, System};
 
 /// Above this many particles the accelerations are computed in parallel chunks (each particle on its own:
 /// the result does not depend on the split).
@@ -51,10 +51,10 @@ impl System for ParticleDynamics {
     }
 
     fn eval(&self, state: &State, rate: &mut StateDot) {
-        rate.particle_dx.copy_from_slice(&state.particle_v);
+        rate.points.dx.copy_from_slice(&state.points.v);
         let t = state.time;
         if let Some(g) = self.constant_acceleration() {
-            rate.particle_dv.fill(g);
+            rate.points.dv.fill(g);
             return;
         }
         let kernel = |(dv, (x, v)): (&mut [DVec3], (&[DVec3], &[DVec3]))| {
@@ -63,18 +63,19 @@ impl System for ParticleDynamics {
             }
         };
         if state.particle_count() >= PARALLEL_MIN_PARTICLES {
-            rate.particle_dv
+            rate.points
+                .dv
                 .par_chunks_mut(CHUNK)
-                .zip(state.particle_x.par_chunks(CHUNK).zip(state.particle_v.par_chunks(CHUNK)))
+                .zip(state.points.x.par_chunks(CHUNK).zip(state.points.v.par_chunks(CHUNK)))
                 .for_each(kernel);
         } else {
-            kernel((&mut rate.particle_dv, (&state.particle_x, &state.particle_v)));
+            kernel((&mut rate.points.dv, (&state.points.x, &state.points.v)));
         }
     }
 
     fn energy(&self, state: &State) -> Option<Energy> {
         let mut e = Energy::default();
-        for ((m, x), v) in self.mass.iter().zip(&state.particle_x).zip(&state.particle_v) {
+        for ((m, x), v) in self.mass.iter().zip(&state.points.x).zip(&state.points.v) {
             e.kinetic += 0.5 * m * v.length_squared();
             e.potential += m * self.fields.iter().map(|f| f.potential(*x)).sum::<Real>();
         }
@@ -85,11 +86,17 @@ impl System for ParticleDynamics {
         Some(&self.mass)
     }
 
-    fn as_particles(&self) -> Option<&ParticleDynamics> {
+    fn independent_points(&self) -> Option<&dyn IndependentPoints> {
         Some(self)
     }
+}
 
-    fn as_particles_mut(&mut self) -> Option<&mut ParticleDynamics> {
-        Some(self)
+impl IndependentPoints for ParticleDynamics {
+    fn acceleration(&self, x: DVec3, v: DVec3, t: Real) -> DVec3 {
+        ParticleDynamics::acceleration(self, x, v, t)
+    }
+
+    fn jacobian(&self, x: DVec3, v: DVec3, t: Real) -> (DMat3, DMat3) {
+        ParticleDynamics::jacobian(self, x, v, t)
     }
 }

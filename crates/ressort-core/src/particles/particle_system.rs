@@ -19,7 +19,7 @@ use super::fused_step::{FusedStep, SweepResult};
 use super::rng::Rng;
 use crate::collide::{Collider, ColliderShape};
 use crate::error::StepError;
-use crate::integrate::{IntegratorKind, StepReport};
+use crate::integrate::StepReport;
 use crate::math::{lowest_height, DVec3, Real};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
@@ -158,9 +158,9 @@ impl ParticleSystem {
         // arrays while the system grows.
         let room = spec.max_particles.min(RESERVED_PARTICLES);
         let mut simulation = simulation;
-        simulation.modify_particles(|state, dynamics| {
-            state.particle_x.reserve(room);
-            state.particle_v.reserve(room);
+        simulation.modify_system::<ParticleDynamics>(|state, dynamics| {
+            state.points.x.reserve(room);
+            state.points.v.reserve(room);
             dynamics.mass.reserve(room);
         });
         Self {
@@ -187,7 +187,7 @@ impl ParticleSystem {
 
     /// The lowest y of the living particles [m] (∞ with none).
     pub fn lowest_height(&self) -> Real {
-        self.lowest.unwrap_or_else(|| lowest_height(&self.state().particle_x))
+        self.lowest.unwrap_or_else(|| lowest_height(&self.state().points.x))
     }
 
     /// Drops what the integrator derived from the state (at a frame boundary, so a resumed run continues
@@ -287,10 +287,10 @@ impl ParticleSystem {
             doomed.push(false);
         }
         let mass = spec.mass;
-        self.simulation.modify_particles(|state, dynamics| {
+        self.simulation.modify_system::<ParticleDynamics>(|state, dynamics| {
             for &(x, v) in &births {
-                state.particle_x.push(x);
-                state.particle_v.push(v);
+                state.points.x.push(x);
+                state.points.v.push(v);
                 dynamics.mass.push(mass);
             }
         });
@@ -371,7 +371,7 @@ impl ParticleSystem {
                 let state = parent.state();
                 for _ in 0..(count as usize).min(room) {
                     let k = ((self.rng.uniform() * n as Real) as usize).min(n - 1);
-                    let e = ParticleEvent { position: state.particle_x[k], velocity: state.particle_v[k] };
+                    let e = ParticleEvent { position: state.points.x[k], velocity: state.points.v[k] };
                     born_at(&e, &mut self.rng, births);
                 }
                 count as usize
@@ -384,12 +384,12 @@ impl ParticleSystem {
     pub fn integrate(&mut self, t: Real, keep_start: bool) -> Result<StepReport, StepError> {
         self.lowest = None;
         if self.is_empty() {
-            self.simulation.modify_particles(|state, _| state.time = t);
+            self.simulation.modify_system::<ParticleDynamics>(|state, _| state.time = t);
             return Ok(StepReport::default());
         }
         self.start.clear();
         if keep_start {
-            self.start.extend_from_slice(&self.simulation.state().particle_x);
+            self.start.extend_from_slice(&self.simulation.state().points.x);
         }
         self.simulation.advance_to(t)
     }
@@ -403,8 +403,8 @@ impl ParticleSystem {
         }
         let Self { spec, doomed, collisions, start, .. } = self;
         let contacts = ParticleContacts { colliders, spec, h };
-        self.simulation.modify_particles(|state, _| {
-            for (i, (x, v)) in state.particle_x.iter_mut().zip(state.particle_v.iter_mut()).enumerate() {
+        self.simulation.modify_system::<ParticleDynamics>(|state, _| {
+            for (i, (x, v)) in state.points.x.iter_mut().zip(state.points.v.iter_mut()).enumerate() {
                 if contacts.respond(x, v, start.get(i).copied(), collisions) {
                     doomed[i] = true;
                 }
@@ -428,13 +428,13 @@ impl ParticleSystem {
         }
         self.totals.died += dead.len() as u64;
         let Self { ids, birth, death, doomed, deaths, .. } = self;
-        self.simulation.modify_particles(|state, dynamics| {
+        self.simulation.modify_system::<ParticleDynamics>(|state, dynamics| {
             for &i in dead {
-                deaths.push(ParticleEvent { position: state.particle_x[i], velocity: state.particle_v[i] });
+                deaths.push(ParticleEvent { position: state.points.x[i], velocity: state.points.v[i] });
             }
             for &i in dead.iter().rev() {
-                state.particle_x.swap_remove(i);
-                state.particle_v.swap_remove(i);
+                state.points.x.swap_remove(i);
+                state.points.v.swap_remove(i);
                 dynamics.mass.swap_remove(i);
                 ids.swap_remove(i);
                 birth.swap_remove(i);
@@ -461,11 +461,15 @@ impl ParticleSystem {
         // The integrator's step is what is left to `t` (the simulation lands on `t` exactly), as in `advance_to`.
         let step = t - simulation.state().time;
         let fusable = self.fused
-            && simulation.integrator_kind() == IntegratorKind::SymplecticEuler
+            && simulation.integrator_is_kick_drift()
             && step > 1e-9 * simulation.dt()
             && step < simulation.dt() * (1.0 + 1e-6)
             && !self.is_empty();
-        let g = simulation.system().as_particles().and_then(ParticleDynamics::constant_acceleration);
+        let g = simulation
+            .system()
+            .as_any()
+            .downcast_ref::<ParticleDynamics>()
+            .and_then(ParticleDynamics::constant_acceleration);
         let (true, Some(g)) = (fusable, g) else { return None };
         let spec = &self.spec;
         let death = &self.death;
@@ -481,8 +485,8 @@ impl ParticleSystem {
         let contacts = ParticleContacts { colliders, spec, h };
         let fused = FusedStep::new(step, t, g, &planes, others, &contacts);
         let mut found: Vec<SweepResult> = Vec::new();
-        self.simulation.modify_particles_on_threads(|state, _, pool| {
-            let (x, v) = (&mut state.particle_x[..], &mut state.particle_v[..]);
+        self.simulation.modify_system_on_threads::<ParticleDynamics>(|state, _, pool| {
+            let (x, v) = (&mut state.points.x[..], &mut state.points.v[..]);
             match pool.filter(|_| x.len() >= FUSED_PARALLEL_MIN) {
                 Some(pool) => found = fused.sweep_on_threads(pool, x, v, death),
                 None => found.push(fused.sweep(0, x, v, death)),
@@ -530,7 +534,7 @@ impl ParticleSystem {
                 state: c.simulation.state.particle_count(),
             });
         }
-        self.simulation.modify_particles(|state, dynamics| {
+        self.simulation.modify_system::<ParticleDynamics>(|state, dynamics| {
             state.assign(&c.simulation.state);
             dynamics.mass.clone_from(&c.mass);
         });

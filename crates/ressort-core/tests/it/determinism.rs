@@ -53,7 +53,7 @@ fn check(kind: IntegratorKind, dt: Real, steps: usize) {
     let serial = final_state(kind, dt, steps, 1);
     assert!(serial.find_non_finite().is_none());
     assert_ne!(serial.state_hash(), initial.state_hash(), "{kind}: the cloth should have moved");
-    let mean_y = |s: &State| s.particle_x.iter().map(|x| x.y).sum::<Real>() / s.particle_count() as Real;
+    let mean_y = |s: &State| s.points.x.iter().map(|x| x.y).sum::<Real>() / s.particle_count() as Real;
     assert!(mean_y(&serial) < mean_y(&initial), "{kind}: gravity should pull the cloth down");
     for threads in [2, 3] {
         let parallel = final_state(kind, dt, steps, threads);

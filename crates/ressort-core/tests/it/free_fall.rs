@@ -43,8 +43,8 @@ fn check(kind: IntegratorKind, c: impl Fn(Real) -> Real) {
             let kf = k as Real;
             let x = X0 + kf * DT * V0 + c(kf) * DT * DT * G;
             let v = V0 + kf * DT * G;
-            assert_vec_rel(state.particle_x[0], x, 1e-12, &format!("{kind} ({form}) position at step {k}"));
-            assert_vec_rel(state.particle_v[0], v, 1e-12, &format!("{kind} ({form}) velocity at step {k}"));
+            assert_vec_rel(state.points.x[0], x, 1e-12, &format!("{kind} ({form}) position at step {k}"));
+            assert_vec_rel(state.points.v[0], v, 1e-12, &format!("{kind} ({form}) velocity at step {k}"));
             assert!((state.time - kf * DT).abs() <= 1e-12 * kf * DT, "{kind} ({form}) time at step {k}");
         }
     }

@@ -6,6 +6,7 @@
 
 use ressort_core::math::{DVec3, Real};
 use ressort_core::model::{Gravity, LinearDrag, Springs};
+use ressort_core::Mechanical;
 use ressort_core::{ForceModel, JacobianMode, MechanicalSystem, State};
 
 use crate::support::{springs, Rng, G};
@@ -88,7 +89,7 @@ fn forces(system: &MechanicalSystem, state: &State) -> Vec<Real> {
 
 fn perturbed(state: &State, component: usize, delta: Real, velocity: bool) -> State {
     let mut s = state.clone();
-    let target = if velocity { &mut s.particle_v } else { &mut s.particle_x };
+    let target = if velocity { &mut s.points.v } else { &mut s.points.x };
     target[component / 3][component % 3] += delta;
     s
 }
@@ -221,11 +222,11 @@ fn the_first_order_rate_is_velocity_and_total_force_over_mass_and_zero_at_pins()
     system.total_forces(&state, &mut f);
     for (i, f) in f.iter().enumerate() {
         if pins.contains(&i) {
-            assert_eq!((rate.particle_dx[i], rate.particle_dv[i]), (DVec3::ZERO, DVec3::ZERO), "pinned point {i}");
+            assert_eq!((rate.points.dx[i], rate.points.dv[i]), (DVec3::ZERO, DVec3::ZERO), "pinned point {i}");
         } else {
-            assert_eq!(rate.particle_dx[i], state.particle_v[i], "point {i}");
+            assert_eq!(rate.points.dx[i], state.points.v[i], "point {i}");
             let expected = *f / net.masses[i];
-            assert!((rate.particle_dv[i] - expected).length() <= 1e-13 * expected.length(), "point {i}");
+            assert!((rate.points.dv[i] - expected).length() <= 1e-13 * expected.length(), "point {i}");
         }
     }
 }

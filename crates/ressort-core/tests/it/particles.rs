@@ -148,7 +148,7 @@ fn lifetimes_speeds_and_cone_directions_follow_their_distributions() {
     let lifetimes = p.lifetimes();
     let d = ks_statistic(lifetimes, |x| ((x - 1.5) / 1.0).clamp(0.0, 1.0));
     assert!(d < ks_critical(n), "lifetimes: D = {d}");
-    let v = &p.state().particle_v;
+    let v = &p.state().points.v;
     let d = ks_statistic(v.iter().map(|v| v.length()).collect(), |x| ((x - 4.0) / 2.0).clamp(0.0, 1.0));
     assert!(d < ks_critical(n), "speeds: D = {d}");
     // Uniform on the cap: cos θ uniform in [cos θ_max, 1]; every direction inside the cone.
@@ -187,14 +187,14 @@ fn ballistic_particles_follow_the_free_fall_recursions_of_every_integrator() {
         };
         let mut p = system(s, vec![ParticleField::Gravity(G)], kind, dt, 5, 1);
         p.emit(0.0, dt, None);
-        let (x0, v0) = (p.state().particle_x.clone(), p.state().particle_v.clone());
+        let (x0, v0) = (p.state().points.x.clone(), p.state().points.v.clone());
         for k in 1..=60 {
             p.integrate(k as Real * dt, false).unwrap();
             p.retire(k as Real * dt);
             let kf = k as Real;
             for i in 0..p.len() {
                 let expected = x0[i] + kf * dt * v0[i] + 0.5 * kf * (kf + offset) * dt * dt * G;
-                let error = (p.state().particle_x[i] - expected).length();
+                let error = (p.state().points.x[i] - expected).length();
                 assert!(error < 1e-9, "{kind:?} step {k} particle {i}: error {error}");
             }
         }
@@ -213,7 +213,7 @@ fn implicit_euler_solves_drag_exactly_as_backward_euler() {
     for k in 1..=40 {
         p.integrate(k as Real * dt, false).unwrap();
         v = (v + dt * G) / (1.0 + c * dt);
-        assert!((p.state().particle_v[0] - v).length() < 1e-13, "step {k}");
+        assert!((p.state().points.v[0] - v).length() < 1e-13, "step {k}");
     }
 }
 
@@ -248,7 +248,7 @@ fn dormand_prince_restarts_when_births_and_deaths_change_the_count() {
         w.step_frame().unwrap();
         let p = &w.particle_systems()[0];
         for i in 0..p.len() {
-            let (x, v, tau) = (p.state().particle_x[i], p.state().particle_v[i], p.ages()[i]);
+            let (x, v, tau) = (p.state().points.x[i], p.state().points.v[i], p.ages()[i]);
             let &mut (x0, v0) = births.entry(p.ids()[i]).or_insert_with(|| {
                 // First seen one frame after birth: go back along the closed form to the birth state.
                 let decay = (-c * tau).exp();
@@ -281,7 +281,7 @@ fn a_bounce_with_restitution_e_rises_to_e_squared_h() {
         for _ in 0..60 {
             w.step_frame().unwrap();
             let p = &w.particle_systems()[0];
-            let (y, vy) = (p.state().particle_x[0].y, p.state().particle_v[0].y);
+            let (y, vy) = (p.state().points.x[0].y, p.state().points.v[0].y);
             bounced |= vy > 0.0;
             if bounced {
                 apex = apex.max(y);
@@ -353,10 +353,10 @@ fn children_are_born_where_their_parents_die() {
     twin.emit(0.0, dt, None);
     let steps = (1..).find(|&k| k as Real / 60.0 >= 0.5).unwrap(); // the frame time reaches birth + lifetime
     let tau = steps as Real * dt;
-    let places: Vec<DVec3> = twin.state().particle_v.iter().map(|&v0| v0 * tau + 0.5 * tau * tau * G).collect();
+    let places: Vec<DVec3> = twin.state().points.v.iter().map(|&v0| v0 * tau + 0.5 * tau * tau * G).collect();
     // Children have no velocity and no field: they stay where a parent died, 7 at each place.
-    for x in &c.state().particle_x {
-        assert_eq!(c.state().particle_x.iter().filter(|y| *y == x).count(), 7);
+    for x in &c.state().points.x {
+        assert_eq!(c.state().points.x.iter().filter(|y| *y == x).count(), 7);
         assert!(places.iter().any(|p| (*p - *x).length() < 1e-12), "{x} is no parent's place of death");
     }
 }
@@ -426,7 +426,7 @@ fn the_fused_symplectic_kernel_gives_the_phases_results_bit_for_bit() {
             }
             let p = &w.particle_systems()[0];
             assert!(p.len() > 16_000 && p.totals().died > 1000, "the parallel path runs, with deaths");
-            let exact = p.state().particle_x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
+            let exact = p.state().points.x.iter().map(|x| x.y).fold(Real::INFINITY, Real::min);
             assert_eq!(lowest[59], exact, "the reported lowest point is the lowest living particle");
             (p.ids().to_vec(), p.ages(), p.state().state_hash(), lowest, contacts)
         };
@@ -454,8 +454,8 @@ fn keyframed_emitters_move_their_births_and_pass_on_their_velocity() {
         let t = k as Real * dt;
         p.emit(t, dt, None);
         let newest = p.len() - 1;
-        assert!((p.state().particle_x[newest] - DVec3::new(2.0 * t, 0.0, 0.0)).length() < 1e-12, "step {k}");
-        assert_eq!(p.state().particle_v[newest], DVec3::new(2.0, 3.0, 0.0));
+        assert!((p.state().points.x[newest] - DVec3::new(2.0 * t, 0.0, 0.0)).length() < 1e-12, "step {k}");
+        assert_eq!(p.state().points.v[newest], DVec3::new(2.0, 3.0, 0.0));
         p.integrate(t + dt, false).unwrap();
         p.retire(t + dt);
     }
@@ -477,7 +477,7 @@ fn radial_and_normal_directions_point_away_from_the_shape() {
         };
         let mut p = system(s, vec![], IntegratorKind::Rk4, 0.01, 0, 1);
         p.emit(0.0, 0.01, None);
-        for (x, v) in p.state().particle_x.iter().zip(&p.state().particle_v) {
+        for (x, v) in p.state().points.x.iter().zip(&p.state().points.v) {
             let away = (*x - center).normalize();
             assert!((v.dot(away) - 1.0).abs() < 1e-12, "{direction:?}: v = {v}, away = {away}");
         }
@@ -509,10 +509,10 @@ fn fast_particles_do_not_go_through_a_thin_mesh_and_those_beside_it_fall_past() 
         let mut w = world(systems, vec![collider], 60.0, 1);
         for _ in 0..30 {
             w.step_frame().unwrap();
-            let y = w.particle_systems()[0].state().particle_x[0].y;
+            let y = w.particle_systems()[0].state().points.x[0].y;
             assert!(y >= 0.5 - 1e-12, "{kind}: the particle went through the shelf to y = {y}");
         }
-        let fallen = w.particle_systems()[1].state().particle_x[0].y;
+        let fallen = w.particle_systems()[1].state().points.x[0].y;
         assert!(fallen < -3.0, "{kind}: the particle beside the shelf falls past it (y = {fallen})");
     }
 }

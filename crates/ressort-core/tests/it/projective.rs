@@ -34,7 +34,7 @@ fn a_hanging_chain_settles_at_the_analytic_extension() {
         Simulation::new(Box::new(system), state, IntegratorKind::ImplicitEuler, &projective(20), 1.0 / 60.0, 1)
             .unwrap();
     sim.advance_to(30.0).unwrap();
-    let x = &sim.state().particle_x;
+    let x = &sim.state().points.x;
     for s in 1..=n {
         let length = (x[s] - x[s - 1]).length();
         let expected = rest + (n - s + 1) as Real * m * G.length() / k;
@@ -63,8 +63,8 @@ fn free_fall_of_a_rigid_pair_is_implicit_eulers_closed_form() {
     for k in 1..=50 {
         sim.step().unwrap();
         let expected = x[0].y + (k * (k + 1)) as Real / 2.0 * dt * dt * G.y;
-        assert!((sim.state().particle_x[0].y - expected).abs() < 1e-9 * expected.abs(), "step {k}");
-        assert!(((sim.state().particle_x[1] - sim.state().particle_x[0]).length() - 0.1).abs() < 1e-12);
+        assert!((sim.state().points.x[0].y - expected).abs() < 1e-9 * expected.abs(), "step {k}");
+        assert!(((sim.state().points.x[1] - sim.state().points.x[0]).length() - 0.1).abs() < 1e-12);
     }
 }
 
@@ -82,7 +82,7 @@ fn the_local_global_iteration_converges_to_the_implicit_euler_step() {
             Simulation::new(Box::new(system), state, IntegratorKind::ImplicitEuler, &projective(iterations), h, 1)
                 .unwrap();
         sim.step().unwrap();
-        let (x, v) = (&sim.state().particle_x, &sim.state().particle_v);
+        let (x, v) = (&sim.state().points.x, &sim.state().points.v);
         let spring = |a: usize, b: usize| {
             let d = x[b] - x[a];
             k * (d.length() - rest) * d / d.length()
@@ -128,7 +128,7 @@ fn sheet_objective(iterations: usize, rho: Real) -> Real {
     let state = State::new(x0.clone(), vec![DVec3::ZERO; n * n]);
     let mut sim = Simulation::new(Box::new(system), state, IntegratorKind::ImplicitEuler, &options, h, 1).unwrap();
     sim.step().unwrap();
-    let x = &sim.state().particle_x;
+    let x = &sim.state().points.x;
     let inertia: Real =
         (0..n * n).filter(|&i| i != 0 && i != n - 1).map(|i| m * (x[i] - (x0[i] + h * h * G)).length_squared()).sum();
     let potential: Real = ends

@@ -70,8 +70,8 @@ impl System for BreaksAtHalfMetre {
     }
 
     fn eval(&self, state: &State, rate: &mut StateDot) {
-        rate.particle_dx[0] = state.particle_v[0];
-        rate.particle_dv[0] = if state.particle_x[0].x > 0.5 { DVec3::NAN } else { DVec3::ZERO };
+        rate.points.dx[0] = state.points.v[0];
+        rate.points.dv[0] = if state.points.x[0].x > 0.5 { DVec3::NAN } else { DVec3::ZERO };
     }
 }
 
@@ -96,7 +96,7 @@ fn rk45_reports_a_non_finite_right_hand_side_promptly() {
         other => panic!("expected StepError::NonFinite, got {other:?}"),
     }
     assert!(state.find_non_finite().is_none(), "the state is left at the last good point");
-    assert!(state.particle_x[0].x <= 0.5 && (state.particle_x[0].x - state.time).abs() < 1e-12);
+    assert!(state.points.x[0].x <= 0.5 && (state.points.x[0].x - state.time).abs() < 1e-12);
 }
 
 /// Fixed-step rk45 must not return `Ok` with a stale state when a stage is non-finite: it should report

@@ -77,7 +77,7 @@ fn symplectic_euler_energy_stays_bounded_for_ten_thousand_periods() {
     for _ in 0..steps {
         scheme.step(&system, &mut state, DT).expect("step succeeds");
         let e = energy(&system, &state);
-        let (x, v) = (state.particle_x[1].x - 1.0, state.particle_v[1].x);
+        let (x, v) = (state.points.x[1].x - 1.0, state.points.v[1].x);
         let modified = e - 0.5 * DT * K * x * v;
         worst_energy = worst_energy.max((e / e0 - 1.0).abs());
         worst_modified = worst_modified.max((modified / e0 - 1.0).abs());
@@ -115,7 +115,7 @@ fn damped_energy_ratio(mu: Real, h: Real, steps: usize, stretch: Real) -> Real {
         scheme.step(&system, &mut state, h).expect("step succeeds");
     }
     let p = euler_power(h, K, M, mu, steps);
-    let (x, v) = (state.particle_x[1].x - 1.0, state.particle_v[1].x);
+    let (x, v) = (state.points.x[1].x - 1.0, state.points.v[1].x);
     let (x_exact, v_exact) = (stretch * p[0][0], stretch * p[1][0]);
     let err = (x - x_exact).abs() + (v - v_exact).abs() / OMEGA;
     let size = x_exact.abs() + v_exact.abs() / OMEGA;

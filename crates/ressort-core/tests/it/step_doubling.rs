@@ -83,7 +83,7 @@ fn step_doubling_halves_through_the_transient_and_doubles_after() {
     // Internal forces cancel in pairs: total momentum follows p₀ + (Σm) g t.
     let state = sim.state();
     assert!((state.time - T_END).abs() < 1e-12);
-    let momentum = MASS * (state.particle_v[0] + state.particle_v[1]);
+    let momentum = MASS * (state.points.v[0] + state.points.v[1]);
     let expected = 2.0 * MASS * (V0 + G * T_END);
     assert!((momentum - expected).length() <= 1e-10 * expected.length(), "momentum {momentum}, expected {expected}");
 }
@@ -108,6 +108,6 @@ fn step_doubling_keeps_the_two_half_steps() {
     let k = (2 * n) as Real;
     let half = h / 2.0;
     let x = x0 + k * half * V0 + k * (k - 1.0) / 2.0 * half * half * G;
-    crate::support::assert_vec_rel(sim.state().particle_x[0], x, 1e-12, "position after step doubling");
-    crate::support::assert_vec_rel(sim.state().particle_v[0], V0 + k * half * G, 1e-12, "velocity");
+    crate::support::assert_vec_rel(sim.state().points.x[0], x, 1e-12, "position after step doubling");
+    crate::support::assert_vec_rel(sim.state().points.v[0], V0 + k * half * G, 1e-12, "velocity");
 }

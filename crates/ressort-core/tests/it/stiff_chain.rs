@@ -53,11 +53,11 @@ fn implicit_euler_keeps_the_stiff_chain_bounded() {
         assert!(report.cg_relative_residual <= 1e-6, "step {step}: CG residual {}", report.cg_relative_residual);
         let state = sim.state();
         assert!(state.find_non_finite().is_none(), "step {step}: non-finite state");
-        for (i, x) in state.particle_x.iter().enumerate() {
+        for (i, x) in state.points.x.iter().enumerate() {
             assert!(x.length() <= 1.1 * SPACING * i as Real + 1e-12, "step {step}: point {i} at {x}");
             lowest_y = lowest_y.min(x.y);
         }
-        for w in state.particle_x.windows(2) {
+        for w in state.points.x.windows(2) {
             peak_strain = peak_strain.max(((w[1] - w[0]).length() / SPACING - 1.0).abs());
         }
         let energy = sim.energy().expect("energy");

@@ -44,8 +44,8 @@ use ressort_sparse::ScalarCholesky;
 
 use crate::error::StepError;
 use crate::math::{DVec3, Real};
-use crate::mechanical_system::MechanicalSystem;
 use crate::state::State;
+use crate::system::Mechanical;
 
 /// The factored global matrix and scratch, for one step size.
 pub struct ProjectiveSolver {
@@ -61,13 +61,13 @@ pub struct ProjectiveSolver {
 
 impl ProjectiveSolver {
     /// Assembles and factors `M/h² + L` for `system` at step `dt`.
-    pub fn new(system: &MechanicalSystem, dt: Real) -> Result<Self, ressort_sparse::CholeskyError> {
-        let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
+    pub fn new(system: &dyn Mechanical, dt: Real) -> Result<Self, ressort_sparse::CholeskyError> {
+        let masses = system.masses();
         // The matrix is a scalar one times the 3×3 identity: factor the scalar matrix (pinned rows eliminated).
         let mut diagonal: Vec<Real> = masses.iter().map(|m| m / (dt * dt)).collect();
         let mut couplings = Vec::new();
-        for springs in system.models().iter().filter_map(|m| m.as_springs()) {
-            for (&[i, j], &k) in springs.ends().iter().zip(springs.stiffnesses()) {
+        for springs in system.distance_terms() {
+            for (&[i, j], &k) in springs.ends.iter().zip(springs.stiffness) {
                 diagonal[i] += k;
                 diagonal[j] += k;
                 couplings.push((i, j, -k));
@@ -87,9 +87,9 @@ impl ProjectiveSolver {
         })
     }
 
-    /// Whether the matrix was factored for a step of `dt` (see [`super::same_step`]).
+    /// Whether the matrix was factored for a step of `dt` (see [`super::super::same_step`]).
     pub fn factored_for(&self, dt: Real) -> bool {
-        super::same_step(self.dt, dt)
+        super::super::same_step(self.dt, dt)
     }
 
     /// One implicit Euler step with `iterations` local–global iterations, Chebyshev-accelerated for `rho > 0`:
@@ -97,22 +97,22 @@ impl ProjectiveSolver {
     /// [`Self::factored_for`]).
     pub fn step(
         &mut self,
-        system: &MechanicalSystem,
+        system: &dyn Mechanical,
         state: &mut State,
         dt: Real,
         iterations: usize,
         rho: Real,
     ) -> Result<(), StepError> {
         let h = self.dt;
-        let masses = crate::system::System::particle_mass(system).expect("mechanical systems have masses");
-        system.forces_other_than_springs(state, &mut self.force);
+        let masses = system.masses();
+        system.forces_other_than_distance_terms(state, &mut self.force);
         for (i, (y, m)) in self.y.iter_mut().zip(masses).enumerate() {
             let (v, a) = if system.is_pinned(i) {
                 (DVec3::ZERO, DVec3::ZERO)
             } else {
-                (state.particle_v[i], self.force[i] / *m)
+                (state.dof_velocities()[i], self.force[i] / *m)
             };
-            *y = state.particle_x[i] + h * v + h * h * a;
+            *y = state.dof_positions()[i] + h * v + h * h * a;
         }
         self.x.copy_from_slice(&self.y);
         self.previous.copy_from_slice(&self.y);
@@ -152,13 +152,7 @@ impl ProjectiveSolver {
         if omega != 1.0 && self.local_step(system, masses, false) > objective {
             self.take_plain_result(pinned);
         }
-        for i in 0..self.x.len() {
-            if system.is_pinned(i) {
-                continue;
-            }
-            state.particle_v[i] = (self.x[i] - state.particle_x[i]) / h;
-            state.particle_x[i] = self.x[i];
-        }
+        state.move_to(&self.x, h, pinned);
         state.time += dt;
         Ok(())
     }
@@ -177,7 +171,7 @@ impl ProjectiveSolver {
     /// The local step at `x`: projects every spring onto its rest length and, when `assemble`, builds the
     /// global right-hand side `M y/h² + Σ k A_sᵀ p_s` (couplings to pinned points, whose positions are known,
     /// moved to it). Returns the objective `g(x)` of the module documentation, from the same lengths.
-    fn local_step(&mut self, system: &MechanicalSystem, masses: &[Real], assemble: bool) -> Real {
+    fn local_step(&mut self, system: &dyn Mechanical, masses: &[Real], assemble: bool) -> Real {
         let h2 = self.dt * self.dt;
         let pinned = system.pinned();
         let mut inertia = 0.0;
@@ -190,9 +184,9 @@ impl ProjectiveSolver {
             }
         }
         let mut potential = 0.0;
-        for springs in system.models().iter().filter_map(|m| m.as_springs()) {
-            let parameters = springs.stiffnesses().iter().zip(springs.rest_lengths());
-            for (&[i, j], (&k, &rest)) in springs.ends().iter().zip(parameters) {
+        for springs in system.distance_terms() {
+            let parameters = springs.stiffness.iter().zip(springs.rest_lengths);
+            for (&[i, j], (&k, &rest)) in springs.ends.iter().zip(parameters) {
                 let d = self.x[j] - self.x[i];
                 let length = d.length();
                 potential += k * (length - rest) * (length - rest);
