@@ -144,6 +144,7 @@ pub fn step_newton(
     }
     // The trial holds the last evaluated iterate: make it the accepted one's end of step again.
     let last = evaluate(solve, system, state, &mut trial, &v, dt);
+    report.function_evaluations += 1;
     for (c, impulse) in &mut resting {
         *impulse = last.gradient[c.point].dot(c.normal).max(0.0);
     }
