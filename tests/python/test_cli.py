@@ -59,7 +59,7 @@ OWN_BAD_SCENES = [
         "unknown_integrator.toml",
         'format = 1\n[settings]\nintegrator = "rk5"\n[[particles]]\nname = "a"\npositions = [[0.0, 0.0, 0.0]]\n'
         "mass = 1.0\n",
-        ['settings.integrator: unknown integrator "rk5"', "step_doubling", ":3:"],
+        ['settings.integrator: "rk5" is not valid', "step_doubling", ":3:"],
     ),
     (
         "typo.toml",

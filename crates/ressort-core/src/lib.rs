@@ -42,6 +42,6 @@ pub use stability::StabilityAdvice;
 pub use state::{flat, Block, NonFiniteAt, PointRates, Points, State, StateDot};
 pub use system::{Energy, IndependentPoints, Linear, Mechanical, System};
 pub use world::{
-    AnimatedPin, ContactProperties, FrameReport, FrameSettings, ObjectKind, World, WorldCheckpoint, WorldObject,
-    WorldStepError,
+    AnimatedPin, ClothTopology, ContactMaterial, ContactProperties, Family, FrameReport, FrameSettings, ObjectKind,
+    SpringTopology, World, WorldCheckpoint, WorldObject, WorldStepError,
 };

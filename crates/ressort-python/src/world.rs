@@ -156,7 +156,7 @@ impl World {
             let names: Vec<String> = self.objects().iter().map(|o| format!("{o:?}")).collect();
             parameter_error(format!("no object named {name:?}; objects: {}", names.join(", ")))
         })?;
-        let range = object.first_particle..object.first_particle + object.particle_count;
+        let range = object.points.clone();
         let state = self.world.state();
         Ok((&state.points.x[range.clone()], &state.points.v[range]))
     }

@@ -5,8 +5,46 @@
 //! they are written (`i64` for counts and indices, `f64` for quantities) and range-checked by the
 //! validator, which reports every problem at once with its field path.
 
+use ressort_core::{ImplicitMethod, IntegratorKind, LinearSolverKind};
 use serde::de::{self, IgnoredAny, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer};
+
+/// A closed set of names the engine defines (integrators, implicit methods, linear solvers): read as one of
+/// its names, the valid ones listed from the engine's own.
+pub trait EngineName: Sized + Copy + 'static {
+    /// Every member.
+    fn all() -> &'static [Self];
+    fn name(self) -> &'static str;
+    /// The names of [`EngineName::all`], kept for the life of the program (serde lists them in errors).
+    fn names() -> &'static [&'static str];
+}
+
+macro_rules! engine_name {
+    ($t:ty) => {
+        impl EngineName for $t {
+            fn all() -> &'static [Self] {
+                &<$t>::ALL
+            }
+            fn name(self) -> &'static str {
+                <$t>::name(self)
+            }
+            fn names() -> &'static [&'static str] {
+                static NAMES: std::sync::OnceLock<Vec<&'static str>> = std::sync::OnceLock::new();
+                NAMES.get_or_init(|| <$t>::ALL.iter().map(|k| k.name()).collect())
+            }
+        }
+    };
+}
+
+engine_name!(IntegratorKind);
+engine_name!(ImplicitMethod);
+engine_name!(LinearSolverKind);
+
+/// Reads an [`EngineName`] by its name.
+fn engine_name<'de, D: Deserializer<'de>, T: EngineName>(deserializer: D) -> Result<T, D::Error> {
+    let name = String::deserialize(deserializer)?;
+    T::all().iter().copied().find(|k| k.name() == name).ok_or_else(|| de::Error::unknown_variant(&name, T::names()))
+}
 
 /// A whole scene file.
 #[derive(Debug, Clone, Deserialize)]
@@ -48,7 +86,8 @@ pub struct SettingsDesc {
     /// Frames written per second, > 0.
     pub fps: f64,
     /// One of the integrator names.
-    pub integrator: String,
+    #[serde(deserialize_with = "engine_name")]
+    pub integrator: IntegratorKind,
     /// Fixed solver steps per frame, ≥ 1 (adaptive schemes take their own steps inside each substep).
     pub substeps: i64,
     /// [m/s²].
@@ -67,7 +106,7 @@ impl Default for SettingsDesc {
         Self {
             duration: 1.0,
             fps: 60.0,
-            integrator: "implicit_euler".into(),
+            integrator: IntegratorKind::ImplicitEuler,
             substeps: 1,
             gravity: [0.0, -9.81, 0.0],
             seed: 0,
@@ -93,7 +132,8 @@ pub struct AdaptiveDesc {
     pub e_max: f64,
     pub e_min: Option<f64>,
     /// step_doubling: the fixed-step scheme it wraps.
-    pub base: String,
+    #[serde(deserialize_with = "engine_name")]
+    pub base: IntegratorKind,
 }
 
 impl Default for AdaptiveDesc {
@@ -105,7 +145,7 @@ impl Default for AdaptiveDesc {
             dt_max: 1.0 / 60.0,
             e_max: 1e-4,
             e_min: None,
-            base: "explicit_euler".into(),
+            base: IntegratorKind::ExplicitEuler,
         }
     }
 }
@@ -114,8 +154,9 @@ impl Default for AdaptiveDesc {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ImplicitDesc {
-    /// "newton" (Baraff–Witkin); "projective" comes with cloth.
-    pub method: String,
+    /// "newton" (Baraff–Witkin, or a full Newton solve with `iterations` > 1) or "projective".
+    #[serde(deserialize_with = "engine_name")]
+    pub method: ImplicitMethod,
     /// Newton iterations (1 = the linearised step), or local–global iterations (projective).
     pub iterations: i64,
     /// Projective: the spectral radius of Chebyshev acceleration (0 turns it off); `None` is the default.
@@ -124,7 +165,7 @@ pub struct ImplicitDesc {
 
 impl Default for ImplicitDesc {
     fn default() -> Self {
-        Self { method: "newton".into(), iterations: 1, chebyshev_rho: None }
+        Self { method: ImplicitMethod::Newton, iterations: 1, chebyshev_rho: None }
     }
 }
 
@@ -132,8 +173,9 @@ impl Default for ImplicitDesc {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LinearSolverDesc {
-    /// "cg"; "cholesky" comes with cloth.
-    pub kind: String,
+    /// "cg" or "cholesky".
+    #[serde(deserialize_with = "engine_name")]
+    pub kind: LinearSolverKind,
     /// Relative residual.
     pub tolerance: f64,
     pub max_iterations: i64,
@@ -141,7 +183,7 @@ pub struct LinearSolverDesc {
 
 impl Default for LinearSolverDesc {
     fn default() -> Self {
-        Self { kind: "cg".into(), tolerance: 1e-6, max_iterations: 500 }
+        Self { kind: LinearSolverKind::Cg, tolerance: 1e-6, max_iterations: 500 }
     }
 }
 
@@ -259,8 +301,8 @@ pub struct ClothDesc {
     pub bend_stiffness: f64,
     /// "springs" (K3 springs), "quadratic" (Bergou et al. 2006) or "dihedral" (discrete shells, Grinspun et
     /// al. 2003), the last two across every interior triangle edge.
-    #[serde(default = "default_bend_model")]
-    pub bend_model: String,
+    #[serde(default)]
+    pub bend_model: BendModel,
     /// Damping along every spring [N·s/m], ≥ 0.
     #[serde(default)]
     pub spring_damping: f64,
@@ -411,10 +453,6 @@ pub struct ColliderDesc {
     /// Keyframed motion of the shape (as given, it is where the motion has not moved it).
     #[serde(default)]
     pub motion: Option<ColliderMotionDesc>,
-}
-
-fn default_bend_model() -> String {
-    "springs".into()
 }
 
 fn default_friction() -> f64 {
@@ -627,8 +665,8 @@ pub struct EmitterDesc {
     #[serde(default)]
     pub rate: f64,
     /// "accumulate" (⌊carried fraction + rate·Δt⌋ per step) or "poisson" (a Poisson process).
-    #[serde(default = "default_rate_mode")]
-    pub rate_mode: String,
+    #[serde(default)]
+    pub rate_mode: RateModeDesc,
     /// Particles born at the first step.
     #[serde(default)]
     pub burst: i64,
@@ -665,10 +703,6 @@ pub struct EmitterDesc {
     pub motion: Option<MotionDesc>,
     #[serde(default)]
     pub parent: Option<ParentDesc>,
-}
-
-fn default_rate_mode() -> String {
-    "accumulate".into()
 }
 
 fn default_particle_mass() -> f64 {
@@ -768,11 +802,87 @@ impl Default for EmitterVelocityDesc {
     }
 }
 
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
+/// The direction of birth velocities: a fixed vector, the shape's outward normal, or radial from its centre.
+#[derive(Debug, Clone, PartialEq)]
 pub enum DirectionDesc {
     Vector([f64; 3]),
-    Word(String),
+    Normal,
+    Radial,
+}
+
+impl<'de> Deserialize<'de> for DirectionDesc {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct DirectionVisitor;
+        impl<'de> Visitor<'de> for DirectionVisitor {
+            type Value = DirectionDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a vector [x, y, z], \"normal\" or \"radial\"")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<DirectionDesc, E> {
+                match v {
+                    "normal" => Ok(DirectionDesc::Normal),
+                    "radial" => Ok(DirectionDesc::Radial),
+                    other => Err(E::custom(format!("{other:?} is not valid; valid: {}", Expecting(&self)))),
+                }
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<DirectionDesc, A::Error> {
+                let mut v = Vec::new();
+                while let Some(x) = seq.next_element::<f64>()? {
+                    v.push(x);
+                }
+                let found = v.len();
+                v.try_into().map(DirectionDesc::Vector).map_err(|_| {
+                    de::Error::custom(format!("a list of {found} numbers is not valid; valid: {}", Expecting(&self)))
+                })
+            }
+        }
+        deserializer.deserialize_any(DirectionVisitor)
+    }
+}
+
+/// What a visitor expects, as text.
+struct Expecting<'a, V>(&'a V);
+
+impl<'de, V: Visitor<'de>> std::fmt::Display for Expecting<'_, V> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.expecting(f)
+    }
+}
+
+/// How a cloth bends.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BendModel {
+    /// K3 springs between vertices two apart (grids) or across each interior edge (meshes).
+    #[default]
+    Springs,
+    /// The quadratic (isometric) bending energy of Bergou et al. 2006.
+    Quadratic,
+    /// The dihedral angle of discrete shells (Grinspun et al. 2003).
+    Dihedral,
+}
+
+/// How an emitter turns its rate into births.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RateModeDesc {
+    /// ⌊carried fraction + rate·Δt⌋ per step.
+    #[default]
+    Accumulate,
+    /// A Poisson process.
+    Poisson,
+}
+
+/// What makes a child emitter's births at its parent's particles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParentEventDesc {
+    /// Each death gives `count` particles.
+    Death,
+    /// Each collision gives `count` particles.
+    Collision,
+    /// Each living parent gives `rate` particles per second (trails).
+    Life,
 }
 
 /// A value over normalised age: one value, `{ start, end }`, or `{ keys = [[s, value…], …] }`.
@@ -883,7 +993,7 @@ pub struct ParentDesc {
     /// Name of an emitter declared earlier in the file.
     pub emitter: String,
     /// "death", "collision" or "life" (trails).
-    pub on: String,
+    pub on: ParentEventDesc,
     /// Particles per death or collision, ≥ 1.
     #[serde(default)]
     pub count: i64,

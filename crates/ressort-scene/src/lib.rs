@@ -10,7 +10,6 @@
 
 pub mod bake;
 mod build;
-mod build_particles;
 pub mod cloth_mesh;
 mod desc;
 mod error;
@@ -19,6 +18,7 @@ pub mod grid;
 mod json_locate;
 pub mod obj;
 mod parse;
+mod schema;
 mod spans;
 mod validate;
 

@@ -111,15 +111,6 @@ impl SpanTree {
 
     /// The field path of a node (`""` for the document).
     pub fn path(&self, id: usize) -> String {
-        self.write_path(id, false)
-    }
-
-    /// The path with its indices left out: `positions[3]` → `positions[]`.
-    pub fn pattern(&self, id: usize) -> String {
-        self.write_path(id, true)
-    }
-
-    fn write_path(&self, id: usize, pattern: bool) -> String {
         let mut chain = Vec::with_capacity(self.nodes[id].depth);
         let mut at = Some(id);
         while let Some(i) = at {
@@ -136,7 +127,6 @@ impl SpanTree {
                     }
                     out.push_str(k);
                 }
-                Name::Index(_) if pattern => out.push_str("[]"),
                 Name::Index(k) => {
                     out.push('[');
                     out.push_str(&k.to_string());
@@ -381,7 +371,6 @@ mod tests {
         assert_eq!(tree.offset_of("nothing.here"), None);
         let (i, hit) = tree.node_at(text.find("2]]").unwrap());
         assert_eq!((tree.path(i).as_str(), hit), ("particles[0].positions[0][2]", Hit::Value));
-        assert_eq!(tree.pattern(i), "particles[].positions[][]");
         let (i, hit) = tree.node_at(text.find("name").unwrap() + 1);
         assert_eq!((tree.path(i).as_str(), hit), ("particles[0]", Hit::Key));
     }

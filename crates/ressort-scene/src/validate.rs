@@ -9,8 +9,8 @@ use ressort_core::IntegratorKind;
 
 use crate::desc::{
     AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc, ExpectDesc,
-    ForceDesc, GridDesc, ImplicitDesc, KeyframeDesc, LinearSolverDesc, ParticlesDesc, PerItem, PinDesc, RampDesc,
-    SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
+    ForceDesc, GridDesc, ImplicitDesc, KeyframeDesc, LinearSolverDesc, ParentEventDesc, ParticlesDesc, PerItem,
+    PinDesc, RampDesc, SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
 };
 use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;
@@ -260,9 +260,6 @@ impl Checker {
                 self.error("settings.duration", format!("duration × fps = {shown} frames; at most {MAX_FRAMES}"));
             }
         }
-        if let Err(e) = IntegratorKind::from_name(&s.integrator) {
-            self.error("settings.integrator", e.message);
-        }
         self.at_least("settings.substeps", s.substeps, 1, "the number of substeps per frame");
         self.finite3("settings.gravity", &s.gravity, "gravity [m/s²]");
         self.at_least("settings.seed", s.seed, 0, "the seed");
@@ -298,29 +295,25 @@ impl Checker {
                 );
             }
         }
-        let fixed: Vec<&str> = IntegratorKind::ALL.iter().filter(|k| !k.is_adaptive()).map(|k| k.name()).collect();
-        match IntegratorKind::from_name(&a.base) {
-            Err(_) => {
-                self.error(format!("{P}.base"), format!("unknown integrator {:?}; valid: {}", a.base, fixed.join(", ")))
-            }
-            Ok(kind) if kind.is_adaptive() => self.error(
+        if a.base.is_adaptive() {
+            let fixed: Vec<&str> = IntegratorKind::ALL.iter().filter(|k| !k.is_adaptive()).map(|k| k.name()).collect();
+            self.error(
                 format!("{P}.base"),
-                format!("{kind} is adaptive; step_doubling wraps a fixed-step scheme (valid: {})", fixed.join(", ")),
-            ),
-            Ok(_) => {}
+                format!(
+                    "{} is adaptive; step_doubling wraps a fixed-step scheme (valid: {})",
+                    a.base,
+                    fixed.join(", ")
+                ),
+            );
         }
     }
 
     fn implicit(&mut self, s: &ImplicitDesc) {
-        let method = ressort_core::ImplicitMethod::from_name(&s.method);
-        if let Err(e) = &method {
-            self.error("settings.implicit.method", e.message.clone());
-        }
         if s.iterations < 1 {
             self.error("settings.implicit.iterations", format!("{} is not valid; must be at least 1", s.iterations));
         }
         if let Some(rho) = s.chebyshev_rho {
-            if !matches!(method, Ok(ressort_core::ImplicitMethod::Projective)) {
+            if s.method != ressort_core::ImplicitMethod::Projective {
                 self.error(
                     "settings.implicit.chebyshev_rho",
                     "applies to method = \"projective\" only (Chebyshev acceleration of its local–global iterations)",
@@ -336,9 +329,6 @@ impl Checker {
 
     fn linear_solver(&mut self, s: &LinearSolverDesc) {
         const P: &str = "settings.linear_solver";
-        if let Err(e) = ressort_core::LinearSolverKind::from_name(&s.kind) {
-            self.error(format!("{P}.kind"), e.message);
-        }
         self.quantity(&format!("{P}.tolerance"), s.tolerance, Rule::Positive, "the relative residual");
         self.at_least(&format!("{P}.max_iterations"), s.max_iterations, 1, "the iteration cap");
     }
@@ -514,12 +504,6 @@ impl Checker {
         ];
         for (key, v, what) in quantities {
             self.quantity(&format!("{path}.{key}"), v, Rule::NonNegative, what);
-        }
-        if !["springs", "quadratic", "dihedral"].contains(&c.bend_model.as_str()) {
-            self.error(
-                format!("{path}.bend_model"),
-                format!("{:?} is not valid; valid: \"springs\", \"quadratic\", \"dihedral\"", c.bend_model),
-            );
         }
         if c.self_collision {
             self.error(
@@ -943,12 +927,6 @@ impl Checker {
                 format!("{} is not valid; at most {MAX_RATE:e} births per second", num(e.rate)),
             );
         }
-        if !["accumulate", "poisson"].contains(&e.rate_mode.as_str()) {
-            self.error(
-                format!("{path}.rate_mode"),
-                format!("{:?} is not valid; valid: \"accumulate\", \"poisson\"", e.rate_mode),
-            );
-        }
         self.at_least(&format!("{path}.burst"), e.burst, 0, "the burst");
         if self.quantity(&format!("{path}.lifetime.mean"), e.lifetime.mean, Rule::Positive, "the mean lifetime [s]")
             && self.quantity(&format!("{path}.lifetime.spread"), e.lifetime.spread, Rule::NonNegative, "the spread [s]")
@@ -965,15 +943,8 @@ impl Checker {
         }
         let v = &e.velocity;
         let vpath = format!("{path}.velocity");
-        match &v.direction {
-            DirectionDesc::Vector(d) => {
-                self.direction(&format!("{vpath}.direction"), d, "the direction");
-            }
-            DirectionDesc::Word(w) if w == "normal" || w == "radial" => {}
-            DirectionDesc::Word(w) => self.error(
-                format!("{vpath}.direction"),
-                format!("{w:?} is not valid; valid: a vector [x, y, z], \"normal\" or \"radial\""),
-            ),
+        if let DirectionDesc::Vector(d) = &v.direction {
+            self.direction(&format!("{vpath}.direction"), d, "the direction");
         }
         self.quantity(&format!("{vpath}.speed"), v.speed, Rule::NonNegative, "the speed [m/s]");
         self.quantity(&format!("{vpath}.speed_spread"), v.speed_spread, Rule::NonNegative, "the spread [m/s]");
@@ -1025,8 +996,8 @@ impl Checker {
                     ),
                 );
             }
-            match parent.on.as_str() {
-                "death" | "collision" => {
+            match parent.on {
+                ParentEventDesc::Death | ParentEventDesc::Collision => {
                     if self.at_least(&format!("{ppath}.count"), parent.count, 1, "the particles per event")
                         && parent.count > MAX_PARTICLES_PER_EVENT
                     {
@@ -1036,7 +1007,7 @@ impl Checker {
                         );
                     }
                 }
-                "life" => {
+                ParentEventDesc::Life => {
                     let rate_path = format!("{ppath}.rate");
                     if self.quantity(&rate_path, parent.rate, Rule::Positive, "the rate per parent [1/s]")
                         && parent.rate > MAX_RATE
@@ -1047,10 +1018,6 @@ impl Checker {
                         );
                     }
                 }
-                other => self.error(
-                    format!("{ppath}.on"),
-                    format!("{other:?} is not valid; valid: \"death\", \"collision\", \"life\""),
-                ),
             }
         }
     }

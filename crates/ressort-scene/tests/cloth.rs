@@ -548,7 +548,7 @@ fn grid_triangles_face_the_way_the_grid_normal_points() {
         let n: Vec<f64> = normal.trim_matches(['[', ']']).split(',').map(|c| c.trim().parse().unwrap()).collect();
         let n = DVec3::new(n[0], n[1], n[2]).normalize();
         let x = &w.state().points.x;
-        let triangles = &w.objects()[0].triangles;
+        let triangles = w.objects()[0].triangles();
         assert_eq!(triangles.len(), 2 * 3 * 2);
         for &[a, b, c] in triangles {
             let face = (x[b] - x[a]).cross(x[c] - x[a]).normalize();

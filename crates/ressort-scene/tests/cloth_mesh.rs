@@ -57,10 +57,10 @@ fn a_mesh_cloth_has_its_area_as_mass_its_edges_as_springs_and_hangs_on_its_pins(
     // (n−1)² quads → 2 triangles each; face edges 2n(n−1) (structural); no shear springs (stiffness 0); one
     // bend per interior face edge.
     let quads = (n - 1) * (n - 1);
-    assert_eq!(object.triangles.len(), 2 * quads);
+    assert_eq!(object.triangles().len(), 2 * quads);
     let edges = 2 * n * (n - 1);
     let interior = edges - 4 * (n - 1);
-    assert_eq!(object.springs.len(), edges + interior);
+    assert_eq!(object.springs().expect("a cloth has springs").ends.len(), edges + interior);
     let m = world.simulation().system().particle_mass().unwrap().to_vec();
     // Scale 2: a 2 m × 2 m sheet of 0.3 kg/m².
     assert!((m.iter().sum::<f64>() - 0.3 * 4.0).abs() < 1e-12);
@@ -142,7 +142,7 @@ fn split_seams_are_welded_and_the_count_is_reported() {
     assert_eq!(pinned.len(), 1);
     assert_eq!(world.state().points.x[pinned[0]], DVec3::new(1.0, 0.0, 1.0));
     // One sheet: the seam edge is shared, so it bends (2 quads → 7 face edges, 1 interior).
-    assert_eq!(world.objects()[0].springs.len(), 7 + 1);
+    assert_eq!(world.objects()[0].springs().expect("a cloth has springs").ends.len(), 7 + 1);
     let note = world.notes().join("\n");
     assert!(
         note.contains("cloth[0].mesh: welded 2 duplicate vertices of sheet.obj") && note.contains("6 remain"),

@@ -107,7 +107,7 @@ fn good_scenes_load() {
     assert_eq!(chain.spring_network[0].pins, vec![0]);
     assert!(matches!(&chain.collider[0].shape, ShapeDesc::Plane(p) if p.normal == [0.0, 1.0, 0.0]));
     let spring = load_scene_file(&dir.join("spring_1d.json")).unwrap().desc;
-    assert_eq!(spring.settings.integrator, "rk4");
+    assert_eq!(spring.settings.integrator, ressort_scene::IntegratorKind::Rk4);
     assert_eq!(spring.spring_network[0].positions[1], [1.2, 0.0, 0.0]);
 
     // Cloth: pinned by index at two corners, and by a box around the top row of a vertical grid.
@@ -309,7 +309,7 @@ pins = [0, 3]
         "{err}"
     );
     let shown = err.to_string();
-    assert!(shown.starts_with("scene.toml:4:14: settings.integrator: unknown integrator \"rk5\"; valid: "), "{shown}");
+    assert!(shown.starts_with("scene.toml:4:14: settings.integrator: \"rk5\" is not valid; valid: "), "{shown}");
     assert!(shown.contains("scene.toml:11:21: spring_network[0].stiffness[1]: -3.0 is not valid"), "{shown}");
     assert!(shown.contains("scene.toml:12:12: spring_network[0].pins[1]: pin 3 is out of range"), "{shown}");
 }
@@ -460,6 +460,8 @@ fn warnings_do_not_stop_a_scene() {
 }
 
 /// Serde's struct visitors also read a list of the fields in order; a scene must write every table as a table.
+/// (A table written as a list stops the reading of its section, so the values of the scene are not validated:
+/// `particles[1].mass = -1` and the pin out of range are reported once the tables are tables.)
 #[test]
 fn tables_written_as_lists_are_all_reported_with_their_places() {
     let toml = r#"format = 1
@@ -495,17 +497,15 @@ velocities = true
         [
             ("settings", Some(2), Some(12)),
             ("particles[0]", Some(3), Some(14)),
-            ("particles[1].mass", Some(3), Some(97)),
-            ("spring_network[0].pins[0]", Some(11), Some(9)),
             ("collider[0].shape.plane", Some(15), Some(19)),
             ("force[0].drag", Some(18), Some(8)),
         ],
         "{t}"
     );
     for issue in &t.issues[..2] {
-        assert!(issue.message.starts_with("expected a table (e.g. {"), "{t}");
-        assert!(issue.message.ends_with("}), found a list"), "{t}");
+        assert!(issue.message.starts_with("expected a table, found a list; its keys: "), "{t}");
     }
+    assert!(t.issues[1].message.ends_with("keys: name, positions, velocities, mass"), "{t}");
     let json = r#"{"format": 1, "settings": [1.0, 60.0],
   "particles": [["a", [[0, 0, 0]], [[0, 0, 0]], -1], {"name": "b", "positions": [[0, 0, 0]], "mass": -1}],
   "spring_network": [{"name": "n", "positions": [[0, 0, 0], [1, 0, 0]], "mass": 1, "springs": [[0, 1]],
@@ -535,11 +535,12 @@ velocities = true
     let got: Vec<(&str, Option<usize>, Option<usize>)> =
         err.issues.iter().map(|i| (i.path.as_str(), i.line, i.column)).collect();
     assert_eq!(got, [("", Some(2), Some(3))], "{err}");
-    assert!(err.issues[0].message.starts_with("a scene is a JSON object (e.g. {"), "{err}");
+    assert!(err.issues[0].message.starts_with("a scene is a table (a JSON object) with the keys format, "), "{err}");
     // Every table at once, inside a scene written as a list too: one problem, the scene itself.
     assert_eq!(json_err("[1, [], [], [[\"a\", [[0, 0, 0]], null, 1]], [], [], [[]]]").issues.len(), 1);
-    // A table written as a number is still serde's to report.
-    assert_eq!(toml_err("format = 1\nsettings = 3\n").issues[0].message, "expected a table, found the integer 3");
+    // A table written as a number.
+    let message = &toml_err("format = 1\nsettings = 3\n").issues[0].message;
+    assert!(message.starts_with("expected a table, found the integer 3; its keys: duration, fps, "), "{message}");
 }
 
 fn ball(settings: &str) -> String {

@@ -87,6 +87,9 @@ pub enum ImplicitMethod {
 }
 
 impl ImplicitMethod {
+    /// Every method.
+    pub const ALL: [ImplicitMethod; 2] = [Self::Newton, Self::Projective];
+
     /// The name used in scene files and Python.
     pub fn name(self) -> &'static str {
         match self {
@@ -97,14 +100,10 @@ impl ImplicitMethod {
 
     /// Parses a name; the error lists the valid ones.
     pub fn from_name(name: &str) -> Result<Self, OptionError> {
-        match name {
-            "newton" => Ok(Self::Newton),
-            "projective" => Ok(Self::Projective),
-            other => Err(OptionError {
-                option: "implicit_method",
-                message: format!("unknown implicit method {other:?}; valid: newton, projective"),
-            }),
-        }
+        Self::ALL.into_iter().find(|m| m.name() == name).ok_or_else(|| OptionError {
+            option: "implicit_method",
+            message: format!("unknown implicit method {name:?}; valid: newton, projective"),
+        })
     }
 }
 
@@ -118,6 +117,9 @@ pub enum LinearSolverKind {
 }
 
 impl LinearSolverKind {
+    /// Every solver.
+    pub const ALL: [LinearSolverKind; 2] = [Self::Cg, Self::Cholesky];
+
     /// The name used in scene files and Python (`"cg"`, `"cholesky"`).
     pub fn name(self) -> &'static str {
         match self {
@@ -128,14 +130,10 @@ impl LinearSolverKind {
 
     /// Parses a name; the error lists the valid ones.
     pub fn from_name(name: &str) -> Result<Self, OptionError> {
-        match name {
-            "cg" => Ok(Self::Cg),
-            "cholesky" => Ok(Self::Cholesky),
-            other => Err(OptionError {
-                option: "linear_solver",
-                message: format!("unknown linear solver {other:?}; valid: cg, cholesky"),
-            }),
-        }
+        Self::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| OptionError {
+            option: "linear_solver",
+            message: format!("unknown linear solver {name:?}; valid: cg, cholesky"),
+        })
     }
 }
 

@@ -29,68 +29,9 @@ use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use crate::system::Energy;
 
-/// What an object is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ObjectKind {
-    /// Free point masses.
-    Particles,
-    /// Point masses joined by springs.
-    SpringNetwork,
-    /// A sheet: a grid of point masses joined by structural, shear and bending springs.
-    Cloth,
-    /// An emitter's particles (their number changes every frame).
-    ParticleSystem,
-}
+mod object;
 
-impl ObjectKind {
-    /// The name used in scene files and bakes.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Particles => "particles",
-            Self::SpringNetwork => "spring_network",
-            Self::Cloth => "cloth",
-            Self::ParticleSystem => "particle_system",
-        }
-    }
-}
-
-/// A named block of points of the world's state, with its static topology.
-#[derive(Clone, Debug, PartialEq)]
-pub struct WorldObject {
-    pub name: String,
-    pub kind: ObjectKind,
-    /// Index of the object's first point in the world's state.
-    pub first_particle: usize,
-    pub particle_count: usize,
-    /// Springs with object-local point indices.
-    pub springs: Vec<[usize; 2]>,
-    /// Rest length of each spring [m].
-    pub rest_lengths: Vec<Real>,
-    /// Surface triangles with object-local indices (cloth), for display and export.
-    pub triangles: Vec<[usize; 3]>,
-    /// Collision thickness [m]: the object's points stay this far outside colliders.
-    pub thickness: Real,
-    /// The object's own Coulomb coefficient, mixed with a collider's as `sqrt(μ_object · μ_collider)`;
-    /// `None`: the collider's alone.
-    pub friction: Option<Real>,
-}
-
-impl WorldObject {
-    /// An object of `kind` with no springs, triangles, thickness or friction of its own.
-    pub fn points(name: &str, kind: ObjectKind, first_particle: usize, particle_count: usize) -> Self {
-        Self {
-            name: name.into(),
-            kind,
-            first_particle,
-            particle_count,
-            springs: Vec::new(),
-            rest_lengths: Vec::new(),
-            triangles: Vec::new(),
-            thickness: 0.0,
-            friction: None,
-        }
-    }
-}
+pub use object::{ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
 
 /// Frame timing.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -201,9 +142,9 @@ impl World {
         let pinned = simulation.system().mechanical().map_or_else(|| vec![false; n], |m| m.pinned().to_vec());
         let mut contact = ContactProperties { pinned, thickness: vec![0.0; n], friction: vec![None; n] };
         for o in &objects {
-            for i in o.first_particle..(o.first_particle + o.particle_count).min(n) {
-                contact.thickness[i] = o.thickness;
-                contact.friction[i] = o.friction;
+            for i in o.points.start..o.points.end.min(n) {
+                contact.thickness[i] = o.material.thickness;
+                contact.friction[i] = o.material.friction;
             }
         }
         Self {
@@ -306,10 +247,7 @@ impl World {
 
     /// The object holding global point `particle`, and the point's index inside it.
     pub fn locate(&self, particle: usize) -> Option<(&WorldObject, usize)> {
-        self.objects
-            .iter()
-            .find(|o| (o.first_particle..o.first_particle + o.particle_count).contains(&particle))
-            .map(|o| (o, particle - o.first_particle))
+        self.objects.iter().find(|o| o.points.contains(&particle)).map(|o| (o, particle - o.points.start))
     }
 
     /// The object named `name`.
@@ -504,8 +442,9 @@ impl World {
             .fold(lowest_height(&state.points.x), |a, b| if b < a { b } else { a });
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {
-            for (&[i, j], rest) in object.springs.iter().zip(&object.rest_lengths) {
-                let (a, b) = (object.first_particle + i, object.first_particle + j);
+            let Some(springs) = object.springs() else { continue };
+            for (&[i, j], rest) in springs.ends.iter().zip(&springs.rest_lengths) {
+                let (a, b) = (object.points.start + i, object.points.start + j);
                 let ratio = (state.points.x[b] - state.points.x[a]).length() / rest;
                 max_stretch = Some(max_stretch.map_or(ratio, |m| m.max(ratio)));
             }

@@ -8,8 +8,8 @@ use ressort_core::particles::{
 };
 use ressort_core::{IntegratorKind, IntegratorOptions, Simulation, State};
 
-use crate::build::{keyframes_of, noise_seed, unit, wind_turbulence, RunSettings};
-use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, RampDesc, SceneDesc};
+use super::{keyframes_of, noise_seed, unit, wind_turbulence, RunSettings};
+use crate::desc::{DirectionDesc, EmitterDesc, EmitterShapeDesc, ParentEventDesc, RampDesc, RateModeDesc, SceneDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
 use crate::parse::ValidScene;
@@ -58,22 +58,25 @@ fn spec(scene: &ValidScene, path: &str, e: &EmitterDesc, emitters: &[EmitterDesc
     let v = &e.velocity;
     let direction = match &v.direction {
         DirectionDesc::Vector(d) => Direction::Fixed(unit(*d)),
-        DirectionDesc::Word(w) if w == "normal" => Direction::Normal,
-        DirectionDesc::Word(_) => Direction::Radial,
+        DirectionDesc::Normal => Direction::Normal,
+        DirectionDesc::Radial => Direction::Radial,
     };
     let parent = e.parent.as_ref().map(|p| ParentLink {
         parent: emitters.iter().position(|o| o.name == p.emitter).expect("validated parent"),
-        event: match p.on.as_str() {
-            "death" => ParentEvent::Death { count: p.count as usize },
-            "collision" => ParentEvent::Collision { count: p.count as usize },
-            _ => ParentEvent::Life { rate: p.rate },
+        event: match p.on {
+            ParentEventDesc::Death => ParentEvent::Death { count: p.count as usize },
+            ParentEventDesc::Collision => ParentEvent::Collision { count: p.count as usize },
+            ParentEventDesc::Life => ParentEvent::Life { rate: p.rate },
         },
     });
     Ok(EmitterSpec {
         shape: shape(scene, &format!("{path}.shape"), e.shape.as_ref())?,
         motion: keyframes_of(e.motion.as_ref().map_or(&[][..], |m| &m.keyframes)),
         rate: e.rate,
-        rate_mode: if e.rate_mode == "poisson" { RateMode::Poisson } else { RateMode::Accumulate },
+        rate_mode: match e.rate_mode {
+            RateModeDesc::Accumulate => RateMode::Accumulate,
+            RateModeDesc::Poisson => RateMode::Poisson,
+        },
         burst: e.burst as usize,
         lifetime_mean: e.lifetime.mean,
         lifetime_spread: e.lifetime.spread,
@@ -144,7 +147,7 @@ fn fields(desc: &SceneDesc, e: &EmitterDesc, gravity: DVec3, seed: u64) -> Vec<P
 }
 
 /// One particle system per `[[emitter]]`, in file order (parents come first: the validator checks it).
-pub fn build_particle_systems(
+pub(super) fn build_particle_systems(
     scene: &ValidScene,
     settings: &RunSettings,
     kind: IntegratorKind,

@@ -1,0 +1,123 @@
+//! The objects of a world, by family: each family carries its own topology, and every object the place of
+//! its points in the world's state and how it meets colliders.
+//!
+//! A new family (a rigid body, a tetrahedral solid) is one more [`Family`] variant with its own data, not
+//! more optional fields on every object.
+
+use std::ops::Range;
+
+use crate::math::Real;
+
+/// What an object is, by name (scene sections and bakes use these names).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ObjectKind {
+    /// Free point masses.
+    Particles,
+    /// Point masses joined by springs.
+    SpringNetwork,
+    /// A sheet: a grid of point masses joined by structural, shear and bending springs.
+    Cloth,
+    /// An emitter's particles (their number changes every frame).
+    ParticleSystem,
+}
+
+impl ObjectKind {
+    /// The name used in scene files and bakes.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Particles => "particles",
+            Self::SpringNetwork => "spring_network",
+            Self::Cloth => "cloth",
+            Self::ParticleSystem => "particle_system",
+        }
+    }
+}
+
+/// Springs with object-local point indices and their rest lengths [m].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SpringTopology {
+    pub ends: Vec<[usize; 2]>,
+    pub rest_lengths: Vec<Real>,
+}
+
+/// A cloth's springs (structural, shear and bending together) and its surface triangles (object-local
+/// indices), for display, export and bending.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ClothTopology {
+    pub springs: SpringTopology,
+    pub triangles: Vec<[usize; 3]>,
+}
+
+/// An object's family and the data only that family has.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Family {
+    Particles,
+    SpringNetwork(SpringTopology),
+    Cloth(ClothTopology),
+}
+
+/// How an object's points meet colliders.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactMaterial {
+    /// Collision thickness [m]: the points stay this far outside colliders.
+    pub thickness: Real,
+    /// The object's own Coulomb coefficient, mixed with a collider's as `sqrt(μ_object · μ_collider)`;
+    /// `None`: the collider's alone.
+    pub friction: Option<Real>,
+}
+
+/// A named object of the world: its family, its points in the world's state, its contact material.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorldObject {
+    pub name: String,
+    pub family: Family,
+    /// The object's points, as indices of the world's state.
+    pub points: Range<usize>,
+    pub material: ContactMaterial,
+}
+
+impl WorldObject {
+    /// An object of `family` on `points`, with no thickness or friction of its own.
+    pub fn new(name: &str, family: Family, points: Range<usize>) -> Self {
+        Self { name: name.into(), family, points, material: ContactMaterial::default() }
+    }
+
+    /// This object with its own contact material.
+    pub fn with_material(mut self, material: ContactMaterial) -> Self {
+        self.material = material;
+        self
+    }
+
+    pub fn kind(&self) -> ObjectKind {
+        match self.family {
+            Family::Particles => ObjectKind::Particles,
+            Family::SpringNetwork(_) => ObjectKind::SpringNetwork,
+            Family::Cloth(_) => ObjectKind::Cloth,
+        }
+    }
+
+    /// The springs of a spring network or a cloth.
+    pub fn springs(&self) -> Option<&SpringTopology> {
+        match &self.family {
+            Family::Particles => None,
+            Family::SpringNetwork(springs) | Family::Cloth(ClothTopology { springs, .. }) => Some(springs),
+        }
+    }
+
+    /// The surface triangles of a cloth (object-local indices); empty for other families.
+    pub fn triangles(&self) -> &[[usize; 3]] {
+        match &self.family {
+            Family::Cloth(cloth) => &cloth.triangles,
+            _ => &[],
+        }
+    }
+
+    /// The first point's index in the world's state.
+    pub fn first_point(&self) -> usize {
+        self.points.start
+    }
+
+    pub fn point_count(&self) -> usize {
+        self.points.len()
+    }
+}
