@@ -81,14 +81,11 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
     let mut issues: Vec<SceneIssue> = duplicate_keys(&tree, &lines);
     let reading = read_scene(&root);
     let repaired: Vec<String> = reading.repaired.iter().filter_map(|e| e.path.clone()).collect();
-    issues.extend(reading.repaired.iter().map(|e| schema_issue(e, &tree, &lines)));
-    // A list of the wrong length was read cut or padded with zeros so that the rest of the file is still
-    // checked; problems inside it are the same problem. A box pin is checked on its two corners together,
-    // and the pins of a cloth against its grid: if a corner or the grid was read repaired, so were those
-    // checks.
+    // A list of the wrong length was read cut or padded with zeros, a table written as a list as its fields in
+    // order, an unknown name as a valid one, so that the rest of the file is still checked; problems inside
+    // them are the same problem. A box pin is checked on its two corners together, and the pins of a cloth
+    // against its grid: if a corner or the grid was read repaired, so were those checks.
     let covered = |issue: &SceneIssue| {
-        let under =
-            |p: &String| issue.path.strip_prefix(p.as_str()).is_some_and(|r| r.is_empty() || r.starts_with('['));
         let corner_repaired = || {
             repaired.iter().any(|p| {
                 let region = p.strip_suffix(".min").or_else(|| p.strip_suffix(".max"));
@@ -99,8 +96,14 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
             let cloth = issue.path.find(".pins[").map_or("", |i| &issue.path[..i]);
             repaired.iter().any(|p| p.strip_prefix(cloth).is_some_and(|rest| rest.starts_with(".mesh")))
         };
-        repaired.iter().any(under) || corner_repaired() || crate::validate::depends_on_grid(issue) && mesh_repaired()
+        repaired.iter().any(|p| inside(&issue.path, p))
+            || corner_repaired()
+            || crate::validate::depends_on_grid(issue) && mesh_repaired()
     };
+    // What was read repaired inside something else read repaired is that one problem too.
+    let inside_another = |issue: &SceneIssue| repaired.iter().any(|p| p != &issue.path && inside(&issue.path, p));
+    let repairs = reading.repaired.iter().map(|e| schema_issue(e, &tree, &lines));
+    issues.extend(repairs.filter(|i| !inside_another(i)));
     match reading.desc {
         Some(desc) => match crate::validate::validate(&desc) {
             Ok(mut warnings) if issues.is_empty() => {
@@ -127,6 +130,11 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
         place(issue, &tree, &lines);
     }
     Err(error(file, issues))
+}
+
+/// Whether field path `path` is `outer` or inside it (the document, `""`, holds everything).
+fn inside(path: &str, outer: &str) -> bool {
+    outer.is_empty() || path.strip_prefix(outer).is_some_and(|r| r.is_empty() || r.starts_with(['[', '.']))
 }
 
 /// The error of `file` with `issues` in file order, whole-file problems last (a stable sort: issues at one

@@ -460,8 +460,6 @@ fn warnings_do_not_stop_a_scene() {
 }
 
 /// Serde's struct visitors also read a list of the fields in order; a scene must write every table as a table.
-/// (A table written as a list stops the reading of its section, so the values of the scene are not validated:
-/// `particles[1].mass = -1` and the pin out of range are reported once the tables are tables.)
 #[test]
 fn tables_written_as_lists_are_all_reported_with_their_places() {
     let toml = r#"format = 1
@@ -497,6 +495,8 @@ velocities = true
         [
             ("settings", Some(2), Some(12)),
             ("particles[0]", Some(3), Some(14)),
+            ("particles[1].mass", Some(3), Some(97)),
+            ("spring_network[0].pins[0]", Some(11), Some(9)),
             ("collider[0].shape.plane", Some(15), Some(19)),
             ("force[0].drag", Some(18), Some(8)),
         ],

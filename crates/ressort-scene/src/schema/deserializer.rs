@@ -4,7 +4,7 @@
 //!
 //! A list of the wrong length where a fixed one is asked for (`[x, y, z]`, `[i, j]`) is not fatal: it is
 //! noted, read cut or padded with zeros, and the rest of the file is read on, so every such list is
-//! reported at once along with the rest.
+//! reported at once along with the rest. So is a table written as a list (read as its fields in order).
 
 use std::cell::{Cell, RefCell};
 use std::fmt::{self, Display};
@@ -173,6 +173,12 @@ impl de::Error for SchemaError {
         Self::invalid_type(found, expected)
     }
 
+    /// Only a table written as a list of too few fields meets this (a fixed-length list is repaired before its
+    /// items are read), and that table is reported already.
+    fn invalid_length(found: usize, _expected: &dyn Expected) -> Self {
+        Self::new(ErrorKind::Custom(format!("{} is too short here", list_of(found))))
+    }
+
     fn unknown_variant(variant: &str, valid: &'static [&'static str]) -> Self {
         Self::new(ErrorKind::UnknownVariant { variant: variant.into(), valid })
     }
@@ -213,7 +219,8 @@ impl Display for Path<'_> {
 /// alone is numbered.
 #[derive(Default)]
 pub(crate) struct Reading {
-    /// Fixed-length lists of the wrong length (read cut or padded), in the order met.
+    /// Fixed-length lists of the wrong length (read cut or padded) and tables written as lists (read as their
+    /// fields in order), in the order met.
     pub repaired: RefCell<Vec<SchemaError>>,
     /// A section read alone: `(key, k)` numbers the one item of top-level list `key` as item `k`.
     pub renumber: Option<(String, usize)>,
@@ -376,6 +383,17 @@ impl<'de> de::VariantAccess<'de> for Variant<'_, '_> {
     }
 }
 
+/// Methods of a deserializer that only hand over to another.
+macro_rules! forward {
+    ($($method:ident => $to:ident),* $(,)?) => {
+        $(
+            fn $method<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
+                self.$to(visitor)
+            }
+        )*
+    };
+}
+
 impl<'de, 'a, 'p> de::Deserializer<'de> for Cursor<'a, 'p> {
     type Error = SchemaError;
 
@@ -403,39 +421,13 @@ impl<'de, 'a, 'p> de::Deserializer<'de> for Cursor<'a, 'p> {
         }
     }
 
-    fn deserialize_i8<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_i16<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_i32<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_i64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_u8<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_u16<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_u32<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_u64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.integer(visitor)
-    }
-    fn deserialize_f32<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.float(visitor)
-    }
-    fn deserialize_f64<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.float(visitor)
-    }
-
-    fn deserialize_char<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.deserialize_str(visitor)
+    forward! {
+        deserialize_i8 => integer, deserialize_i16 => integer, deserialize_i32 => integer,
+        deserialize_i64 => integer, deserialize_u8 => integer, deserialize_u16 => integer,
+        deserialize_u32 => integer, deserialize_u64 => integer, deserialize_f32 => float,
+        deserialize_f64 => float, deserialize_char => deserialize_str, deserialize_string => deserialize_str,
+        deserialize_bytes => deserialize_any, deserialize_byte_buf => deserialize_any,
+        deserialize_unit => deserialize_any, deserialize_identifier => deserialize_str
     }
 
     fn deserialize_str<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
@@ -445,28 +437,12 @@ impl<'de, 'a, 'p> de::Deserializer<'de> for Cursor<'a, 'p> {
         }
     }
 
-    fn deserialize_string<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.deserialize_str(visitor)
-    }
-
-    fn deserialize_bytes<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.deserialize_any(visitor)
-    }
-
-    fn deserialize_byte_buf<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.deserialize_any(visitor)
-    }
-
     fn deserialize_option<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
         match self.value {
             Value::Null => visitor.visit_none(),
             _ => visitor.visit_some(Cursor { value: self.value, path: self.path, reading: self.reading }),
         }
         .map_err(|e| e.at(&self.path))
-    }
-
-    fn deserialize_unit<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.deserialize_any(visitor)
     }
 
     fn deserialize_unit_struct<V: Visitor<'de>>(
@@ -537,8 +513,8 @@ impl<'de, 'a, 'p> de::Deserializer<'de> for Cursor<'a, 'p> {
         }
     }
 
-    /// A table; anything else is refused with the table's keys (serde's own struct visitors would also take a
-    /// list of the fields in order, which is not how a scene is written).
+    /// A table; anything else is refused with the table's keys. Serde's struct visitors also take a list of
+    /// the fields in order, which is not how a scene is written: a list is refused but read that way.
     fn deserialize_struct<V: Visitor<'de>>(
         self,
         _name: &'static str,
@@ -549,6 +525,14 @@ impl<'de, 'a, 'p> de::Deserializer<'de> for Cursor<'a, 'p> {
             Value::Table(entries) => {
                 let path = self.path;
                 map(&path, self.reading, entries, visitor).map_err(|e| e.at(&path))
+            }
+            // Noted, and read as serde would (the fields in order), so the rest of the file is still checked.
+            Value::Array(items) => {
+                let found = self.value.describe();
+                let error = SchemaError::new(ErrorKind::NotATable { keys: fields, found }).at(&self.path);
+                self.reading.repaired.borrow_mut().push(error);
+                let path = self.path;
+                seq(&path, self.reading, items, visitor).map_err(|e| e.at(&path))
             }
             other => {
                 Err(SchemaError::new(ErrorKind::NotATable { keys: fields, found: other.describe() }).at(&self.path))
@@ -573,10 +557,6 @@ impl<'de, 'a, 'p> de::Deserializer<'de> for Cursor<'a, 'p> {
             other => return Err(SchemaError::new(ErrorKind::NotOneOf { variants, found: other.describe() }).at(&path)),
         };
         visitor.visit_enum(variant).map_err(|e| e.at(&path))
-    }
-
-    fn deserialize_identifier<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
-        self.deserialize_str(visitor)
     }
 
     fn deserialize_ignored_any<V: Visitor<'de>>(self, visitor: V) -> Result<V::Value, SchemaError> {
@@ -606,4 +586,100 @@ fn map<'de, V: Visitor<'de>>(
     visitor: V,
 ) -> Result<V::Value, SchemaError> {
     visitor.visit_map(Entries { entries: entries.iter(), current: None, path, reading })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Deserialize;
+
+    #[derive(Debug, Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Ball {
+        name: String,
+        mass: f64,
+        count: i64,
+        #[serde(default)]
+        at: [f64; 3],
+        #[serde(default)]
+        kind: Option<Kind>,
+    }
+
+    #[derive(Debug, Deserialize)]
+    #[serde(rename_all = "snake_case")]
+    enum Kind {
+        Soft,
+        Hard,
+    }
+
+    fn table(entries: &[(&str, Value)]) -> Value {
+        Value::Table(entries.iter().map(|(k, v)| (k.to_string(), v.clone())).collect())
+    }
+
+    /// The message and path of reading `value` as a [`Ball`], and the repairs noted.
+    fn read_ball(value: &Value) -> (Result<(), (String, String)>, Vec<(String, String)>) {
+        let reading = Reading::default();
+        let result = read::<Ball>(value, &reading).map(|_| ()).map_err(|e| (e.path.clone().unwrap(), e.to_string()));
+        let repaired = reading.repaired.take().iter().map(|e| (e.path.clone().unwrap(), e.to_string())).collect();
+        (result, repaired)
+    }
+
+    fn ball(extra: &[(&str, Value)]) -> Value {
+        let mut entries =
+            vec![("name", Value::String("b".into())), ("mass", Value::Float(1.0)), ("count", Value::Integer(2))];
+        for (key, value) in extra {
+            entries.retain(|(k, _)| k != key);
+            entries.push((key, value.clone()));
+        }
+        table(&entries)
+    }
+
+    fn error_of(extra: &[(&str, Value)]) -> (String, String) {
+        read_ball(&ball(extra)).0.expect_err("the ball is wrong")
+    }
+
+    #[test]
+    fn every_error_is_worded_from_what_serde_hands_over_at_its_path() {
+        assert!(read_ball(&ball(&[])).0.is_ok());
+        let unknown = error_of(&[("mas", Value::Float(1.0))]);
+        assert_eq!(unknown, ("".into(), "unknown field \"mas\"; valid: name, mass, count, at, kind".into()));
+        let missing = read_ball(&table(&[("name", Value::String("b".into()))])).0.unwrap_err();
+        assert_eq!(missing.1, "missing field \"mass\"");
+        assert_eq!(error_of(&[("mass", Value::String("a".into()))]).1, "expected a number, found the string \"a\"");
+        assert_eq!(error_of(&[("count", Value::Float(1.5))]).1, "expected an integer, found the number 1.5");
+        let big = error_of(&[("count", Value::BigInteger("99999999999999999999".into()))]);
+        assert_eq!(big.1, "expected an integer, found the integer 99999999999999999999 (out of range)");
+        assert_eq!(error_of(&[("name", Value::Integer(7))]).1, "expected a string, found the integer 7");
+        let kind = error_of(&[("kind", Value::String("jelly".into()))]);
+        assert_eq!(kind, ("kind".into(), "\"jelly\" is not valid; valid: \"soft\", \"hard\"".into()));
+        let (list, repaired) = read_ball(&Value::Array(vec![]));
+        assert_eq!(list.unwrap_err().1, "an empty list is too short here");
+        let document = "a scene is a table (a JSON object) with the keys name, mass, count, at, kind; found a list";
+        assert_eq!(repaired, [("".into(), document.into())]);
+        let at = Value::Array(vec![Value::Integer(1), Value::Float(f64::NAN)]);
+        assert_eq!(error_of(&[("at", Value::Table(vec![]))]).1, "expected a list of 3, found a table");
+        let (result, repaired) = read_ball(&ball(&[("at", at)]));
+        assert!(result.is_ok(), "a list of the wrong length is read on");
+        assert_eq!(repaired, [("at".into(), "a list of 2 items is not valid; expected 3 numbers [x, y, z]".into())]);
+    }
+
+    #[test]
+    fn paths_name_list_items_and_renumber_a_section_read_alone() {
+        #[derive(Debug, Deserialize)]
+        #[allow(dead_code)]
+        struct Scene {
+            balls: Vec<Ball>,
+        }
+        let wrong = ball(&[("mass", Value::Bool(true))]);
+        let scene = table(&[("balls", Value::Array(vec![ball(&[]), wrong.clone()]))]);
+        let error = read::<Scene>(&scene, &Reading::default()).unwrap_err();
+        assert_eq!(
+            (error.path.as_deref(), error.to_string().as_str()),
+            (Some("balls[1].mass"), "expected a number, found true")
+        );
+        let alone = table(&[("balls", Value::Array(vec![wrong]))]);
+        let error = read::<Scene>(&alone, &Reading::of_item(Some(("balls".into(), 7)))).unwrap_err();
+        assert_eq!(error.path.as_deref(), Some("balls[7].mass"));
+    }
 }

@@ -5,7 +5,8 @@
 //! TOML / JSON text ──► Value ──► SceneDesc
 //!                                  │ on failure: each top-level section and each [[item]] read again on
 //!                                  │ its own, so each reports its first error, not only the file's first
-//!                                  └ lists of the wrong length: noted, read repaired, reading goes on
+//!                                  └ lists of the wrong length, tables written as lists, unknown names:
+//!                                    noted, read repaired, reading goes on
 //! ```
 
 mod deserializer;
@@ -19,12 +20,12 @@ use deserializer::{read, Reading};
 
 /// What reading a document gave.
 pub(crate) struct SchemaReading {
-    /// The description, when nothing but lists of the wrong length and unknown names was wrong (those read
-    /// repaired).
+    /// The description, when nothing but lists of the wrong length, tables written as lists and unknown names
+    /// was wrong (those read repaired).
     pub desc: Option<SceneDesc>,
     /// The first error of the document and of each section, in no particular order, once each.
     pub errors: Vec<SchemaError>,
-    /// The lists of the wrong length and the unknown names, read repaired, once each.
+    /// What was read repaired (lists of the wrong length, tables written as lists, unknown names), once each.
     pub repaired: Vec<SchemaError>,
 }
 
@@ -35,6 +36,7 @@ const MAX_NAMES_REPAIRED: usize = 32;
 pub(crate) fn read_scene(root: &Value) -> SchemaReading {
     let mut root = std::borrow::Cow::Borrowed(root);
     let mut repaired = Vec::new();
+    let mut names_repaired = 0;
     let first = loop {
         let reading = Reading::default();
         let whole = read::<SceneDesc>(&root, &reading);
@@ -46,13 +48,14 @@ pub(crate) fn read_scene(root: &Value) -> SchemaReading {
             }
             // An unknown name (`integrator = "rk5"`): noted, and read on with the first valid name in its place,
             // so the rest of the file is still read and validated.
-            Err(e) if repaired.len() < MAX_NAMES_REPAIRED => {
+            Err(e) if names_repaired < MAX_NAMES_REPAIRED => {
                 let place =
                     e.path.as_deref().and_then(|p| root.to_mut().at_mut(p)).filter(|v| matches!(v, Value::String(_)));
                 match (place, e.valid_names()) {
                     (Some(value), Some(valid)) if !valid.is_empty() => {
                         *value = Value::String(valid[0].into());
                         repaired.push(e);
+                        names_repaired += 1;
                     }
                     _ => break e,
                 }
