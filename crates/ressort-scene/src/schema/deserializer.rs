@@ -617,8 +617,11 @@ mod tests {
         Value::Table(entries.iter().map(|(k, v)| (k.to_string(), v.clone())).collect())
     }
 
-    /// The message and path of reading `value` as a [`Ball`], and the repairs noted.
-    fn read_ball(value: &Value) -> (Result<(), (String, String)>, Vec<(String, String)>) {
+    /// A path and a message.
+    type Placed = (String, String);
+
+    /// The path and message of reading `value` as a [`Ball`], and the repairs noted.
+    fn read_ball(value: &Value) -> (Result<(), Placed>, Vec<Placed>) {
         let reading = Reading::default();
         let result = read::<Ball>(value, &reading).map(|_| ()).map_err(|e| (e.path.clone().unwrap(), e.to_string()));
         let repaired = reading.repaired.take().iter().map(|e| (e.path.clone().unwrap(), e.to_string())).collect();
