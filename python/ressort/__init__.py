@@ -24,6 +24,7 @@ from ressort.errors import (
     ParameterError,
     RessortError,
     SceneError,
+    StabilityWarning,
     StepError,
 )
 
@@ -40,6 +41,7 @@ __all__ = [
     "SceneError",
     "Simulation",
     "SpringNetwork",
+    "StabilityWarning",
     "StepError",
     "World",
     "__version__",

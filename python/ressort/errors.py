@@ -31,3 +31,7 @@ class BakeError(RessortError):
 class ExportError(RessortError):
     """An export cannot write its output: the message names the path and why (exists, no such folder,
     permission denied, a missing optional package)."""
+
+
+class StabilityWarning(UserWarning):
+    """A run is set up beyond its integrator's stable step: the stability advisor expects it to blow up."""

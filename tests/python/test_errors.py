@@ -110,13 +110,17 @@ def test_implicit_euler_takes_the_same_stiff_chain_in_stride():
     assert sim.stats()["cg_iterations"] > 0
 
 
-def test_cg_failure_is_a_convergence_error_naming_iterations_and_residual():
+def test_cg_at_its_iteration_cap_falls_back_to_cholesky_instead_of_failing():
     x = np.zeros((20, 3))
     x[:, 0] = x[:, 1] = 0.05 * np.arange(20)  # diagonal, so gravity couples the axial and transverse blocks
     net = ressort.SpringNetwork(x, np.stack([np.arange(19), np.arange(1, 20)], 1), 0.01, 1e6, pins=[0])
-    sim = ressort.Simulation(net, integrator="implicit_euler", dt=1 / 60, cg_max_iterations=1)
-    with pytest.raises(ressort.ConvergenceError, match=r"did not converge: relative residual .* after 1 iterations"):
-        sim.step()
+    capped = ressort.Simulation(net, integrator="implicit_euler", dt=1 / 60, cg_max_iterations=1)
+    direct = ressort.Simulation(net, integrator="implicit_euler", dt=1 / 60, linear_solver="cholesky")
+    for _ in range(3):
+        capped.step()
+        direct.step()
+    np.testing.assert_array_equal(capped.positions(), direct.positions())
+    assert capped.stats()["cg_iterations"] == 3
 
 
 def test_rk45_with_a_non_finite_right_hand_side_says_so():
@@ -138,3 +142,27 @@ def test_rk45_whose_step_collapses_fails_promptly_instead_of_creeping():
     sim = ressort.Simulation(ressort.LinearSystem(a, np.zeros(6), [[1.0, 1.0, 1.0]]), integrator="rk45", dt=1.0)
     with pytest.raises(ressort.StepError, match="fell below dt_min"):
         sim.step()
+
+
+def _rk4_chain(**kwargs):
+    # 20 points of 10 g, springs of 100 N/m at rest length 5 cm, hanging from a pin: RK4 is stable for
+    # dt < 2√2/ω = 1.41e-2 s here, and 1/60 s is beyond it.
+    x = np.zeros((20, 3))
+    x[:, 1] = -0.05 * np.arange(20)
+    net = ressort.SpringNetwork(x, np.stack([np.arange(19), np.arange(1, 20)], 1), 0.01, 100.0, pins=[0])
+    return ressort.Simulation(net, integrator="rk4", dt=1 / 60, **kwargs)
+
+
+def test_a_step_beyond_the_stable_one_is_warned_about_and_stopped_early():
+    with pytest.warns(ressort.StabilityWarning, match=r"rk4 is stable for dt < 1\.414e-2 s .*\(2 substeps"):
+        sim = _rk4_chain()
+    # Before, advance(1.0) returned with the tip above the pin and springs 4× stretched (raising at 1.47 s).
+    with pytest.raises(ressort.StepError, match="unstable: total energy grew"):
+        sim.advance(1.0)
+    assert sim.time < 0.5, "stopped at the first unsound check, back on the last sound state"
+    assert np.isfinite(sim.positions()).all()
+
+
+def test_a_run_with_the_energy_check_off_is_not_warned_about(recwarn):
+    _rk4_chain(check_energy=False)
+    assert not [w for w in recwarn if issubclass(w.category, ressort.StabilityWarning)]

@@ -70,7 +70,7 @@ def test_describe_frames_the_bake_and_summarises_the_report(demo_bake):
     view = frames.describe(ressort.open_bake(out))
     assert [(o["name"], o["draw"]) for o in view["objects"]] == [("balls", "points"), ("sheet", "mesh")]
     assert view["objects"][1]["triangles"] == 1058
-    assert view["colliders"][0]["kind"] == "plane"
+    assert [c["kind"] for c in view["colliders"]] == ["sphere", "box", "plane"]
     low, high = np.array(view["bounds"]["min"]), np.array(view["bounds"]["max"])
     assert (high > low).all() and low[1] >= -1e-6 and high[1] == pytest.approx(1.2, abs=1e-3)
     report = view["report"]

@@ -11,6 +11,9 @@ use crate::state::NonFiniteAt;
 pub enum StepError {
     /// A position, velocity or right-hand side became NaN or infinite.
     NonFinite { time: Real, at: NonFiniteAt, advice: Option<String> },
+    /// A position or velocity beyond `bound` (m, m/s): finite, but a thousand times beyond any valid scene,
+    /// so the run has blown up (and a float32 frame would lose it).
+    Runaway { time: Real, at: NonFiniteAt, bound: Real, advice: Option<String> },
     /// Energy grew far beyond what the system can gain: the integrator is unstable at this step.
     /// `particle` is the fastest point of the failed state, where the blow-up shows first.
     Unstable { time: Real, energy: Real, initial_energy: Real, particle: usize, advice: Option<String> },
@@ -36,6 +39,7 @@ impl StepError {
     pub fn time(&self) -> Option<Real> {
         match *self {
             Self::NonFinite { time, .. }
+            | Self::Runaway { time, .. }
             | Self::Unstable { time, .. }
             | Self::StepTooSmall { time, .. }
             | Self::TooManyRejections { time, .. }
@@ -50,7 +54,7 @@ impl StepError {
     /// The point the error is about, when there is one.
     pub fn particle(&self) -> Option<usize> {
         match self {
-            Self::NonFinite { at, .. } => Some(at.particle),
+            Self::NonFinite { at, .. } | Self::Runaway { at, .. } => Some(at.particle),
             Self::Unstable { particle, .. } => Some(*particle),
             _ => None,
         }
@@ -58,7 +62,8 @@ impl StepError {
 
     /// Attaches a suggested fix to the errors that carry one.
     pub fn with_advice(mut self, text: String) -> Self {
-        if let Self::NonFinite { advice, .. } | Self::Unstable { advice, .. } = &mut self {
+        if let Self::NonFinite { advice, .. } | Self::Runaway { advice, .. } | Self::Unstable { advice, .. } = &mut self
+        {
             *advice = Some(text);
         }
         self
@@ -74,6 +79,10 @@ impl std::fmt::Display for StepError {
         match self {
             Self::NonFinite { time, at, advice: a } => {
                 write!(f, "non-finite {} at point {} at t = {time} s", at.quantity, at.particle)?;
+                advice(f, a)
+            }
+            Self::Runaway { time, at, bound, advice: a } => {
+                write!(f, "runaway: the {} of point {} left ±{bound:e} at t = {time} s", at.quantity, at.particle)?;
                 advice(f, a)
             }
             Self::Unstable { time, energy, initial_energy, particle, advice: a } => {

@@ -15,6 +15,11 @@ impl Keyframes {
         Self { keys }
     }
 
+    /// The fastest rate of change between two keys, `max |vᵢ₊₁ − vᵢ| / (tᵢ₊₁ − tᵢ)` (0 for fewer than two).
+    pub fn max_rate(&self) -> Real {
+        self.keys.windows(2).map(|w| (w[1].1 - w[0].1).length() / (w[1].0 - w[0].0)).fold(0.0, Real::max)
+    }
+
     /// The keys `(tᵢ, vᵢ)`.
     pub fn keys(&self) -> &[(Real, DVec3)] {
         &self.keys

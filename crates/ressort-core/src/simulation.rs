@@ -8,7 +8,7 @@ use crate::error::StepError;
 use crate::integrate::{
     build_integrator, Contact, Integrator, IntegratorKind, IntegratorOptions, OptionError, StepLogEntry, StepReport,
 };
-use crate::math::Real;
+use crate::math::{DVec3, Real};
 use crate::stability::StabilityAdvice;
 use crate::state::State;
 use crate::system::{Energy, System};
@@ -58,10 +58,50 @@ pub struct SimulationCheckpoint {
     pub integrator: Vec<Real>,
 }
 
-/// Energy may not grow by more than this factor of the initial energy scale (or this many J per kg of
-/// mass, whichever is larger) before a run is declared unstable: a passive system never gains energy.
+/// Energy may not grow by more than this factor of the system's energy scale (see [`energy_scale`]), plus
+/// the work its surroundings may do ([`Simulation::allow_energy_gain`]), before a run is declared unstable: a
+/// passive system never gains energy, and a sound step keeps its energy error a small part of that scale.
 const RUNAWAY_ENERGY_FACTOR: Real = 10.0;
-const RUNAWAY_ENERGY_PER_KG: Real = 1000.0;
+
+/// And this much per kilogram of mass (the energy of a 10 m fall), for what the scale cannot see: work done
+/// through pins that move, a state set from outside.
+const RUNAWAY_ENERGY_PER_KG: Real = 100.0;
+
+/// The initial energy of `state` and the most the runaway check allows: ten times the system's energy scale,
+/// 100 J per kilogram, and the work its surroundings may do.
+fn energy_limit(system: &dyn System, state: &State, surroundings_work: Real) -> Option<(Real, Real)> {
+    system.energy(state).map(|e| {
+        let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
+        let allowed = RUNAWAY_ENERGY_FACTOR * energy_scale(system, state, e) + RUNAWAY_ENERGY_PER_KG * mass;
+        (e.total(), e.total() + allowed + surroundings_work)
+    })
+}
+
+/// The energy a system can trade in its motion, from its initial state, independent of where the origin of
+/// the potential is: the kinetic energy plus the work the initial forces on the free points can do over the
+/// system's extent (at least 1 m, so a single falling point has a scale: its weight times a metre),
+/// `E_s = KE₀ + Σ|f_i(x₀, v₀)| · max(L, 1 m)`. Gravity contributes `m g L`, a stretched spring at least its
+/// elastic energy. Systems that are not mechanical fall back to `|KE₀| + |PE₀|`.
+fn energy_scale(system: &dyn System, state: &State, e: Energy) -> Real {
+    let Some(m) = system.mechanical() else { return e.kinetic.abs() + e.potential.abs() };
+    let x = state.dof_positions();
+    let mut f = vec![DVec3::ZERO; x.len()];
+    m.total_forces(state, &mut f);
+    let free = |i: &usize| !m.is_pinned(*i);
+    let load: Real = (0..x.len()).filter(free).map(|i| f[i].length()).sum();
+    let (low, high) = (0..x.len())
+        .filter(free)
+        .fold((DVec3::splat(Real::INFINITY), DVec3::splat(Real::NEG_INFINITY)), |(lo, hi), i| {
+            (lo.min(x[i]), hi.max(x[i]))
+        });
+    let extent = if low.x <= high.x { (high - low).length() } else { 0.0 };
+    e.kinetic.abs() + load * extent.max(1.0)
+}
+
+/// A position [m] or velocity [m/s] beyond this has run away, whatever the energy says (particle systems
+/// gain energy with every birth, and a field can feed one without bound): a thousand times the largest
+/// coordinate a scene may have, and past what a float32 frame holds to the metre.
+pub const RUNAWAY_MAGNITUDE: Real = 1e9;
 
 /// A system advanced in time by one integrator.
 pub struct Simulation {
@@ -72,10 +112,17 @@ pub struct Simulation {
     initial_state: State,
     /// The state before the current integrator call, restored when the call fails.
     last_good: State,
+    /// The state at the last passing runaway check ([`Simulation::verify`], or every
+    /// `ENERGY_CHECK_INTERVAL` accepted steps): a runaway found later goes back to it, not to a state that
+    /// was already running away but not yet checked.
+    verified: State,
     dt: Real,
     stats: StepReport,
     check_energy: bool,
+    /// The initial energy and the most the runaway check allows.
     energy_limit: Option<(Real, Real)>,
+    /// What [`Simulation::allow_energy_gain`] added to the limit.
+    surroundings_work: Real,
     /// Whether the integrator chooses its own steps (rk45 with `adaptive = false` does not).
     adaptive: bool,
     /// Threads for systems large enough to run kernels in parallel; small systems step on the caller's
@@ -117,26 +164,48 @@ impl Simulation {
             None
         };
         let adaptive = kind.is_adaptive() && (kind != IntegratorKind::Rk45 || options.adaptive);
-        let energy_limit = system.energy(&state).map(|e| {
-            let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
-            let scale =
-                (RUNAWAY_ENERGY_FACTOR * (e.kinetic.abs() + e.potential.abs())).max(RUNAWAY_ENERGY_PER_KG * mass);
-            (e.total(), e.total() + scale)
-        });
+        let energy_limit = energy_limit(&*system, &state, 0.0);
         Ok(Self {
             system,
             kind,
             integrator,
             initial_state: state.clone(),
             last_good: state.clone(),
+            verified: state.clone(),
             state,
             dt,
             stats: StepReport::default(),
             check_energy: true,
             energy_limit,
+            surroundings_work: 0.0,
             adaptive,
             pool,
         })
+    }
+
+    /// Raises the energy the runaway check allows by `joules`: the work the system's surroundings may do on
+    /// it (wind, pins and colliders that move), which the system's own energy scale does not know.
+    pub fn allow_energy_gain(&mut self, joules: Real) {
+        self.surroundings_work += joules.max(0.0);
+        self.energy_limit = energy_limit(self.system.as_ref(), &self.initial_state, self.surroundings_work);
+    }
+
+    /// Starts the run again from `state` (the same layout): the runaway check and the stability advisor then
+    /// measure from it, the integrator starts afresh; the time is the state's, the statistics go on.
+    pub fn start_from(&mut self, state: State) -> Result<(), SimulationError> {
+        if state.particle_count() != self.state.particle_count() {
+            return Err(SimulationError::StateMismatch {
+                system: self.state.particle_count(),
+                state: state.particle_count(),
+            });
+        }
+        self.energy_limit = energy_limit(self.system.as_ref(), &state, self.surroundings_work);
+        for copy in [&mut self.initial_state, &mut self.last_good, &mut self.verified] {
+            copy.assign(&state);
+        }
+        self.state = state;
+        self.integrator.reset();
+        Ok(())
     }
 
     /// Turns the runaway-energy check off (non-finite values are always caught). For studies that want
@@ -236,16 +305,44 @@ impl Simulation {
                 let before = self.stats.steps_accepted / ENERGY_CHECK_INTERVAL;
                 self.stats.merge(&report);
                 let check_energy = self.stats.steps_accepted / ENERGY_CHECK_INTERVAL != before;
-                self.check(check_energy).map(|()| report)
+                let checked = self.check(check_energy).map(|()| report);
+                if checked.is_ok() && check_energy {
+                    self.verified.assign(&self.state);
+                }
+                checked
             }
             Err(e) => Err(e),
         };
-        // On failure go back to the last good state and give advice from the stiffness there.
-        outcome.map_err(|e| {
+        outcome.map_err(|e| self.fail(e))
+    }
+
+    /// After a failure: back to the last state known sound and advice from the stiffness there. A runaway
+    /// (or values that became non-finite) goes back to the last verified state, since the states after it
+    /// were not checked for energy; an integrator that gave up goes back to where its call started.
+    fn fail(&mut self, error: StepError) -> StepError {
+        let runaway =
+            matches!(error, StepError::Unstable { .. } | StepError::NonFinite { .. } | StepError::Runaway { .. });
+        if runaway && self.verified.particle_count() == self.state.particle_count() {
+            self.state.assign(&self.verified);
+        } else {
             std::mem::swap(&mut self.state, &mut self.last_good);
-            self.integrator.reset();
-            self.with_advice(e)
-        })
+        }
+        self.integrator.reset();
+        self.with_advice(error)
+    }
+
+    /// Checks the current state for a runaway now (non-finite values, and energy far above anything the
+    /// system could have gained), rather than at the next `ENERGY_CHECK_INTERVAL` accepted steps: a world
+    /// verifies every frame before it is written, Python every `step` and `advance`. On failure the state
+    /// goes back to the last verified one.
+    pub fn verify(&mut self) -> Result<(), StepError> {
+        match self.check(true) {
+            Ok(()) => {
+                self.verified.assign(&self.state);
+                Ok(())
+            }
+            Err(e) => Err(self.fail(e)),
+        }
     }
 
     /// The phase that catches blow-ups: non-finite values (every call), or energy far above anything the
@@ -253,6 +350,9 @@ impl Simulation {
     fn check(&self, energy: bool) -> Result<(), StepError> {
         if let Some(at) = self.state.find_non_finite() {
             return Err(StepError::NonFinite { time: self.state.time, at, advice: None });
+        }
+        if let Some(at) = self.state.find_beyond(RUNAWAY_MAGNITUDE) {
+            return Err(StepError::Runaway { time: self.state.time, at, bound: RUNAWAY_MAGNITUDE, advice: None });
         }
         if let (true, true, Some((initial_energy, limit))) = (energy, self.check_energy, self.energy_limit) {
             if let Some(e) = self.system.energy(&self.state) {
@@ -378,6 +478,7 @@ impl Simulation {
             });
         }
         self.state.assign(&checkpoint.state);
+        self.verified.assign(&checkpoint.state);
         self.stats = checkpoint.stats;
         self.integrator.reset();
         self.integrator.restore_checkpoint(&checkpoint.integrator);

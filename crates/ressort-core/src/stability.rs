@@ -123,6 +123,20 @@ impl StabilityAdvice {
         }
     }
 
+    /// The warning to give before a run of `kind` at step `dt` starts, when the advisor expects it to blow up:
+    /// a fixed explicit step beyond the scheme's stable step (symplectic Euler, RK4), or a scheme with none
+    /// for undamped oscillation (explicit Euler, midpoint) on a stiff system.
+    pub fn warning(&self, kind: IntegratorKind, dt: Real) -> Option<String> {
+        if self.omega_max <= 0.0 {
+            return None;
+        }
+        let unstable = match self.max_stable_dt(kind) {
+            Some(limit) => dt > limit,
+            None => matches!(kind, IntegratorKind::ExplicitEuler | IntegratorKind::Midpoint),
+        };
+        unstable.then(|| format!("stability: {}", self.advise(kind, dt)))
+    }
+
     /// A sentence suggesting what would work for `kind` at step `dt`.
     pub fn advise(&self, kind: IntegratorKind, dt: Real) -> String {
         if self.omega_max <= 0.0 {

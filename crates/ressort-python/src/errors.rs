@@ -25,6 +25,12 @@ fn raise(name: &str, message: String) -> PyErr {
     })
 }
 
+/// Issues a `ressort.StabilityWarning` (Python's warning machinery: shown once per place, filterable).
+pub fn warn_stability(py: Python<'_>, message: &str) -> PyResult<()> {
+    let text = std::ffi::CString::new(message.replace('\0', " ")).expect("no NUL left");
+    PyErr::warn(py, class(py, "StabilityWarning")?.as_any(), &text, 1)
+}
+
 /// A `SceneError` whose message has one line per problem, with `.issues`: a list of dicts
 /// `{file, line, column, path, message}`.
 pub fn scene_error(error: &ressort_scene::SceneError) -> PyErr {

@@ -9,7 +9,7 @@ use ressort_core::model::{Gravity, LinearDrag, Springs};
 use ressort_core::{ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, State, System};
 
 use crate::convert::{points_to_numpy, stability_dict, stats_dict, vec3};
-use crate::errors::{parameter_error, step_error};
+use crate::errors::{parameter_error, step_error, warn_stability};
 use crate::linear_system::LinearSystem;
 use crate::spring_network::SpringNetwork;
 
@@ -229,13 +229,21 @@ impl Simulation {
         let mut inner = ressort_core::Simulation::new(system, state, kind, &options, dt, threads)
             .map_err(|e| parameter_error(e.to_string()))?;
         inner.set_check_energy(check_energy);
+        // The wind may bring the objects up to its speed (see the scene builder's allowance).
+        let mass: f64 = inner.system().particle_mass().map_or(0.0, |m| m.iter().sum());
+        inner.allow_energy_gain(5.0 * mass * wind.length_squared());
+        // A run with the runaway check off means to watch a scheme diverge: it is not warned about.
+        let advice = if check_energy { inner.stability_advice() } else { None };
+        if let Some(warning) = advice.and_then(|a| a.warning(kind, dt)) {
+            Python::attach(|py| warn_stability(py, &warning))?;
+        }
         Ok(Self { inner, objects })
     }
 
     /// Advances by `dt` (adaptive schemes take their own steps over that interval).
     fn step(&mut self, py: Python<'_>) -> PyResult<()> {
         let inner = &mut self.inner;
-        py.detach(|| inner.step()).map(|_| ()).map_err(step_error)
+        py.detach(|| inner.step().and_then(|_| inner.verify())).map_err(step_error)
     }
 
     /// Advances to time `t` [s] exactly.
@@ -244,7 +252,7 @@ impl Simulation {
             return Err(parameter_error(format!("t = {t}: must be finite")));
         }
         let inner = &mut self.inner;
-        py.detach(|| inner.advance_to(t)).map(|_| ()).map_err(step_error)
+        py.detach(|| inner.advance_to(t).and_then(|_| inner.verify())).map_err(step_error)
     }
 
     /// Simulated time [s].

@@ -11,7 +11,7 @@ use ressort_scene::bake::{BakeError, Baker};
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ValidScene};
 
 use crate::convert::{points_to_numpy, stability_dict, stats_dict};
-use crate::errors::{bake_error, parameter_error, scene_error, world_step_error};
+use crate::errors::{bake_error, parameter_error, scene_error, warn_stability, world_step_error};
 
 fn overrides(
     integrator: Option<String>,
@@ -97,14 +97,15 @@ pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyD
 pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
     let scene = load(path)?;
     let (world, settings) = build_world(&scene, &Overrides::default()).map_err(|e| scene_error(&e))?;
-    let built = world.notes().to_vec();
+    // The world's notes carry the warning too (a run prints it): here it is a warning, not a note.
+    let kind = ressort_core::IntegratorKind::from_name(&settings.integrator).map_err(|e| parameter_error(e.message))?;
+    let built: Vec<String> = world.notes().iter().filter(|n| !n.contains(": stability: ")).cloned().collect();
     let Some(advice) = world.simulation().stability_advice() else { return Ok((built, Vec::new())) };
     if advice.omega_max <= 0.0 {
         let mut notes = built;
         notes.push("stability: nothing stiff in the scene (no springs); every scheme is stable".into());
         return Ok((notes, Vec::new()));
     }
-    let kind = ressort_core::IntegratorKind::from_name(&settings.integrator).map_err(|e| parameter_error(e.message))?;
     let mut notes = vec![format!(
         "stability: highest frequency ≈ {:.4e} rad/s (bound {:.4e}); largest stable step: symplectic_euler {:.4e} s, \
          rk4 {:.4e} s; explicit_euler and midpoint have none for undamped springs; implicit_euler is unconditional",
@@ -115,15 +116,7 @@ pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
     )];
     notes.push(format!("stability: the scene steps dt = {:.4e} s with {}", settings.dt, settings.integrator));
     notes.extend(built);
-    let mut warnings = Vec::new();
-    let unstable = match advice.max_stable_dt(kind) {
-        Some(limit) => settings.dt > limit,
-        None => matches!(kind, ressort_core::IntegratorKind::ExplicitEuler | ressort_core::IntegratorKind::Midpoint),
-    };
-    if unstable {
-        warnings.push(format!("stability: {}", advice.advise(kind, settings.dt)));
-    }
-    Ok((notes, warnings))
+    Ok((notes, advice.warning(kind, settings.dt).into_iter().collect()))
 }
 
 /// A scene loaded into the engine, stepped one frame at a time.
@@ -144,6 +137,9 @@ impl World {
         let (world, settings) = build_world(&scene, &overrides).map_err(|e| scene_error(&e))?;
         let mut warnings = warning_lines(&scene);
         warnings.extend(world.notes().iter().cloned());
+        for stability in warnings.iter().filter(|w| w.contains(": stability: ")) {
+            Python::attach(|py| warn_stability(py, stability))?;
+        }
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 

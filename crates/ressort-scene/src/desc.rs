@@ -157,15 +157,27 @@ pub struct ImplicitDesc {
     /// "newton" (Baraff–Witkin, or a full Newton solve with `iterations` > 1) or "projective".
     #[serde(deserialize_with = "engine_name")]
     pub method: ImplicitMethod,
-    /// Newton iterations (1 = the linearised step), or local–global iterations (projective).
-    pub iterations: i64,
+    /// Newton iterations (1 = the linearised step), or local–global iterations (projective); `None`: 1 for
+    /// newton, the engine's default for projective ([`ImplicitDesc::iterations_or_default`]).
+    pub iterations: Option<i64>,
     /// Projective: the spectral radius of Chebyshev acceleration (0 turns it off); `None` is the default.
     pub chebyshev_rho: Option<f64>,
 }
 
 impl Default for ImplicitDesc {
     fn default() -> Self {
-        Self { method: ImplicitMethod::Newton, iterations: 1, chebyshev_rho: None }
+        Self { method: ImplicitMethod::Newton, iterations: None, chebyshev_rho: None }
+    }
+}
+
+impl ImplicitDesc {
+    /// The iterations a step runs: as written, or 1 (the linearised Newton step) for newton and the engine's
+    /// default local–global iterations (Chebyshev-accelerated, as in Python) for projective.
+    pub fn iterations_or_default(&self) -> i64 {
+        self.iterations.unwrap_or(match self.method {
+            ImplicitMethod::Newton => 1,
+            ImplicitMethod::Projective => ressort_core::IntegratorOptions::default().projective_iterations as i64,
+        })
     }
 }
 
@@ -318,6 +330,10 @@ pub struct ClothDesc {
     /// Coulomb friction of the cloth, ≥ 0, mixed with the collider's as `sqrt(μ_cloth · μ_collider)`.
     #[serde(default = "default_friction")]
     pub friction: f64,
+    /// Strain limit: after every step, springs longer than this times their rest length are shortened back to
+    /// it (Provot 1995); ≥ 1, or 0 for none.
+    #[serde(default = "default_max_stretch")]
+    pub max_stretch: f64,
     /// Self-collision: comes later; must be false.
     #[serde(default)]
     pub self_collision: bool,
@@ -453,6 +469,10 @@ pub struct ColliderDesc {
     /// Keyframed motion of the shape (as given, it is where the motion has not moved it).
     #[serde(default)]
     pub motion: Option<ColliderMotionDesc>,
+}
+
+fn default_max_stretch() -> f64 {
+    1.1
 }
 
 fn default_friction() -> f64 {

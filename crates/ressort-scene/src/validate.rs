@@ -84,6 +84,11 @@ const MAX_PARTICLES: i64 = 100_000_000;
 /// Most vertices a grid cloth may have (`resolution[0] × resolution[1]`).
 pub(crate) const MAX_GRID_VERTICES: i64 = 4_000_000;
 
+/// The largest magnitude of a coordinate of a position, velocity or other vector of a scene: float32 frames
+/// keep 6 cm of detail at 10⁶ m, and products of such values (energies, spring forces) stay far from
+/// overflow.
+const MAX_COORDINATE: f64 = 1e6;
+
 /// The words that name the vertices of a grid in the issues that depend on it (see [`depends_on_grid`]).
 const GRID_VERTICES: &str = " vertices of the ";
 
@@ -209,10 +214,18 @@ impl Checker {
         ok
     }
 
+    /// Every coordinate finite and within ±[`MAX_COORDINATE`].
     fn finite3(&mut self, path: &str, v: &[f64; 3], what: &str) -> bool {
-        let ok = v.iter().all(|x| x.is_finite());
+        let ok = v.iter().all(|x| x.is_finite() && x.abs() <= MAX_COORDINATE);
         if !ok {
-            self.error(path, format!("{} is not valid; every coordinate of {what} must be finite", vec3(v)));
+            self.error(
+                path,
+                format!(
+                    "{} is not valid; every coordinate of {what} must be finite and within ±{MAX_COORDINATE:e} (the \
+                     bake stores float32, and a scene that large would lose its detail)",
+                    vec3(v)
+                ),
+            );
         }
         ok
     }
@@ -309,8 +322,8 @@ impl Checker {
     }
 
     fn implicit(&mut self, s: &ImplicitDesc) {
-        if s.iterations < 1 {
-            self.error("settings.implicit.iterations", format!("{} is not valid; must be at least 1", s.iterations));
+        if let Some(n) = s.iterations.filter(|&n| n < 1) {
+            self.error("settings.implicit.iterations", format!("{n} is not valid; must be at least 1"));
         }
         if let Some(rho) = s.chebyshev_rho {
             if s.method != ressort_core::ImplicitMethod::Projective {
@@ -504,6 +517,16 @@ impl Checker {
         ];
         for (key, v, what) in quantities {
             self.quantity(&format!("{path}.{key}"), v, Rule::NonNegative, what);
+        }
+        if !(c.max_stretch == 0.0 || c.max_stretch.is_finite() && c.max_stretch >= 1.0) {
+            self.error(
+                format!("{path}.max_stretch"),
+                format!(
+                    "{} is not valid; the longest a spring may get relative to its rest length must be finite and \
+                     >= 1 (or 0: no strain limit)",
+                    num(c.max_stretch)
+                ),
+            );
         }
         if c.self_collision {
             self.error(
@@ -863,7 +886,9 @@ impl Checker {
 
     /// [`Checker::direction`], the zero-vector message ending with `hint`.
     fn direction_with_hint(&mut self, path: &str, v: &[f64; 3], what: &str, hint: &str) -> bool {
-        if !self.finite3(path, v, what) {
+        // A direction is normalised (scaled by its largest component first): any finite size will do.
+        if !v.iter().all(|x| x.is_finite()) {
+            self.error(path, format!("{} is not valid; every coordinate of {what} must be finite", vec3(v)));
             return false;
         }
         let ok = v.iter().any(|&c| c != 0.0);

@@ -5,7 +5,7 @@
 
 use ressort_core::math::DVec3;
 use ressort_core::Mechanical;
-use ressort_core::{IntegratorKind, SimulationCheckpoint, World};
+use ressort_core::{IntegratorKind, World};
 use ressort_scene::{build_world, load_scene_str, Overrides, SceneFormat};
 
 const G: f64 = 9.81;
@@ -66,12 +66,10 @@ fn com_velocity(world: &World) -> DVec3 {
 
 /// Moves the world's state to `x` (velocities `v`), keeping its time, through a checkpoint.
 fn set_state(world: &mut World, x: Vec<DVec3>, v: Vec<DVec3>) {
-    let mut checkpoint = world.checkpoint();
-    let mut state = checkpoint.simulation.state.clone();
+    let mut state = world.state().clone();
     state.points.x = x;
     state.points.v = v;
-    checkpoint.simulation = SimulationCheckpoint { state, stats: checkpoint.simulation.stats, integrator: Vec::new() };
-    world.restore(&checkpoint).unwrap();
+    world.start_from(state).unwrap();
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -259,8 +257,9 @@ fn implicit_euler_only_removes_energy_from_a_released_stretched_cloth() {
     // and a shear (x += 0.05 z) of the flat sheet, corners 0 and 11 held where the stretch put them. The
     // linearised implicit Euler step (Baraff–Witkin) removes energy at every frame while the sheet stays in
     // its plane. (Out of plane it does not always: add y = 0.05 sin 3x cos 2z to this state and the energy
-    // rises once, by 1.8 % of E0 at frame 4, as the compressed sheet buckles; see the report.)
-    let mut w = world(&sheet_scene("implicit_euler", 60.0, 1.0, 0.0, "pins = [0, 11]"));
+    // rises once, by 1.8 % of E0 at frame 4, as the compressed sheet buckles; see the report.) The strain
+    // limit is off: it is a projection after the step, not the integrator this test is about.
+    let mut w = world(&sheet_scene("implicit_euler", 60.0, 1.0, 0.0, "pins = [0, 11]\nmax_stretch = 0"));
     let x: Vec<DVec3> =
         w.state().points.x.iter().map(|p| DVec3::new(1.1 * p.x + 0.05 * p.z, p.y, 1.05 * p.z)).collect();
     let n = x.len();

@@ -595,10 +595,10 @@ fn newton_iterations_above_one_run_the_full_newton_solve() {
     // result differs from the linearised step's.
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good/newton_iterations.toml");
     let scene = load_scene_file(&path).unwrap();
-    assert_eq!(scene.desc.settings.implicit.iterations, 8);
+    assert_eq!(scene.desc.settings.implicit.iterations, Some(8));
     let run = |iterations: i64| {
         let mut scene = scene.clone();
-        scene.desc.settings.implicit.iterations = iterations;
+        scene.desc.settings.implicit.iterations = Some(iterations);
         let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap();
         let initial = world.report(Default::default()).energy.unwrap().total();
         let mut last = initial;
@@ -611,4 +611,22 @@ fn newton_iterations_above_one_run_the_full_newton_solve() {
     let (_, _, linearised_hash) = run(1);
     assert!(newton <= initial + 1e-9, "energy grew from {initial} J to {newton} J");
     assert_ne!(newton_hash, linearised_hash);
+}
+
+#[test]
+fn projective_dynamics_runs_the_engines_default_iterations_unless_told_otherwise() {
+    let scene = |implicit: &str| {
+        let text = format!(
+            "format = 1\n[settings]\nintegrator = \"implicit_euler\"\n[settings.implicit]\n{implicit}\n[[particles]]\nname = \
+             \"p\"\npositions = [[0, 0, 0]]\nmass = 1\n"
+        );
+        let scene = load_scene_str(&text, "p.toml", SceneFormat::Toml).unwrap_or_else(|e| panic!("{e}"));
+        ressort_scene::run_settings(&scene, &ressort_scene::Overrides::default()).unwrap().iterations
+    };
+    let engine = ressort_core::IntegratorOptions::default().projective_iterations;
+    assert!(engine >= 5, "at least 5 local–global iterations a step by default");
+    assert_eq!(scene("method = \"projective\""), engine);
+    assert_eq!(scene("method = \"projective\"\niterations = 3"), 3);
+    assert_eq!(scene("method = \"newton\""), 1, "newton: the linearised step");
+    assert_eq!(scene(""), 1);
 }

@@ -222,6 +222,7 @@ impl Collider {
                 // could not tell which side it came from).
                 *x = point + thickness.max(SURFACE_GAP) * normal;
                 respond_velocity(x, v, normal, mu, e, dt);
+                self.keep_outside(x, thickness);
                 return true;
             }
         }
@@ -253,7 +254,18 @@ impl Collider {
             None => *x -= phi * n,
         }
         respond_velocity(x, v, n, mu, e, dt);
+        self.keep_outside(x, thickness);
         true
+    }
+
+    /// The slide that friction takes back runs in the tangent plane of the normal the point left along; on a
+    /// curved shape, or where that normal is an approach normal across an edge, the plane cuts back into the
+    /// shape. A point that ends inside is put back on the surface (at `thickness`) along the normal there.
+    fn keep_outside(&self, x: &mut DVec3, thickness: Real) {
+        let (distance, n) = self.shape.distance(*x);
+        if distance < thickness {
+            *x += (thickness - distance) * n;
+        }
     }
 }
 
@@ -359,5 +371,42 @@ mod tests {
         ground(1.0, 0.0).project(&mut s, None, &free(1), 0.01);
         assert!((s.points.x[0] - DVec3::ZERO).length() < 1e-15);
         assert_eq!(s.points.v[0], DVec3::ZERO);
+    }
+
+    /// Every point that comes in, from any side, at any angle and speed, leaves the response outside the shape
+    /// (at its thickness), whatever the friction: the slide friction takes back runs along the tangent plane
+    /// of the normal it left along, which on a curved shape or near an edge points back inside.
+    #[test]
+    fn no_point_is_left_inside_at_any_friction() {
+        let mut rng = crate::particles::Rng::seeded(7, 0);
+        let mut unit = || DVec3::new(rng.uniform(), rng.uniform(), rng.uniform()) * 2.0 - DVec3::ONE;
+        let shapes = [
+            ColliderShape::Sphere { center: DVec3::ZERO, radius: 0.4 },
+            ColliderShape::Box {
+                center: DVec3::ZERO,
+                half_extents: DVec3::new(0.5, 0.3, 0.4),
+                rotation: glam::DQuat::from_rotation_z(0.3),
+            },
+            ColliderShape::Capsule { a: DVec3::new(-0.3, 0.0, 0.0), b: DVec3::new(0.3, 0.1, 0.0), radius: 0.25 },
+            ColliderShape::Mesh(crate::collide::triangle_mesh::tests::cube()),
+        ];
+        let samples: Vec<(DVec3, DVec3)> = (0..400).map(|_| (unit(), unit())).collect();
+        for shape in shapes {
+            for mu in [0.0, 0.5, 1.0] {
+                let collider = Collider::new("c", shape.clone(), mu, 0.3);
+                for (k, &(direction, jitter)) in samples.iter().enumerate() {
+                    let thickness = if k % 2 == 0 { 0.0 } else { 0.01 };
+                    // From 2 cm outside the surface along a random direction, moving inwards (and sideways).
+                    let probe = shape.closest_point(0.5 * DVec3::ONE + direction);
+                    let from = probe + (thickness + 0.02) * shape.distance(probe).1;
+                    let dt = 1.0 / 60.0;
+                    let mut v = (-shape.distance(from).1 * 2.0 + 1.5 * jitter) / 1.0;
+                    let mut x = from + dt * v;
+                    collider.respond_from(&mut x, &mut v, Some(from), thickness, mu, 0.3, dt);
+                    let phi = shape.distance(x).0 - thickness;
+                    assert!(phi > -1e-9, "{shape:?} μ = {mu}: from {from} left at φ = {phi:e} ({x})");
+                }
+            }
+        }
     }
 }

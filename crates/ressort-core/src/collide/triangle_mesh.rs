@@ -152,7 +152,7 @@ fn check_orientable(vertices: &[DVec3], triangles: &[[u32; 3]]) -> Result<bool, 
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// The unit cube [0, 1]³, faces wound counter-clockwise seen from outside.

@@ -394,6 +394,11 @@ impl ParticleSystem {
         self.simulation.advance_to(t)
     }
 
+    /// Checks the particles for a runaway before the frame is reported (see [`Simulation::verify`]).
+    pub fn verify(&mut self) -> Result<(), StepError> {
+        self.simulation.verify()
+    }
+
     /// The phase `collide`: every collider's response after a step of `h` (or death on contact).
     pub fn collide(&mut self, colliders: &[Collider], h: Real) {
         self.lowest = None;

@@ -50,6 +50,9 @@ pub trait Block: Clone + Default + std::fmt::Debug + PartialEq + Send + Sync {
     /// First non-finite value.
     fn find_non_finite(&self) -> Option<NonFiniteAt>;
 
+    /// First value whose magnitude exceeds `bound` (a finite state that has run away).
+    fn find_beyond(&self, bound: Real) -> Option<NonFiniteAt>;
+
     /// First non-finite rate.
     fn rate_non_finite(rate: &Self::Rate) -> Option<NonFiniteAt>;
 

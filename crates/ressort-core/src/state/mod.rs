@@ -175,6 +175,11 @@ impl State {
         self.points.find_non_finite()
     }
 
+    /// First unknown of magnitude above `bound`, if any.
+    pub fn find_beyond(&self, bound: Real) -> Option<NonFiniteAt> {
+        self.points.find_beyond(bound)
+    }
+
     /// The scalar unknowns in the lecture's order `U = (x₀ … x_{n−1}, v₀ … v_{n−1})`.
     pub fn to_flat(&self) -> Vec<Real> {
         self.parts().concat()

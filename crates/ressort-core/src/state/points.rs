@@ -103,6 +103,13 @@ impl Block for Points {
             .or_else(|| first_non_finite(&self.v).map(|particle| NonFiniteAt { particle, quantity: "velocity" }))
     }
 
+    fn find_beyond(&self, bound: Real) -> Option<NonFiniteAt> {
+        let beyond = |values: &[DVec3]| values.iter().position(|v| v.abs().max_element() > bound);
+        beyond(&self.x)
+            .map(|particle| NonFiniteAt { particle, quantity: "position" })
+            .or_else(|| beyond(&self.v).map(|particle| NonFiniteAt { particle, quantity: "velocity" }))
+    }
+
     fn rate_non_finite(rate: &PointRates) -> Option<NonFiniteAt> {
         first_non_finite(&rate.dx)
             .map(|particle| NonFiniteAt { particle, quantity: "position rate" })

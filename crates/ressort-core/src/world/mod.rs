@@ -8,11 +8,14 @@
 //!   contacts            resting contacts, for an integrator that keeps them in its solve
 //!   integrate           simulation.advance_to(t): fixed scheme, one step; adaptive, its own steps;
 //!                       non-finite values and runaway energy caught inside → WorldStepError
-//!   constraints         (empty today: rigid contacts and joints act here)
 //!   collision           colliders push points out, with restitution and friction
+//!   constraints         cloths' strain limits (springs beyond max_stretch shortened), then collision
+//!                       again, in rounds until no spring is too long (at most 8); rigid contacts and joints
+//!                       will act here
 //!   prescribed motion   animated pins put on their keyframes at t
 //!   particle systems    each, parents before children: emit → integrate → collide → retire
-//! report                energy, lowest point, largest spring stretch, the frame's step statistics
+//! report                the frame checked for a runaway (energy, non-finite values) before it is reported;
+//!                       energy, lowest point, largest spring stretch, the frame's step statistics
 //! ```
 //! No phase asks which integrator runs: an integrator states what it needs through its own interface
 //! ([`crate::Integrator::uses_contacts`], [`crate::Integrator::is_kick_drift`]). Particle systems have
@@ -30,6 +33,7 @@ use crate::state::State;
 use crate::system::Energy;
 
 mod object;
+mod strain_limit;
 
 pub use object::{ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
 
@@ -61,6 +65,9 @@ pub struct FrameReport {
 
 /// A point this close to its collision distance counts as resting on the collider [m].
 const CONTACT_GAP: Real = 1e-6;
+
+/// Most rounds of strain limits and collision projection after a step.
+const CONSTRAINT_ROUNDS: usize = 8;
 
 /// Most passes over the colliders in one projection phase.
 const COLLISION_PASSES: usize = 8;
@@ -271,6 +278,7 @@ impl World {
             Some(pool) => pool.install(|| self.substeps(frame)),
             None => self.substeps(frame),
         }?;
+        self.verify(frame)?;
         self.frame = frame;
         Ok(self.report(steps))
     }
@@ -290,8 +298,15 @@ impl World {
             let keep_start = self.colliders.iter().any(Collider::uses_step_start);
             let step_start = keep_start.then(|| self.simulation.state().points.x.clone());
             steps.merge(&self.integrate(target).map_err(|error| self.step_error(frame, substep, error))?);
-            self.constraints(h);
             self.project_collisions(step_start.as_deref(), h);
+            // A collision pushes points out one by one and stretches the springs that cross an edge; the
+            // strain limit pulls them back, which can push a point in again: a few rounds of both.
+            for _ in 0..CONSTRAINT_ROUNDS {
+                if !self.constraints() {
+                    break;
+                }
+                self.project_collisions(None, h);
+            }
             self.prescribed_motion_end(target);
             steps.merge(&self.particle_systems_phase(frame, substep, (start, target, h), keep_start)?);
         }
@@ -339,9 +354,33 @@ impl World {
         self.simulation.advance_to(target)
     }
 
-    /// Phase *constraints*: where the impulses of rigid contacts and joints will act, between the free
-    /// motion of the integrator and the collision projection. Nothing to do yet.
-    fn constraints(&mut self, _h: Real) {}
+    /// Phase *constraints*, between the free motion of the integrator and the collision projection: the
+    /// strain limits of cloths (see [`strain_limit`]); rigid contacts and joints will act here too.
+    fn constraints(&mut self) -> bool {
+        let limited: Vec<(&SpringTopology, usize, Real)> = self
+            .objects
+            .iter()
+            .filter_map(|o| match &o.family {
+                Family::Cloth(cloth) => cloth.max_stretch.map(|s| (&cloth.springs, o.points.start, s)),
+                _ => None,
+            })
+            .collect();
+        if limited.is_empty() {
+            return false;
+        }
+        let pinned = &self.contact.pinned;
+        let mut moved = false;
+        self.simulation.modify_state(|state, system| {
+            let Some(mechanical) = system.mechanical() else { return false };
+            let weights = strain_limit::PointWeights { masses: mechanical.masses(), pinned };
+            for &(springs, first, max_stretch) in &limited {
+                let points = (&mut state.points.x[..], &mut state.points.v[..]);
+                moved |= strain_limit::limit_strain(points, springs, first, &weights, max_stretch);
+            }
+            moved
+        });
+        moved
+    }
 
     /// Phase *particle systems*: each system, parents before children, runs emit → integrate → collide →
     /// retire over the substep (or the fused kernel, where it applies).
@@ -426,6 +465,21 @@ impl World {
         });
     }
 
+    /// Phase *report*, first half: the frame is checked for a runaway before anyone sees it (within a frame
+    /// the check runs every few steps), so no frame that is running away is reported or written.
+    fn verify(&mut self, frame: usize) -> Result<(), WorldStepError> {
+        let last = self.settings.substeps - 1;
+        self.simulation.verify().map_err(|error| self.step_error(frame, last, error))?;
+        for system in &mut self.particle_systems {
+            if let Err(error) = system.verify() {
+                let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
+                let object = Some(system.name.clone());
+                return Err(WorldStepError { frame, substep: last, object, element, error });
+            }
+        }
+        Ok(())
+    }
+
     fn step_error(&self, frame: usize, substep: usize, error: StepError) -> WorldStepError {
         let place = error.particle().and_then(|p| self.locate(p)).map(|(o, i)| (o.name.clone(), i));
         let (object, element) = place.map_or((None, None), |(o, i)| (Some(o), Some(i)));
@@ -453,11 +507,27 @@ impl World {
             frame: self.frame,
             time: state.time,
             steps,
-            energy: self.simulation.energy(),
+            energy: self.energy(),
             min_height,
             max_stretch,
             particles_alive: self.particle_systems.iter().map(ParticleSystem::len).collect(),
         }
+    }
+
+    /// Starts the world again from `state` of its objects' points (see [`Simulation::start_from`]); the frame
+    /// count goes on.
+    pub fn start_from(&mut self, state: State) -> Result<(), crate::SimulationError> {
+        self.simulation.start_from(state)
+    }
+
+    /// The energy of every object: the mechanical system's and each particle system's (their kinetic energy
+    /// and the potential of their fields, gravity included).
+    pub fn energy(&self) -> Option<Energy> {
+        let particles = self.particle_systems.iter().filter_map(|p| p.simulation().energy());
+        particles.fold(self.simulation.energy(), |total, e| {
+            let t = total.unwrap_or_default();
+            Some(Energy { kinetic: t.kinetic + e.kinetic, potential: t.potential + e.potential })
+        })
     }
 
     /// Everything needed to continue bit for bit: the simulations' checkpoints and the frame index.

@@ -41,11 +41,14 @@ pub struct SpringTopology {
 }
 
 /// A cloth's springs (structural, shear and bending together) and its surface triangles (object-local
-/// indices), for display, export and bending.
+/// indices), for display, export and bending; and how far its springs may stretch.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ClothTopology {
     pub springs: SpringTopology,
     pub triangles: Vec<[usize; 3]>,
+    /// Springs longer than this times their rest length are shortened after every step (strain limiting);
+    /// `None`: not limited.
+    pub max_stretch: Option<Real>,
 }
 
 /// An object's family and the data only that family has.

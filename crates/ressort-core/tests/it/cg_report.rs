@@ -4,7 +4,7 @@
 //! preconditioner inverts exactly: preconditioned CG lands on the solution in one iteration.
 
 use ressort_core::math::{DVec3, Real};
-use ressort_core::{IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation, State, StepError};
+use ressort_core::{IntegratorKind, IntegratorOptions, LinearSolverKind, MechanicalSystem, Simulation, State};
 
 use crate::support::{gravity, pinned_spring, springs};
 
@@ -62,13 +62,20 @@ fn chain_reports_iterations_that_grow_with_the_tolerance() {
     assert!(tight > loose, "a tighter CG tolerance must cost more iterations ({tight} vs {loose})");
 }
 
+/// CG that reaches its iteration cap does not give up: the step is solved by sparse Cholesky instead, so
+/// it is the direct solve's step exactly, and the iterations spent are counted.
 #[test]
-fn cg_iteration_cap_is_a_linear_solve_error() {
+fn cg_at_its_iteration_cap_falls_back_to_the_direct_solve() {
     let (system, state) = chain(15);
     let options = IntegratorOptions { cg_tolerance: 1e-12, cg_max_iterations: 2, ..Default::default() };
-    let mut sim = implicit(system, state, &options);
-    match sim.step() {
-        Err(StepError::LinearSolve { time, .. }) => assert_eq!(time, 0.0),
-        other => panic!("expected StepError::LinearSolve, got {other:?}"),
+    let mut capped = implicit(system, state, &options);
+    let (system, state) = chain(15);
+    let direct = IntegratorOptions { linear_solver: LinearSolverKind::Cholesky, ..Default::default() };
+    let mut cholesky = implicit(system, state, &direct);
+    for step in 0..5 {
+        let report = capped.step().unwrap_or_else(|e| panic!("step {step}: {e}"));
+        cholesky.step().unwrap();
+        assert_eq!(report.cg_iterations, 2, "step {step}: the two iterations tried are counted");
+        assert_eq!(capped.state(), cholesky.state(), "step {step}: the direct solve's step");
     }
 }

@@ -9,6 +9,7 @@ mod newton;
 mod particles;
 mod projective;
 mod rk45;
+mod soundness;
 mod spring_energy;
 mod stability_advisor;
 mod state_layout;

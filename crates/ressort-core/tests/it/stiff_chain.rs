@@ -90,7 +90,7 @@ fn explicit_euler_on_the_stiff_chain_fails_with_advice() {
     }
     let (step, error) = failure.expect("explicit Euler must fail on the stiff chain within the run");
     assert!(
-        matches!(error, StepError::Unstable { .. } | StepError::NonFinite { .. }),
+        matches!(error, StepError::Unstable { .. } | StepError::NonFinite { .. } | StepError::Runaway { .. }),
         "step {step}: unexpected error {error:?}"
     );
     let message = error.to_string();

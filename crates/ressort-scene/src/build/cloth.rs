@@ -136,7 +136,9 @@ fn add_sheet(assembly: &mut Assembly, cloth: &ClothDesc, first: usize, sheet: Sh
     let damping = vec![cloth.spring_damping; springs.len()];
     assembly.add_springs(first, &springs, &rest, stiffness, damping, &held);
     add_animated_pins(assembly, first, pins, positions);
-    let topology = ClothTopology { springs: SpringTopology { ends: springs, rest_lengths: rest }, triangles };
+    let max_stretch = (cloth.max_stretch > 0.0).then_some(cloth.max_stretch);
+    let topology =
+        ClothTopology { springs: SpringTopology { ends: springs, rest_lengths: rest }, triangles, max_stretch };
     let material = ContactMaterial { thickness: cloth.thickness, friction: Some(cloth.friction) };
     let points = first..first + positions.len();
     assembly.objects.push(WorldObject::new(&cloth.name, Family::Cloth(topology), points).with_material(material));

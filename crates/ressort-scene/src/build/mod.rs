@@ -8,9 +8,9 @@
 
 use glam::DVec3;
 
-use ressort_core::{FrameSettings, Keyframes, MechanicalSystem, Simulation, State, World};
+use ressort_core::{FrameSettings, IntegratorKind, Keyframes, MechanicalSystem, Simulation, State, World};
 
-use crate::desc::KeyframeDesc;
+use crate::desc::{KeyframeDesc, SceneDesc};
 use crate::error::SceneError;
 use crate::parse::ValidScene;
 
@@ -41,14 +41,18 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     if let Some(springs) = assembly.take_springs().map_err(internal)? {
         models.push(Box::new(springs));
     }
+    let colliders = colliders::colliders(scene)?;
+    let surroundings = surroundings_work(desc, &assembly, &colliders);
     let system = MechanicalSystem::new(std::mem::take(&mut assembly.mass), &assembly.pins, models)
         .map_err(|e| internal(e.to_string()))?;
     let (kind, options) = settings::integrator_options(&settings).map_err(internal)?;
     let threads = overrides.threads.unwrap_or(desc.settings.threads as usize);
     let state = State::new(std::mem::take(&mut assembly.x), std::mem::take(&mut assembly.v));
-    let simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
+    let mut simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
         .map_err(|e| internal(e.to_string()))?;
-    let colliders = colliders::colliders(scene)?;
+    simulation.allow_energy_gain(surroundings);
+    let mut notes = cloth::weld_notes(scene, &meshes);
+    notes.extend(stability_warning(&simulation, kind, settings.dt).map(|w| format!("{}: {w}", scene.file)));
     let particle_systems = particles::build_particle_systems(scene, &settings, kind, &options, threads)?;
     let world = World::new(
         simulation,
@@ -58,9 +62,53 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     )
     .with_particle_systems(particle_systems)
     .with_animated_pins(assembly.animated)
-    .with_notes(cloth::weld_notes(scene, &meshes));
+    .with_notes(notes);
     Ok((world, settings))
 }
+
+/// The stability advisor's warning when the scene's fixed explicit step is beyond the scheme's stable step
+/// (given before the run starts; implicit and adaptive schemes need none).
+fn stability_warning(simulation: &Simulation, kind: IntegratorKind, dt: f64) -> Option<String> {
+    use IntegratorKind::{ExplicitEuler, Midpoint, Rk4, SymplecticEuler};
+    if !matches!(kind, ExplicitEuler | SymplecticEuler | Midpoint | Rk4) {
+        return None;
+    }
+    simulation.stability_advice()?.warning(kind, dt)
+}
+
+/// The energy the surroundings may give the objects: `5 m v²` (ten times `½ m v²`) for their total mass at
+/// the fastest speed the surroundings move at (winds with three times their turbulence, pins that move,
+/// colliders that move, their turning at the scene's extent, at least 1 m), and more where something drags
+/// them. The runaway check allows this on top of the objects' own energy scale.
+fn surroundings_work(
+    desc: &SceneDesc,
+    assembly: &assembly::Assembly,
+    colliders: &[ressort_core::collide::Collider],
+) -> f64 {
+    let mass: f64 = assembly.mass.iter().sum();
+    let extent = assembly.x.iter().fold(None, |b: Option<(DVec3, DVec3)>, &x| match b {
+        None => Some((x, x)),
+        Some((lo, hi)) => Some((lo.min(x), hi.max(x))),
+    });
+    let reach = extent.map_or(0.0, |(lo, hi)| (hi - lo).length()).max(1.0);
+    let winds = desc
+        .force
+        .iter()
+        .filter_map(|f| f.wind.as_ref())
+        .map(|w| DVec3::from_array(w.velocity).length() + 3.0 * w.turbulence);
+    let pins = assembly.animated.iter().map(|p| p.motion.max_rate());
+    let moving = colliders
+        .iter()
+        .map(|c| c.motion.translation.max_rate() + c.motion.rotation_deg.max_rate().to_radians() * reach);
+    let speed = winds.chain(pins).chain(moving).fold(0.0, f64::max);
+    // A pin or collider that moves can also store elastic energy in what it drags (force times distance,
+    // which no speed bounds): then 1000 J per kilogram more.
+    let drags = !assembly.animated.is_empty() || colliders.iter().any(|c| c.is_moving());
+    5.0 * mass * speed * speed + if drags { SURROUNDINGS_WORK_PER_KG * mass } else { 0.0 }
+}
+
+/// The energy per kilogram a moving pin or collider may put into the objects it drags [J/kg].
+const SURROUNDINGS_WORK_PER_KG: f64 = 1000.0;
 
 /// A unit vector along a non-zero `v`, scaled by its largest component first so a huge (finite) vector does
 /// not overflow.

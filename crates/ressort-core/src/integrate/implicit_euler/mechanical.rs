@@ -3,7 +3,7 @@
 //! constraint filtering (Baraff & Witkin 1998, §5.3), and Coulomb friction on resting contacts.
 
 use ressort_sparse::{
-    solve_cg, BlockCholesky, BlockJacobi, BlockMatrix, CgParams, CgWorkspace, Filter, LinearOperator,
+    solve_cg, BlockCholesky, BlockJacobi, BlockMatrix, CgError, CgParams, CgWorkspace, Filter, LinearOperator,
 };
 
 use crate::error::StepError;
@@ -119,25 +119,35 @@ impl MechanicalSolve {
                     &self.filter,
                     cg,
                     &mut self.workspace,
-                )
-                .map_err(|source| StepError::LinearSolve { time, source })?;
-                Ok((result.iterations as u64, result.relative_residual))
+                );
+                match result {
+                    Ok(report) => Ok((report.iterations as u64, report.relative_residual)),
+                    // CG that runs out of iterations on a well-posed (positive definite) system falls back to
+                    // the direct solve rather than giving up: the step is the same, only its cost differs. The
+                    // iterations spent are counted.
+                    Err(CgError::NoConvergence { iterations, .. }) => {
+                        self.solution.fill(DVec3::ZERO);
+                        self.solve_direct(system, time).map(|()| (iterations as u64, 0.0))
+                    }
+                    Err(source) => Err(StepError::LinearSolve { time, source }),
+                }
             }
-            LinearSolverKind::Cholesky => {
-                let direct = match &mut self.cholesky {
-                    Some(direct) => direct,
-                    slot => slot.insert(
-                        BlockCholesky::new(system.pattern())
-                            .map_err(|source| StepError::DirectSolve { time, source })?,
-                    ),
-                };
-                direct
-                    .factor(&self.matrix, &self.filter)
-                    .and_then(|()| direct.solve(&self.rhs, &self.filter, &mut self.solution))
-                    .map_err(|source| StepError::DirectSolve { time, source })?;
-                Ok((0, 0.0))
-            }
+            LinearSolverKind::Cholesky => self.solve_direct(system, time).map(|()| (0, 0.0)),
         }
+    }
+
+    /// `A · solution = rhs` by sparse Cholesky (symbolic factorisation once, numeric every call).
+    fn solve_direct(&mut self, system: &dyn Mechanical, time: Real) -> Result<(), StepError> {
+        let direct = match &mut self.cholesky {
+            Some(direct) => direct,
+            slot => slot.insert(
+                BlockCholesky::new(system.pattern()).map_err(|source| StepError::DirectSolve { time, source })?,
+            ),
+        };
+        direct
+            .factor(&self.matrix, &self.filter)
+            .and_then(|()| direct.solve(&self.rhs, &self.filter, &mut self.solution))
+            .map_err(|source| StepError::DirectSolve { time, source })
     }
 
     /// The normal impulse each resting contact's constraint applied in the last solve, `J = (A x − b)·n`
