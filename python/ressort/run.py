@@ -129,7 +129,8 @@ def bake(
     except StepError as error:
         status, failure, code = "failed", str(error), 1
         print(f"\nressort: error: {error}", file=sys.stderr)
-        print(f"{writer.frames_complete} good frames kept in {out}", file=sys.stderr)
+        kept = writer.frames_complete
+        print(f"{kept} good frames kept in {out} (the initial state and frames 1 to {kept - 1})", file=sys.stderr)
     wall = time.perf_counter() - started
     totals = writer.totals()
     energies = [f["energy"] for f in series if f["energy"] is not None]
@@ -156,7 +157,8 @@ def bake(
     (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     if not quiet or failures:
         print(
-            f"{status}: {writer.frames_complete - 1} frames in {wall:.2f} s — {totals['steps_accepted']} steps, "
+            f"{status}: {writer.frames_complete - 1} frames after the initial state in {wall:.2f} s — "
+            f"{totals['steps_accepted']} steps, "
             f"{totals['steps_rejected']} rejected, {totals['cg_iterations']} CG iterations, "
             f"energy spread {drift:.3g} (relative); report in {out / 'report.json'}",
             file=sys.stderr,

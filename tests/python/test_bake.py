@@ -348,6 +348,9 @@ def test_a_bake_that_blows_up_fails_clearly_and_keeps_its_good_frames(tmp_path):
     assert "implicit_euler" in message or "symplectic_euler" in message
     assert manifest["failure"] and f"frame {failed_frame}" in manifest["failure"]
     assert f"{failed_frame} good frames kept in {out}" in message
+    # The kept frames and the summary count the same frames (the initial state is frame 0).
+    assert f"(the initial state and frames 1 to {failed_frame - 1})" in message
+    assert f"failed: {failed_frame - 1} frames after the initial state" in result.stdout + message
     assert [f["index"] for f in manifest["frames"]] == list(range(failed_frame))
     for entry in manifest["frames"]:
         data = (out / entry["positions"]).read_bytes()
