@@ -98,7 +98,7 @@ fn energy_scale(system: &dyn System, state: &State, e: Energy) -> Real {
     e.kinetic.abs() + load * extent.max(1.0)
 }
 
-/// A position [m] or velocity [m/s] beyond this has run away, whatever the energy says (particle systems
+/// A position [m] or velocity [m/s] of a point beyond this has run away, whatever the energy says (particle systems
 /// gain energy with every birth, and a field can feed one without bound): a thousand times the largest
 /// coordinate a scene may have, and past what a float32 frame holds to the metre.
 pub const RUNAWAY_MAGNITUDE: Real = 1e9;
@@ -351,7 +351,9 @@ impl Simulation {
         if let Some(at) = self.state.find_non_finite() {
             return Err(StepError::NonFinite { time: self.state.time, at, advice: None });
         }
-        if let Some(at) = self.state.find_beyond(RUNAWAY_MAGNITUDE) {
+        // Points in metres are held to the bound; a linear system's unknowns may be anything.
+        let beyond = self.system.linear().is_none().then(|| self.state.find_beyond(RUNAWAY_MAGNITUDE)).flatten();
+        if let Some(at) = beyond {
             return Err(StepError::Runaway { time: self.state.time, at, bound: RUNAWAY_MAGNITUDE, advice: None });
         }
         if let (true, true, Some((initial_energy, limit))) = (energy, self.check_energy, self.energy_limit) {
