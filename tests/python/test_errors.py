@@ -120,7 +120,7 @@ def test_cg_at_its_iteration_cap_falls_back_to_cholesky_instead_of_failing():
         capped.step()
         direct.step()
     np.testing.assert_array_equal(capped.positions(), direct.positions())
-    assert capped.stats()["cg_iterations"] == 3
+    assert capped.stats()["cg_iterations"] == 1, "tried at the first step; the next ones go to Cholesky first"
 
 
 def test_rk45_with_a_non_finite_right_hand_side_says_so():

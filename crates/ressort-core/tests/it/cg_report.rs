@@ -63,7 +63,8 @@ fn chain_reports_iterations_that_grow_with_the_tolerance() {
 }
 
 /// CG that reaches its iteration cap does not give up: the step is solved by sparse Cholesky instead, so
-/// it is the direct solve's step exactly, and the iterations spent are counted.
+/// it is the direct solve's step exactly, and the iterations spent are counted. The next 30 solves go to
+/// Cholesky straight away, then CG is tried again.
 #[test]
 fn cg_at_its_iteration_cap_falls_back_to_the_direct_solve() {
     let (system, state) = chain(15);
@@ -72,10 +73,32 @@ fn cg_at_its_iteration_cap_falls_back_to_the_direct_solve() {
     let (system, state) = chain(15);
     let direct = IntegratorOptions { linear_solver: LinearSolverKind::Cholesky, ..Default::default() };
     let mut cholesky = implicit(system, state, &direct);
-    for step in 0..5 {
+    for step in 0..33 {
         let report = capped.step().unwrap_or_else(|e| panic!("step {step}: {e}"));
         cholesky.step().unwrap();
-        assert_eq!(report.cg_iterations, 2, "step {step}: the two iterations tried are counted");
+        let tried = if step == 0 || step == 31 { 2 } else { 0 };
+        assert_eq!(report.cg_iterations, tried, "step {step}: CG tried at the first step and after 30 direct ones");
         assert_eq!(capped.state(), cholesky.state(), "step {step}: the direct solve's step");
+    }
+}
+
+/// A run resumed from a checkpoint taken while the direct solves are due continues exactly as the
+/// uninterrupted run (the checkpoint carries how many are left).
+#[test]
+fn the_direct_solves_due_after_a_fallback_survive_a_checkpoint() {
+    let options = IntegratorOptions { cg_tolerance: 1e-12, cg_max_iterations: 2, ..Default::default() };
+    let (system, state) = chain(15);
+    let mut whole = implicit(system, state, &options);
+    for _ in 0..10 {
+        whole.step().unwrap();
+    }
+    let checkpoint = whole.checkpoint();
+    let (system, state) = chain(15);
+    let mut resumed = implicit(system, state, &options);
+    resumed.restore(&checkpoint).unwrap();
+    for step in 10..40 {
+        let (a, b) = (whole.step().unwrap(), resumed.step().unwrap());
+        assert_eq!(a.cg_iterations, b.cg_iterations, "step {step}");
+        assert_eq!(whole.state(), resumed.state(), "step {step}");
     }
 }

@@ -31,7 +31,14 @@ pub struct MechanicalSolve {
     pub scratch: Vec<DVec3>,
     /// The solution of the last solve (CG's warm start for the next).
     pub solution: Vec<DVec3>,
+    /// Solves still to be done by Cholesky after CG fell back to it (see [`DIRECT_SOLVES_AFTER_FALLBACK`]).
+    pub direct_solves_left: u32,
 }
+
+/// After CG reaches its iteration cap and falls back to Cholesky, this many solves that follow go to Cholesky
+/// straight away (then CG is tried again): a system hard enough for CG at one step is so at the next, and
+/// trying first would cost the whole iteration budget each time.
+pub const DIRECT_SOLVES_AFTER_FALLBACK: u32 = 30;
 
 /// A resting contact kept in the solve, with the normal impulse the constraint applied [N·s].
 pub type RestingContact = (Contact, Real);
@@ -56,6 +63,7 @@ impl MechanicalSolve {
             rhs: vec![DVec3::ZERO; n],
             scratch: vec![DVec3::ZERO; n],
             solution: vec![DVec3::ZERO; n],
+            direct_solves_left: 0,
         }
     }
 
@@ -109,6 +117,10 @@ impl MechanicalSolve {
         time: Real,
     ) -> Result<(u64, Real), StepError> {
         match solver {
+            LinearSolverKind::Cg if self.direct_solves_left > 0 => {
+                self.direct_solves_left -= 1;
+                self.solve_direct(system, time).map(|()| (0, 0.0))
+            }
             LinearSolverKind::Cg => {
                 self.preconditioner.update(&self.matrix);
                 let result = solve_cg(
@@ -124,9 +136,10 @@ impl MechanicalSolve {
                     Ok(report) => Ok((report.iterations as u64, report.relative_residual)),
                     // CG that runs out of iterations on a well-posed (positive definite) system falls back to
                     // the direct solve rather than giving up: the step is the same, only its cost differs. The
-                    // iterations spent are counted.
+                    // iterations spent are counted; the next solves go to Cholesky first.
                     Err(CgError::NoConvergence { iterations, .. }) => {
                         self.solution.fill(DVec3::ZERO);
+                        self.direct_solves_left = DIRECT_SOLVES_AFTER_FALLBACK;
                         self.solve_direct(system, time).map(|()| (iterations as u64, 0.0))
                     }
                     Err(source) => Err(StepError::LinearSolve { time, source }),

@@ -41,8 +41,9 @@ pub struct ImplicitEuler {
     projective: Option<ProjectiveSolver>,
     mechanical: Option<MechanicalSolve>,
     linear: linear::LinearStep,
-    /// A warm start restored from a checkpoint, used by the next mechanical step.
-    restored_warm_start: Option<Vec<DVec3>>,
+    /// A warm start and the direct solves still due, restored from a checkpoint, used by the next
+    /// mechanical step.
+    restored_warm_start: Option<(Vec<DVec3>, u32)>,
     /// Resting contacts of the next step (see [`Integrator::set_contacts`]).
     contacts: Vec<Contact>,
 }
@@ -88,8 +89,9 @@ impl ImplicitEuler {
     ) -> Result<StepReport, StepError> {
         let n = system.masses().len();
         let solve = self.mechanical.get_or_insert_with(|| MechanicalSolve::new(system));
-        if let Some(dv) = self.restored_warm_start.take().filter(|dv| dv.len() == n) {
+        if let Some((dv, direct)) = self.restored_warm_start.take().filter(|(dv, _)| dv.len() == n) {
             solve.solution = dv;
+            solve.direct_solves_left = direct;
         }
         let linear_solver = (self.solver, self.cg);
         if self.newton.iterations > 1 {
@@ -146,12 +148,23 @@ impl Integrator for ImplicitEuler {
         self.restored_warm_start = None;
     }
 
-    /// The warm start of CG: the previous `Δv`, flattened.
+    /// The warm start of CG (the previous `Δv`, flattened), then the direct solves still due after a
+    /// fallback.
     fn checkpoint(&self) -> Vec<Real> {
-        self.mechanical.as_ref().map_or_else(Vec::new, |m| crate::state::flat(&m.solution).to_vec())
+        self.mechanical.as_ref().map_or_else(Vec::new, |m| {
+            let mut words = crate::state::flat(&m.solution).to_vec();
+            words.push(Real::from(m.direct_solves_left));
+            words
+        })
     }
 
+    /// Reads [`Integrator::checkpoint`]'s words (a checkpoint of three words a point, written before the
+    /// direct solves were carried, has none due).
     fn restore_checkpoint(&mut self, data: &[Real]) {
-        self.restored_warm_start = Some(data.chunks_exact(3).map(DVec3::from_slice).collect());
+        let (warm, direct) = match data.len() % 3 {
+            1 => (&data[..data.len() - 1], data[data.len() - 1] as u32),
+            _ => (data, 0),
+        };
+        self.restored_warm_start = Some((warm.chunks_exact(3).map(DVec3::from_slice).collect(), direct));
     }
 }
