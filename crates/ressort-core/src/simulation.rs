@@ -98,9 +98,9 @@ fn energy_scale(system: &dyn System, state: &State, e: Energy) -> Real {
     e.kinetic.abs() + load * extent.max(1.0)
 }
 
-/// A position [m] or velocity [m/s] of a point beyond this has run away, whatever the energy says (particle systems
-/// gain energy with every birth, and a field can feed one without bound): a thousand times the largest
-/// coordinate a scene may have, and past what a float32 frame holds to the metre.
+/// A position [m] or velocity [m/s] of a point beyond this has run away, whatever the energy says
+/// (particle systems gain energy with every birth, and a field can feed one without bound): a thousand
+/// times the largest coordinate a scene may have, and past what a float32 frame holds to the metre.
 pub const RUNAWAY_MAGNITUDE: Real = 1e9;
 
 /// A system advanced in time by one integrator.
