@@ -17,6 +17,14 @@ pub fn rotation_from_degrees(angles: DVec3) -> DQuat {
     DQuat::from_rotation_z(c) * DQuat::from_rotation_y(b) * DQuat::from_rotation_x(a)
 }
 
+/// The diagonal of the axis-aligned box around `points` (0 for none).
+pub fn extent(points: impl IntoIterator<Item = DVec3>) -> Real {
+    let mut points = points.into_iter();
+    let Some(first) = points.next() else { return 0.0 };
+    let (low, high) = points.fold((first, first), |(low, high), x| (low.min(x), high.max(x)));
+    (high - low).length()
+}
+
 /// The lowest y of `points` (∞ for none): a comparison, not `f64::min`, so the loop vectorises.
 #[inline]
 pub fn lowest_height(points: &[DVec3]) -> Real {

@@ -89,12 +89,7 @@ fn energy_scale(system: &dyn System, state: &State, e: Energy) -> Real {
     m.total_forces(state, &mut f);
     let free = |i: &usize| !m.is_pinned(*i);
     let load: Real = (0..x.len()).filter(free).map(|i| f[i].length()).sum();
-    let (low, high) = (0..x.len())
-        .filter(free)
-        .fold((DVec3::splat(Real::INFINITY), DVec3::splat(Real::NEG_INFINITY)), |(lo, hi), i| {
-            (lo.min(x[i]), hi.max(x[i]))
-        });
-    let extent = if low.x <= high.x { (high - low).length() } else { 0.0 };
+    let extent = crate::math::extent((0..x.len()).filter(free).map(|i| x[i]));
     e.kinetic.abs() + load * extent.max(1.0)
 }
 
@@ -186,8 +181,11 @@ impl Simulation {
     /// Raises the energy the runaway check allows by `joules`: the work the system's surroundings may do on
     /// it (wind, pins and colliders that move), which the system's own energy scale does not know.
     pub fn allow_energy_gain(&mut self, joules: Real) {
-        self.surroundings_work += joules.max(0.0);
-        self.energy_limit = energy_limit(self.system.as_ref(), &self.initial_state, self.surroundings_work);
+        let joules = joules.max(0.0);
+        self.surroundings_work += joules;
+        if let Some((_, limit)) = &mut self.energy_limit {
+            *limit += joules;
+        }
     }
 
     /// Starts the run again from `state` (the same layout): the runaway check and the stability advisor then

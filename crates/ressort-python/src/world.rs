@@ -97,9 +97,8 @@ pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyD
 pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
     let scene = load(path)?;
     let (world, settings) = build_world(&scene, &Overrides::default()).map_err(|e| scene_error(&e))?;
-    // The world's notes carry the warning too (a run prints it): here it is a warning, not a note.
     let kind = ressort_core::IntegratorKind::from_name(&settings.integrator).map_err(|e| parameter_error(e.message))?;
-    let built: Vec<String> = world.notes().iter().filter(|n| !n.contains(": stability: ")).cloned().collect();
+    let built = world.notes().to_vec();
     let Some(advice) = world.simulation().stability_advice() else { return Ok((built, Vec::new())) };
     if advice.omega_max <= 0.0 {
         let mut notes = built;
@@ -137,8 +136,9 @@ impl World {
         let (world, settings) = build_world(&scene, &overrides).map_err(|e| scene_error(&e))?;
         let mut warnings = warning_lines(&scene);
         warnings.extend(world.notes().iter().cloned());
-        for stability in warnings.iter().filter(|w| w.contains(": stability: ")) {
+        if let Some(stability) = world.stability_warning() {
             Python::attach(|py| warn_stability(py, stability))?;
+            warnings.push(stability.to_string());
         }
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
@@ -358,6 +358,7 @@ impl BakeWriter {
             .detach(|| Baker::create(&out, &valid, &source, Some(&scene), &o, force))
             .map_err(|e: BakeError| bake_error(&e))?;
         warnings.extend(baker.world().notes().iter().cloned());
+        warnings.extend(baker.world().stability_warning().map(str::to_string));
         Ok(Self { baker, warnings })
     }
 

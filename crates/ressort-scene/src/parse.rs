@@ -78,7 +78,9 @@ pub fn load_scene_str(text: &str, file: &str, format: SceneFormat) -> Result<Val
             return Err(error(file, issues));
         }
     };
-    let mut issues: Vec<SceneIssue> = duplicate_keys(&tree, &lines);
+    // The TOML parser refuses a repeated key itself; serde_json keeps the last one silently.
+    let mut issues: Vec<SceneIssue> =
+        if format == SceneFormat::Json { duplicate_keys(&tree, &lines) } else { Vec::new() };
     let reading = read_scene(&root);
     let repaired: Vec<String> = reading.repaired.iter().filter_map(|e| e.path.clone()).collect();
     // A list of the wrong length was read cut or padded with zeros, a table written as a list as its fields in
@@ -175,7 +177,7 @@ fn place(issue: &mut SceneIssue, tree: &SpanTree, lines: &LineIndex<'_>) {
     }
 }
 
-/// The same key twice in one JSON object (the TOML parser refuses it itself), at the second.
+/// The same key twice in one JSON object, at the second.
 fn duplicate_keys(tree: &SpanTree, lines: &LineIndex<'_>) -> Vec<SceneIssue> {
     let mut seen = std::collections::HashSet::new();
     let mut issues = Vec::new();

@@ -15,23 +15,11 @@ use std::path::{Path, PathBuf};
 use ressort_core::{FrameReport, IntegratorKind, World};
 use ressort_scene::{build_world, load_scene_file, Overrides};
 
-fn repo_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
+mod common;
+use common::{repo_scenes, scene_files_in};
 
 fn table_path() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/frame_hashes.txt")
-}
-
-fn scene_files() -> Vec<PathBuf> {
-    let dir = repo_root().join("scenes");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"))
-        .collect();
-    files.sort();
-    files
 }
 
 /// 64-bit FNV-1a over a stream of words.
@@ -101,7 +89,7 @@ fn run(path: &Path, integrator: Option<IntegratorKind>) -> String {
 /// Every configuration's lines, computed on two threads, in a fixed order.
 fn table() -> String {
     let mut jobs: Vec<(PathBuf, Option<IntegratorKind>)> = Vec::new();
-    for path in scene_files() {
+    for path in scene_files_in(&repo_scenes()) {
         jobs.push((path.clone(), None));
         for kind in IntegratorKind::ALL {
             jobs.push((path.clone(), Some(kind)));

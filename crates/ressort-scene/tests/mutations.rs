@@ -3,7 +3,7 @@
 //! an error with at least one issue, each with a message and a place inside the file; nothing panics.
 //! The mutator is a seeded xorshift, so every run tries the same cases.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use ressort_scene::{load_scene_str, SceneFormat};
 
@@ -121,12 +121,10 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
     text
 }
 
+mod common;
+
 fn good_scenes() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes/good");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
-    files.retain(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"));
-    files.sort();
-    files
+    common::scene_files_in(&common::test_scenes("good"))
 }
 
 #[test]

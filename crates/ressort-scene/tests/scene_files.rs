@@ -13,15 +13,10 @@ use ressort_scene::{
     build_world, load_scene_file, load_scene_str, Overrides, PinDesc, SceneError, SceneFormat, ShapeDesc,
 };
 
+mod common;
+
 fn scenes(kind: &str) -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/scenes").join(kind);
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml" || e == "json"))
-        .collect();
-    files.sort();
-    files
+    common::scene_files_in(&common::test_scenes(kind))
 }
 
 /// (substring, whether the problem has a place in the file).

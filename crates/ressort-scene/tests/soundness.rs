@@ -6,9 +6,8 @@
 use ressort_core::{StepError, World};
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneFormat};
 
-fn scenes() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes")
-}
+mod common;
+use common::repo_scenes as scenes;
 
 fn world_of(text: &str) -> World {
     let scene = load_scene_str(text, "<soundness test>", SceneFormat::Toml).unwrap_or_else(|e| panic!("{e}\n{text}"));
@@ -25,8 +24,8 @@ fn an_rk4_chain_beyond_its_stable_step_stops_at_the_first_frame_that_runs_away()
     let scene = load_scene_file(&scenes().join("hanging_chain.toml")).unwrap();
     let overrides = Overrides { integrator: Some("rk4".into()), ..Overrides::default() };
     let (mut world, _) = build_world(&scene, &overrides).unwrap();
-    let warning = world.notes().iter().find(|n| n.contains("stability: rk4 is stable for dt < "));
-    assert!(warning.is_some_and(|w| w.contains("substeps")), "a warning before the run: {:?}", world.notes());
+    let warning = world.stability_warning().filter(|w| w.contains("stability: rk4 is stable for dt < "));
+    assert!(warning.is_some_and(|w| w.contains("substeps")), "a warning before the run: {warning:?}");
     let e0 = world.simulation().energy().unwrap().total();
     // The chain's scale: the weight of its 19 free masses (0.01 kg) over 1 m, KE₀ = 0; ten times that, and
     // 100 J/kg for its 0.2 kg.
@@ -52,7 +51,7 @@ fn an_rk4_chain_beyond_its_stable_step_stops_at_the_first_frame_that_runs_away()
     assert!(left <= e0 + allowed, "the state is put back on a verified one: {left} J");
     // The same scene at its own settings (implicit Euler) has no warning.
     let (world, _) = build_world(&scene, &Overrides::default()).unwrap();
-    assert!(!world.notes().iter().any(|n| n.contains("stability:")), "{:?}", world.notes());
+    assert!(world.stability_warning().is_none(), "{:?}", world.stability_warning());
 }
 
 /// `scenes/smoke.toml` with a wind drag of 10⁹ 1/s under RK4 at 1/30 s: RK4 amplifies the drag's decay by

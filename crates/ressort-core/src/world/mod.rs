@@ -37,6 +37,12 @@ mod strain_limit;
 
 pub use object::{ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
 
+/// The error of particle system `system` at `frame`, `substep`, naming the particle by its id.
+fn particle_error(system: &ParticleSystem, frame: usize, substep: usize, error: StepError) -> WorldStepError {
+    let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
+    WorldStepError { frame, substep, object: Some(system.name.clone()), element, error }
+}
+
 /// Frame timing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameSettings {
@@ -117,6 +123,8 @@ pub struct World {
     animated_pins: Vec<AnimatedPin>,
     /// What building the world did that its author should know (welded mesh vertices).
     notes: Vec<String>,
+    /// The stability advisor's warning before the run, when its step is beyond its scheme's stable step.
+    stability_warning: Option<String>,
     frame: usize,
 }
 
@@ -163,6 +171,7 @@ impl World {
             particle_systems: Vec::new(),
             animated_pins: Vec::new(),
             notes: Vec::new(),
+            stability_warning: None,
             frame: 0,
         }
     }
@@ -175,6 +184,18 @@ impl World {
 
     pub fn notes(&self) -> &[String] {
         &self.notes
+    }
+
+    /// Gives the world the stability advisor's warning for its run (see
+    /// [`crate::StabilityAdvice::warning`]).
+    pub fn with_stability_warning(mut self, warning: Option<String>) -> Self {
+        self.stability_warning = warning;
+        self
+    }
+
+    /// The warning to give before the run starts, when the advisor expects it to blow up.
+    pub fn stability_warning(&self) -> Option<&str> {
+        self.stability_warning.as_deref()
     }
 
     /// Moves pinned points along keyframes.
@@ -402,14 +423,7 @@ impl World {
                 steps.merge(&report);
                 continue;
             }
-            match system.integrate(target, keep_start) {
-                Ok(report) => steps.merge(&report),
-                Err(error) => {
-                    let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
-                    let object = Some(system.name.clone());
-                    return Err(WorldStepError { frame, substep, object, element, error });
-                }
-            }
+            steps.merge(&system.integrate(target, keep_start).map_err(|e| particle_error(system, frame, substep, e))?);
             system.collide(&self.colliders, h);
             system.retire(target);
         }
@@ -471,11 +485,7 @@ impl World {
         let last = self.settings.substeps - 1;
         self.simulation.verify().map_err(|error| self.step_error(frame, last, error))?;
         for system in &mut self.particle_systems {
-            if let Err(error) = system.verify() {
-                let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
-                let object = Some(system.name.clone());
-                return Err(WorldStepError { frame, substep: last, object, element, error });
-            }
+            system.verify().map_err(|e| particle_error(system, frame, last, e))?;
         }
         Ok(())
     }

@@ -51,8 +51,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let mut simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
         .map_err(|e| internal(e.to_string()))?;
     simulation.allow_energy_gain(surroundings);
-    let mut notes = cloth::weld_notes(scene, &meshes);
-    notes.extend(stability_warning(&simulation, kind, settings.dt).map(|w| format!("{}: {w}", scene.file)));
+    let warning = stability_warning(&simulation, kind, settings.dt).map(|w| format!("{}: {w}", scene.file));
     let particle_systems = particles::build_particle_systems(scene, &settings, kind, &options, threads)?;
     let world = World::new(
         simulation,
@@ -62,7 +61,8 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     )
     .with_particle_systems(particle_systems)
     .with_animated_pins(assembly.animated)
-    .with_notes(notes);
+    .with_notes(cloth::weld_notes(scene, &meshes))
+    .with_stability_warning(warning);
     Ok((world, settings))
 }
 
@@ -86,11 +86,7 @@ fn surroundings_work(
     colliders: &[ressort_core::collide::Collider],
 ) -> f64 {
     let mass: f64 = assembly.mass.iter().sum();
-    let extent = assembly.x.iter().fold(None, |b: Option<(DVec3, DVec3)>, &x| match b {
-        None => Some((x, x)),
-        Some((lo, hi)) => Some((lo.min(x), hi.max(x))),
-    });
-    let reach = extent.map_or(0.0, |(lo, hi)| (hi - lo).length()).max(1.0);
+    let reach = ressort_core::math::extent(assembly.x.iter().copied()).max(1.0);
     let winds = desc
         .force
         .iter()
