@@ -3,7 +3,7 @@
 use ressort_sparse::{CgError, CholeskyError};
 
 use crate::math::Real;
-use crate::state::NonFiniteAt;
+use crate::state::{ElementKind, NonFiniteAt};
 
 /// Why a step failed. `advice`, when present, is a suggested fix (a time step or another integrator)
 /// filled in by the driver that knows the system's stiffness.
@@ -54,8 +54,20 @@ impl StepError {
     /// The point the error is about, when there is one.
     pub fn particle(&self) -> Option<usize> {
         match self {
-            Self::NonFinite { at, .. } | Self::Runaway { at, .. } => Some(at.particle),
+            Self::NonFinite { at, .. } | Self::Runaway { at, .. } => {
+                (at.kind == ElementKind::Point).then_some(at.particle)
+            }
             Self::Unstable { particle, .. } => Some(*particle),
+            _ => None,
+        }
+    }
+
+    /// The rigid body the error is about, when there is one.
+    pub fn body(&self) -> Option<usize> {
+        match self {
+            Self::NonFinite { at, .. } | Self::Runaway { at, .. } => {
+                (at.kind == ElementKind::Body).then_some(at.particle)
+            }
             _ => None,
         }
     }
@@ -78,11 +90,17 @@ impl std::fmt::Display for StepError {
         };
         match self {
             Self::NonFinite { time, at, advice: a } => {
-                write!(f, "non-finite {} at point {} at t = {time} s", at.quantity, at.particle)?;
+                write!(f, "non-finite {} at {} {} at t = {time} s", at.quantity, at.kind.name(), at.particle)?;
                 advice(f, a)
             }
             Self::Runaway { time, at, bound, advice: a } => {
-                write!(f, "runaway: the {} of point {} left ±{bound:e} at t = {time} s", at.quantity, at.particle)?;
+                write!(
+                    f,
+                    "runaway: the {} of {} {} left ±{bound:e} at t = {time} s",
+                    at.quantity,
+                    at.kind.name(),
+                    at.particle
+                )?;
                 advice(f, a)
             }
             Self::Unstable { time, energy, initial_energy, particle, advice: a } => {

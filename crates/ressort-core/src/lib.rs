@@ -7,6 +7,7 @@
 //! * [`integrate`] — explicit, symplectic and implicit Euler, midpoint, RK4, Dormand–Prince, step doubling.
 //! * [`Simulation`] — one system driven by one integrator, with statistics and blow-up checks.
 //! * [`particles`] — Reeves particle systems: emitters, lifetimes, force fields.
+//! * [`rigid`] — rigid bodies: shapes, free motion under every integrator, contacts and their solver.
 //! * [`World`] — named objects, colliders and the frame loop with its phases.
 #![forbid(unsafe_code)]
 
@@ -21,6 +22,7 @@ pub mod math;
 mod mechanical_system;
 pub mod model;
 pub mod particles;
+pub mod rigid;
 mod simulation;
 mod stability;
 mod state;
@@ -39,7 +41,7 @@ pub use math::Real;
 pub use mechanical_system::{MechanicalSystem, MechanicalSystemError};
 pub use simulation::{Simulation, SimulationCheckpoint, SimulationError};
 pub use stability::StabilityAdvice;
-pub use state::{flat, Block, NonFiniteAt, PointRates, Points, State, StateDot};
+pub use state::{flat, Block, Bodies, BodyRates, ElementKind, NonFiniteAt, PointRates, Points, State, StateDot};
 pub use system::{Energy, IndependentPoints, Linear, Mechanical, System};
 pub use world::{
     AnimatedPin, ClothTopology, ContactMaterial, ContactProperties, Family, FrameReport, FrameSettings, ObjectKind,

@@ -83,7 +83,7 @@ impl System for LinearSystem {
         }
     }
 
-    fn position_rate(&self, state: &State, rate: &mut StateDot) {
+    fn position_rate(&self, state: &State, _h: Real, rate: &mut StateDot) {
         let du = self.rate_flat(state);
         for (i, dxi) in rate.points.dx.iter_mut().enumerate() {
             *dxi = DVec3::from_slice(&du[3 * i..3 * i + 3]);

@@ -1,4 +1,5 @@
-//! `M ẍ = f(x, v)`: point masses, pins and a sum of force models.
+//! `M ẍ = f(x, v)`: point masses, pins and a sum of force models; and the rigid bodies that move with them
+//! (their free motion, [`RigidBodies`], under the same gravity).
 
 use std::sync::Arc;
 
@@ -6,6 +7,7 @@ use ressort_sparse::{BlockMatrix, BlockPattern};
 
 use crate::force_model::{DistanceTerms, ForceContext, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{DVec3, Real};
+use crate::rigid::RigidBodies;
 use crate::state::{flat_mut, State, StateDot};
 use crate::system::{Energy, Mechanical, System};
 
@@ -48,6 +50,10 @@ pub struct MechanicalSystem {
     coordinate_acceleration: Vec<Real>,
     /// The pinned points, ascending.
     pins: Vec<usize>,
+    /// The rigid bodies (none by default).
+    bodies: RigidBodies,
+    /// The models' uniform acceleration (gravity) [m/s²].
+    uniform_acceleration: DVec3,
 }
 
 impl MechanicalSystem {
@@ -77,7 +83,24 @@ impl MechanicalSystem {
         let coordinate_acceleration =
             particle_pinned.iter().flat_map(|&pinned| if pinned { [0.0; 3] } else { uniform.to_array() }).collect();
         let pins = (0..n).filter(|&i| particle_pinned[i]).collect();
-        Ok(Self { particle_mass, particle_pinned, models, pattern, coordinate_inv_mass, coordinate_acceleration, pins })
+        Ok(Self {
+            particle_mass,
+            particle_pinned,
+            models,
+            pattern,
+            coordinate_inv_mass,
+            coordinate_acceleration,
+            pins,
+            bodies: RigidBodies::default(),
+            uniform_acceleration: uniform,
+        })
+    }
+
+    /// The system with rigid bodies, which fall under the models' uniform acceleration (gravity).
+    pub fn with_bodies(mut self, mut bodies: RigidBodies) -> Self {
+        bodies.gravity = self.uniform_acceleration;
+        self.bodies = bodies;
+        self
     }
 
     fn context(&self) -> ForceContext<'_> {
@@ -172,12 +195,22 @@ impl System for MechanicalSystem {
         for &pin in &self.pins {
             dx[pin] = DVec3::ZERO;
         }
+        if !self.bodies.is_empty() {
+            self.bodies.eval(&state.bodies, &mut rate.bodies);
+        }
     }
 
-    fn position_rate(&self, state: &State, rate: &mut StateDot) {
+    fn position_rate(&self, state: &State, h: Real, rate: &mut StateDot) {
         for (i, dxi) in rate.points.dx.iter_mut().enumerate() {
             *dxi = if self.particle_pinned[i] { DVec3::ZERO } else { state.points.v[i] };
         }
+        if !self.bodies.is_empty() {
+            self.bodies.position_rate(&state.bodies, h, &mut rate.bodies);
+        }
+    }
+
+    fn rigid_bodies(&self) -> Option<&RigidBodies> {
+        (!self.bodies.is_empty()).then_some(&self.bodies)
     }
 
     fn mechanical(&self) -> Option<&dyn Mechanical> {
@@ -185,8 +218,10 @@ impl System for MechanicalSystem {
     }
 
     fn energy(&self, state: &State) -> Option<Energy> {
-        let kinetic = self.particle_mass.iter().zip(&state.points.v).map(|(m, v)| 0.5 * m * v.length_squared()).sum();
-        Some(Energy { kinetic, potential: self.potential_energy(state) })
+        let kinetic: Real =
+            self.particle_mass.iter().zip(&state.points.v).map(|(m, v)| 0.5 * m * v.length_squared()).sum();
+        let bodies = self.bodies.energy(&state.bodies);
+        Some(Energy { kinetic: kinetic + bodies.kinetic, potential: self.potential_energy(state) + bodies.potential })
     }
 
     fn particle_mass(&self) -> Option<&[Real]> {

@@ -20,6 +20,8 @@ pub enum SimulationError {
     Option(OptionError),
     /// The state does not match the system.
     StateMismatch { system: usize, state: usize },
+    /// The state and the system have different numbers of rigid bodies.
+    BodyCountMismatch { system: usize, state: usize },
     /// The thread pool could not be started.
     Threads(String),
 }
@@ -30,6 +32,9 @@ impl std::fmt::Display for SimulationError {
             Self::Option(e) => e.fmt(f),
             Self::StateMismatch { system, state } => {
                 write!(f, "the state has {state} points but the system has {system}")
+            }
+            Self::BodyCountMismatch { system, state } => {
+                write!(f, "the state has {state} rigid bodies but the system has {system}")
             }
             Self::Threads(e) => write!(f, "threads: {e}"),
         }
@@ -71,7 +76,8 @@ const RUNAWAY_ENERGY_PER_KG: Real = 100.0;
 /// 100 J per kilogram, and the work its surroundings may do.
 fn energy_limit(system: &dyn System, state: &State, surroundings_work: Real) -> Option<(Real, Real)> {
     system.energy(state).map(|e| {
-        let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum());
+        let bodies = system.rigid_bodies().map_or(0.0, |b| b.dynamic_mass());
+        let mass: Real = system.particle_mass().map_or(0.0, |m| m.iter().sum::<Real>()) + bodies;
         let allowed = RUNAWAY_ENERGY_FACTOR * energy_scale(system, state, e) + RUNAWAY_ENERGY_PER_KG * mass;
         (e.total(), e.total() + allowed + surroundings_work)
     })
@@ -80,16 +86,24 @@ fn energy_limit(system: &dyn System, state: &State, surroundings_work: Real) -> 
 /// The energy a system can trade in its motion, from its initial state, independent of where the origin of
 /// the potential is: the kinetic energy plus the work the initial forces on the free points can do over the
 /// system's extent (at least 1 m, so a single falling point has a scale: its weight times a metre),
-/// `E_s = KE₀ + Σ|f_i(x₀, v₀)| · max(L, 1 m)`. Gravity contributes `m g L`, a stretched spring at least its
-/// elastic energy. Systems that are not mechanical fall back to `|KE₀| + |PE₀|`.
+/// `E_s = KE₀ + Σ|f_i(x₀, v₀)| · max(L, 1 m)`, rigid bodies' weights among the forces and their centres in
+/// the extent. Gravity contributes `m g L`, a stretched spring at least its elastic energy. Systems that are
+/// not mechanical fall back to `|KE₀| + |PE₀|`.
 fn energy_scale(system: &dyn System, state: &State, e: Energy) -> Real {
     let Some(m) = system.mechanical() else { return e.kinetic.abs() + e.potential.abs() };
     let x = state.dof_positions();
     let mut f = vec![DVec3::ZERO; x.len()];
     m.total_forces(state, &mut f);
     let free = |i: &usize| !m.is_pinned(*i);
-    let load: Real = (0..x.len()).filter(free).map(|i| f[i].length()).sum();
-    let extent = crate::math::extent((0..x.len()).filter(free).map(|i| x[i]));
+    let mut load: Real = (0..x.len()).filter(free).map(|i| f[i].length()).sum();
+    let mut centres = Vec::new();
+    if let Some(bodies) = system.rigid_bodies() {
+        for (i, body) in bodies.bodies.iter().enumerate().filter(|(_, b)| b.is_dynamic()) {
+            load += (body.mass * body.gravity_scale * bodies.gravity).length();
+            centres.push(state.bodies.x[i]);
+        }
+    }
+    let extent = crate::math::extent((0..x.len()).filter(free).map(|i| x[i]).chain(centres));
     e.kinetic.abs() + load * extent.max(1.0)
 }
 
@@ -150,6 +164,10 @@ impl Simulation {
                 system: system.particle_count(),
                 state: state.particle_count(),
             });
+        }
+        let bodies = system.rigid_bodies().map_or(0, |b| b.len());
+        if bodies != state.body_count() {
+            return Err(SimulationError::BodyCountMismatch { system: bodies, state: state.body_count() });
         }
         let integrator = build_integrator(kind, options)?;
         let pool = if system.particle_count() >= POOL_MIN_PARTICLES {

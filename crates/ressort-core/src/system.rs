@@ -15,6 +15,7 @@ use ressort_sparse::BlockPattern;
 use crate::dense::DenseMatrix;
 use crate::force_model::{DistanceTerms, ForceJacobian, ForceModel, JacobianMode};
 use crate::math::{DMat3, DVec3, Real};
+use crate::rigid::RigidBodies;
 use crate::state::{State, StateDot};
 
 /// Energy of a state, split so a report can show where it went [J].
@@ -45,10 +46,16 @@ pub trait System: Send + Sync + AsAny {
     /// `rate ← F(t, u)`: every block's rate. `rate` already holds `particle_count()` entries.
     fn eval(&self, state: &State, rate: &mut StateDot);
 
-    /// The position-like part of `rate` at `state` (the velocity-like part is left as it is); for a
-    /// mechanical system simply the velocities.
-    fn position_rate(&self, state: &State, rate: &mut StateDot) {
+    /// The position-like part of `rate` at `state` for a step of `h` (the velocity-like part is left as it
+    /// is): for points simply the velocities; for rigid bodies the rate of the implicit rotation over `h`
+    /// (see [`crate::rigid::RigidBodies::position_rate`]).
+    fn position_rate(&self, state: &State, _h: Real, rate: &mut StateDot) {
         rate.points.dx.copy_from_slice(&state.points.v);
+    }
+
+    /// The rigid bodies, when the system has some (implicit Euler steps them on their own).
+    fn rigid_bodies(&self) -> Option<&RigidBodies> {
+        None
     }
 
     /// The mechanical form, when the system is `M ẍ = f(x, v, t)`.

@@ -58,7 +58,7 @@ pub fn scene_error(error: &ressort_scene::SceneError) -> PyErr {
 pub fn world_step_error(error: &ressort_core::WorldStepError) -> PyErr {
     Python::attach(|py| {
         let solve_failed = matches!(
-            error.error,
+            *error.error,
             ressort_core::StepError::LinearSolve { .. } | ressort_core::StepError::DirectSolve { .. }
         );
         let name = if solve_failed { "ConvergenceError" } else { "StepError" };

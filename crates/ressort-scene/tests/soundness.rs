@@ -43,7 +43,7 @@ fn an_rk4_chain_beyond_its_stable_step_stops_at_the_first_frame_that_runs_away()
         }
         assert!(reported < 120, "rk4 at 1/60 s must not run this chain for 2 s");
     };
-    assert!(matches!(failure.error, StepError::Unstable { .. }), "{failure}");
+    assert!(matches!(*failure.error, StepError::Unstable { .. }), "{failure}");
     assert_eq!(failure.frame, reported + 1);
     assert!(reported < 30, "caught within half a second: {reported} frames reported");
     assert!(failure.to_string().contains("substeps"), "the error says what step would work: {failure}");
@@ -67,7 +67,7 @@ fn particles_in_a_stiff_drag_under_rk4_stop_when_they_run_away() {
     let (mut world, _) = build_world(&scene, &Overrides::default()).unwrap();
     let failure = (0..90).find_map(|_| world.step_frame().err()).expect("the run must stop");
     assert_eq!(failure.frame, 1, "{failure}");
-    assert!(matches!(failure.error, StepError::Runaway { .. } | StepError::NonFinite { .. }), "{failure}");
+    assert!(matches!(*failure.error, StepError::Runaway { .. } | StepError::NonFinite { .. }), "{failure}");
     assert_eq!(failure.object.as_deref(), Some("smoke"));
     let p = world.particle_system("smoke").unwrap();
     assert!(p.state().points.x.iter().all(|x| x.abs().max_element() <= 1e9), "no runaway value is left");

@@ -101,6 +101,19 @@ impl Collider {
         (self.start, self.end, self.step) = (self.motion.pose(t0), self.motion.pose(t1), t1 - t0);
     }
 
+    /// The poses of the current step as parry poses (for rigid bodies' contacts); still for a static one.
+    pub fn parry_poses(&self) -> crate::rigid::contact::ColliderPoses {
+        use parry3d_f64::math::Pose as ParryPose;
+        let convert = |pose: &Pose| {
+            ParryPose::from_parts(pose.pivot + pose.translation - pose.rotation * pose.pivot, pose.rotation)
+        };
+        if self.is_moving() {
+            crate::rigid::contact::ColliderPoses { start: convert(&self.start), end: convert(&self.end) }
+        } else {
+            crate::rigid::contact::ColliderPoses::STILL
+        }
+    }
+
     /// The pose at the end of the current step.
     pub fn pose(&self) -> Pose {
         self.end

@@ -13,6 +13,8 @@
 use super::triangle_mesh::TriangleMesh;
 use crate::math::{DVec3, Real};
 use glam::DQuat;
+use parry3d_f64::math::Pose;
+use parry3d_f64::shape::SharedShape;
 
 /// A static shape.
 #[derive(Clone, Debug, PartialEq)]
@@ -46,6 +48,22 @@ pub enum ColliderShape {
 const FALLBACK_NORMAL: DVec3 = DVec3::Y;
 
 impl ColliderShape {
+    /// The shape as parry's, with its place in the collider's frame (what rigid bodies collide with).
+    pub fn parry_geometry(&self) -> (SharedShape, Pose) {
+        match self {
+            Self::Plane { normal, offset } => {
+                (SharedShape::halfspace(*normal), Pose::from_translation(*normal * *offset))
+            }
+            Self::Sphere { center, radius } => (SharedShape::ball(*radius), Pose::from_translation(*center)),
+            Self::Capsule { a, b, radius } => (SharedShape::capsule(*a, *b, *radius), Pose::IDENTITY),
+            Self::Box { center, half_extents, rotation } => (
+                SharedShape::cuboid(half_extents.x, half_extents.y, half_extents.z),
+                Pose::from_parts(*center, *rotation),
+            ),
+            Self::Mesh(mesh) => (mesh.shared_shape(), Pose::IDENTITY),
+        }
+    }
+
     /// `(φ(x), n(x))`.
     pub fn distance(&self, x: DVec3) -> (Real, DVec3) {
         match self {

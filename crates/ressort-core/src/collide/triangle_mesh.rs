@@ -63,6 +63,11 @@ impl TriangleMesh {
         Ok(Self { mesh: Arc::new(mesh), closed })
     }
 
+    /// The mesh as a parry shape (for the contacts of rigid bodies).
+    pub fn shared_shape(&self) -> parry3d_f64::shape::SharedShape {
+        parry3d_f64::shape::SharedShape(self.mesh.clone())
+    }
+
     /// Whether every edge joins two triangles (the mesh bounds a solid).
     pub fn is_closed(&self) -> bool {
         self.closed

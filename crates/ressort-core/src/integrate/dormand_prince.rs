@@ -79,8 +79,11 @@ impl DormandPrince {
 impl Stages {
     /// Evaluates `k₀ = F(state)` unless the last step left it (FSAL).
     fn ensure_first_stage(&mut self, system: &dyn System, state: &State, report: &mut StepReport) {
-        if !self.first_stage_valid || self.k[0].particle_count() != state.particle_count() {
-            self.k[0].reset(state.particle_count());
+        if !self.first_stage_valid
+            || self.k[0].particle_count() != state.particle_count()
+            || self.k[0].body_count() != state.body_count()
+        {
+            self.k[0].reset(state);
             system.eval(state, &mut self.k[0]);
             report.function_evaluations += 1;
             self.first_stage_valid = true;
@@ -91,12 +94,11 @@ impl Stages {
     /// A non-finite stage propagates into the trial state and so into the error norm, which the caller
     /// checks: no per-stage scan is needed.
     fn stages(&mut self, system: &dyn System, state: &State, h: Real) {
-        let n = state.particle_count();
         for s in 1..7 {
             let (done, rest) = self.k.split_at_mut(s);
             let target = if s < 6 { &mut self.stage } else { &mut self.trial };
             target.stage(state, h, C.get(s).copied().unwrap_or(1.0), A.get(s).copied().unwrap_or(&B), done);
-            rest[0].reset(n);
+            rest[0].reset(state);
             system.eval(target, &mut rest[0]);
         }
     }
@@ -165,7 +167,7 @@ impl AdaptiveScheme for Stages {
         let (d0, d1) = (rms(&u), rms(&f0));
         let h0 = if d0 < 1e-5 || d1 < 1e-5 { 1e-6 } else { 0.01 * d0 / d1 };
         self.trial.advance_from(state, h0, &self.k[0]);
-        let mut probe = StateDot::zeros(state.particle_count());
+        let mut probe = StateDot::zeros_like(state);
         system.eval(&self.trial, &mut probe);
         report.function_evaluations += 1;
         let f1 = probe.to_flat();
@@ -229,10 +231,10 @@ impl AdaptiveScheme for Stages {
         if finite {
             return None;
         }
-        let mut probe = StateDot::zeros(state.particle_count());
+        let mut probe = StateDot::zeros_like(state);
         self.stage.advance_from(state, h_try, &self.k[0]);
         system.eval(&self.stage, &mut probe);
-        Some(probe.find_non_finite().unwrap_or(NonFiniteAt { particle: 0, quantity: "acceleration" }))
+        Some(probe.find_non_finite().unwrap_or(NonFiniteAt::point(0, "acceleration")))
     }
 }
 

@@ -25,7 +25,7 @@ impl Integrator for ExplicitEuler {
     }
 
     fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
-        self.rate.reset(state.particle_count());
+        self.rate.reset(state);
         system.eval(state, &mut self.rate);
         state.advance(dt, &self.rate);
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })

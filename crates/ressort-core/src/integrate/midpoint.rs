@@ -27,9 +27,8 @@ impl Integrator for Midpoint {
     }
 
     fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
-        let n = state.particle_count();
-        self.k1.reset(n);
-        self.k2.reset(n);
+        self.k1.reset(state);
+        self.k2.reset(state);
         system.eval(state, &mut self.k1);
         self.half.advance_from(state, 0.5 * dt, &self.k1);
         system.eval(&self.half, &mut self.k2);

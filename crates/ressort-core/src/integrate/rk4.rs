@@ -25,10 +25,9 @@ impl Integrator for Rk4 {
     }
 
     fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
-        let n = state.particle_count();
         let [k1, k2, k3, k4] = &mut self.k;
         for k in [&mut *k1, &mut *k2, &mut *k3, &mut *k4] {
-            k.reset(n);
+            k.reset(state);
         }
         system.eval(state, k1);
         self.stage.advance_from(state, 0.5 * dt, k1);

@@ -26,10 +26,10 @@ impl Integrator for SymplecticEuler {
     }
 
     fn step(&mut self, system: &dyn System, state: &mut State, dt: Real) -> Result<StepReport, StepError> {
-        self.rate.reset(state.particle_count());
+        self.rate.reset(state);
         system.eval(state, &mut self.rate);
         state.kick(dt, &self.rate);
-        system.position_rate(state, &mut self.rate);
+        system.position_rate(state, dt, &mut self.rate);
         state.drift(dt, &self.rate);
         state.time += dt;
         Ok(StepReport { steps_accepted: 1, function_evaluations: 1, last_dt: dt, ..Default::default() })

@@ -1,18 +1,21 @@
 //! The simulated state, as blocks of degrees of freedom, and its time derivative.
 //!
-//! Today one block: point masses ([`Points`]: a position and a velocity per point). Every operation an
+//! Two blocks: point masses ([`Points`]: a position and a velocity per point) and rigid bodies ([`Bodies`]:
+//! the lecture's x, q, P, L per body, whose combination renormalises q). Every operation an
 //! integrator or a solver performs goes through the state, which hands it to each block ([`Block`]): stage
 //! combinations (`u ← u₀ + h Σ bᵢ kᵢ`), the separate velocity and position updates of symplectic Euler, the
 //! increments of implicit solves, error-norm differences, the hash, the non-finite check and the checkpoint
-//! encoding. A new kind of degree of freedom (a rigid body's x, q, P, L, whose combination renormalises q)
-//! is a new block: its file, and its field in [`State`] and [`StateDot`] with one line in each operation
-//! below. No integrator reads a block's fields (`tests/it/state_layout.rs` checks the sources).
+//! encoding. A new kind of degree of freedom is a new block: its file, and its field in [`State`] and
+//! [`StateDot`] with one line in each operation below. No integrator reads a block's fields
+//! (`tests/it/state_layout.rs` checks the sources).
 
 mod block;
+mod bodies;
 mod combine;
 mod points;
 
 pub use block::Block;
+pub use bodies::{normalize_orientations, Bodies, BodyRates};
 pub use points::{PointRates, Points};
 
 use crate::math::{DVec3, Real};
@@ -24,25 +27,55 @@ pub struct State {
     pub time: Real,
     /// Point masses.
     pub points: Points,
+    /// Rigid bodies.
+    pub bodies: Bodies,
 }
 
 /// `du/dt` for a [`State`], block by block.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct StateDot {
     pub points: PointRates,
+    pub bodies: BodyRates,
+}
+
+/// Whether an index names a point or a rigid body.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ElementKind {
+    #[default]
+    Point,
+    Body,
+}
+
+impl ElementKind {
+    /// "point" or "body".
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Point => "point",
+            Self::Body => "body",
+        }
+    }
 }
 
 /// Where a non-finite value was found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NonFiniteAt {
-    /// Index of the point.
+    /// Index of the point (or of the body, when `kind` says so).
     pub particle: usize,
-    /// Which quantity: "position", "velocity", "position rate" or "acceleration".
+    /// Which quantity: "position", "velocity", "position rate" or "acceleration" (points), "position",
+    /// "orientation", "momentum", "angular momentum" and their rates (bodies).
     pub quantity: &'static str,
+    pub kind: ElementKind,
+}
+
+impl NonFiniteAt {
+    /// A quantity of point `particle`.
+    pub fn point(particle: usize, quantity: &'static str) -> Self {
+        Self { particle, quantity, kind: ElementKind::Point }
+    }
 }
 
 /// Number of flat parts of a state (and of its rate), in layout order.
-pub const PARTS: usize = <Points as Block>::PARTS;
+pub const PARTS: usize = <Points as Block>::PARTS + <Bodies as Block>::PARTS;
 
 /// The coordinates of a slice of points as one flat slice (`x₀ y₀ z₀ x₁ …`).
 pub fn flat(points: &[DVec3]) -> &[Real] {
@@ -65,16 +98,25 @@ fn collect_parts<'a>(visit: impl FnOnce(&mut dyn FnMut(&'a [Real]))) -> [&'a [Re
 }
 
 impl StateDot {
-    /// A zero derivative for `n` points.
+    /// A zero derivative for `n` points (and no bodies).
     pub fn zeros(n: usize) -> Self {
         let mut rate = Self::default();
-        rate.reset(n);
+        Points::reserve_rate(&mut rate.points, n);
         rate
     }
 
-    /// Makes room for `n` points. Entries are left as they are: [`crate::System::eval`] overwrites all.
-    pub fn reset(&mut self, n: usize) {
-        Points::reserve_rate(&mut self.points, n);
+    /// A zero derivative shaped like `state`.
+    pub fn zeros_like(state: &State) -> Self {
+        let mut rate = Self::default();
+        rate.reset(state);
+        rate
+    }
+
+    /// Makes room for every element of `state` (points and bodies). Entries are left as they are:
+    /// [`crate::System::eval`] overwrites all.
+    pub fn reset(&mut self, state: &State) {
+        Points::reserve_rate(&mut self.points, state.particle_count());
+        Bodies::reserve_rate(&mut self.bodies, state.body_count());
     }
 
     /// Number of points the rate holds.
@@ -82,17 +124,25 @@ impl StateDot {
         Points::rate_len(&self.points)
     }
 
+    /// Number of rigid bodies the rate holds.
+    pub fn body_count(&self) -> usize {
+        Bodies::rate_len(&self.bodies)
+    }
+
     /// First non-finite entry, if any.
     pub fn find_non_finite(&self) -> Option<NonFiniteAt> {
-        Points::rate_non_finite(&self.points)
+        Points::rate_non_finite(&self.points).or_else(|| Bodies::rate_non_finite(&self.bodies))
     }
 
     /// The flat parts, pairing up with [`State::parts`].
     pub fn parts(&self) -> [&[Real]; PARTS] {
-        collect_parts(|f| Points::rate_parts(&self.points, f))
+        collect_parts(|f| {
+            Points::rate_parts(&self.points, f);
+            Bodies::rate_parts(&self.bodies, f);
+        })
     }
 
-    /// Every rate component in layout order (`ẋ`, then `v̇`).
+    /// Every rate component in layout order (`ẋ`, `v̇`, then the bodies' `ẋ`, `q̇`, `Ṗ`, `L̇`).
     pub fn to_flat(&self) -> Vec<Real> {
         self.parts().concat()
     }
@@ -102,7 +152,18 @@ impl State {
     /// A state at time 0.
     pub fn new(particle_x: Vec<DVec3>, particle_v: Vec<DVec3>) -> Self {
         debug_assert_eq!(particle_x.len(), particle_v.len());
-        Self { time: 0.0, points: Points { x: particle_x, v: particle_v } }
+        Self { time: 0.0, points: Points { x: particle_x, v: particle_v }, bodies: Bodies::default() }
+    }
+
+    /// This state with rigid bodies.
+    pub fn with_bodies(mut self, bodies: Bodies) -> Self {
+        self.bodies = bodies;
+        self
+    }
+
+    /// Number of rigid bodies.
+    pub fn body_count(&self) -> usize {
+        self.bodies.element_count()
     }
 
     /// Number of point masses.
@@ -115,9 +176,12 @@ impl State {
         self.parts().iter().map(|p| p.len()).sum()
     }
 
-    /// The flat parts of every block, in layout order (points: positions, velocities).
+    /// The flat parts of every block, in layout order (points: positions, velocities; bodies: x, q, P, L).
     pub fn parts(&self) -> [&[Real]; PARTS] {
-        collect_parts(|f| self.points.parts(f))
+        collect_parts(|f| {
+            self.points.parts(f);
+            self.bodies.parts(f);
+        })
     }
 
     /// `self ← base + h·rate`, time `base.time + h`.
@@ -134,33 +198,45 @@ impl State {
     /// A Runge–Kutta stage: `self ← base + h Σ wᵢ rateᵢ` at time `base.time + node·h`.
     pub fn stage(&mut self, base: &State, h: Real, node: Real, weights: &[Real], rates: &[StateDot]) {
         self.time = base.time + h * node;
+        let terms = rates.len().min(combine::MAX_TERMS);
         let empty = PointRates::default();
         let mut points = [&empty; combine::MAX_TERMS];
         for (slot, rate) in points.iter_mut().zip(rates) {
             *slot = &rate.points;
         }
-        self.points.combine(&base.points, h, weights, &points[..rates.len().min(combine::MAX_TERMS)]);
+        self.points.combine(&base.points, h, weights, &points[..terms]);
+        if base.body_count() > 0 || self.body_count() > 0 {
+            let empty = BodyRates::default();
+            let mut bodies = [&empty; combine::MAX_TERMS];
+            for (slot, rate) in bodies.iter_mut().zip(rates) {
+                *slot = &rate.bodies;
+            }
+            self.bodies.combine(&base.bodies, h, weights, &bodies[..terms]);
+        }
     }
 
     /// `self ← self + h·rate`, time advanced by `h` (in place).
     pub fn advance(&mut self, h: Real, rate: &StateDot) {
         self.time += h;
         self.points.advance(h, &rate.points);
+        self.bodies.advance(h, &rate.bodies);
     }
 
     /// The velocity-like unknowns only: `v ← v + h·v̇` (the clock does not move).
     pub fn kick(&mut self, h: Real, rate: &StateDot) {
         self.points.kick(h, &rate.points);
+        self.bodies.kick(h, &rate.bodies);
     }
 
     /// The position-like unknowns only: `x ← x + h·ẋ` (the clock does not move).
     pub fn drift(&mut self, h: Real, rate: &StateDot) {
         self.points.drift(h, &rate.points);
+        self.bodies.drift(h, &rate.bodies);
     }
 
     /// `‖a − b‖∞` over every unknown; infinite when a difference is not finite.
     pub fn max_abs_difference(a: &State, b: &State) -> Real {
-        Points::max_abs_difference(&a.points, &b.points)
+        Points::max_abs_difference(&a.points, &b.points).max(Bodies::max_abs_difference(&a.bodies, &b.bodies))
     }
 
     /// Copies `other` into `self`, reusing `self`'s allocations.
@@ -168,26 +244,29 @@ impl State {
         self.time = other.time;
         self.points.x.clone_from(&other.points.x);
         self.points.v.clone_from(&other.points.v);
+        self.bodies.clone_from(&other.bodies);
     }
 
     /// First non-finite unknown, if any.
     pub fn find_non_finite(&self) -> Option<NonFiniteAt> {
-        self.points.find_non_finite()
+        self.points.find_non_finite().or_else(|| self.bodies.find_non_finite())
     }
 
     /// First unknown of magnitude above `bound`, if any.
     pub fn find_beyond(&self, bound: Real) -> Option<NonFiniteAt> {
-        self.points.find_beyond(bound)
+        self.points.find_beyond(bound).or_else(|| self.bodies.find_beyond(bound))
     }
 
-    /// The scalar unknowns in the lecture's order `U = (x₀ … x_{n−1}, v₀ … v_{n−1})`.
+    /// The scalar unknowns in the lecture's order `U = (x₀ … x_{n−1}, v₀ … v_{n−1})`, then the bodies'.
     pub fn to_flat(&self) -> Vec<Real> {
         self.parts().concat()
     }
 
-    /// Sets the unknowns from `U = (x, v)` as produced by [`State::to_flat`].
+    /// Sets the unknowns from `U = (x, v)` as produced by [`State::to_flat`] (a state of points only: the
+    /// systems in linear form have no bodies).
     pub fn set_from_flat(&mut self, u: &[Real]) {
         debug_assert_eq!(u.len(), self.scalar_count());
+        debug_assert_eq!(self.body_count(), 0);
         let (x, v) = u.split_at(u.len() / 2);
         flat_mut(&mut self.points.x).copy_from_slice(x);
         flat_mut(&mut self.points.v).copy_from_slice(v);
@@ -205,6 +284,7 @@ impl State {
         };
         feed(self.time);
         self.points.hash_into(&mut feed);
+        self.bodies.hash_into(&mut feed);
         h
     }
 
@@ -212,6 +292,7 @@ impl State {
     pub fn encode(&self) -> Vec<Real> {
         let mut words = vec![self.time];
         self.points.encode(&mut words);
+        self.bodies.encode(&mut words);
         words
     }
 
@@ -219,7 +300,8 @@ impl State {
     pub fn decode(words: &mut std::slice::Iter<'_, Real>) -> Option<State> {
         let time = *words.next()?;
         let points = Points::decode(words)?;
-        Some(State { time, points })
+        let bodies = Bodies::decode(words)?;
+        Some(State { time, points, bodies })
     }
 
     // The unknowns of mechanical solvers (implicit Euler, projective dynamics): one position and one
@@ -283,8 +365,8 @@ mod tests {
     #[test]
     fn advance_from_sum_is_the_weighted_combination() {
         let base = State::new(vec![DVec3::new(1.0, 2.0, 3.0)], vec![DVec3::ZERO]);
-        let k1 = StateDot { points: PointRates { dx: vec![DVec3::X], dv: vec![DVec3::Y] } };
-        let k2 = StateDot { points: PointRates { dx: vec![DVec3::Z], dv: vec![DVec3::X] } };
+        let k1 = StateDot { points: PointRates { dx: vec![DVec3::X], dv: vec![DVec3::Y] }, ..Default::default() };
+        let k2 = StateDot { points: PointRates { dx: vec![DVec3::Z], dv: vec![DVec3::X] }, ..Default::default() };
         let mut s = State::default();
         s.advance_from_sum(&base, 0.5, &[0.25, 0.75], &[k1, k2]);
         assert_eq!(s.time, 0.5);
@@ -317,7 +399,7 @@ mod tests {
     #[test]
     fn kick_and_drift_update_one_half_each() {
         let mut s = State::new(vec![DVec3::ZERO], vec![DVec3::ONE]);
-        let rate = StateDot { points: PointRates { dx: vec![DVec3::X], dv: vec![DVec3::Y] } };
+        let rate = StateDot { points: PointRates { dx: vec![DVec3::X], dv: vec![DVec3::Y] }, ..Default::default() };
         s.kick(0.5, &rate);
         assert_eq!((s.points.x[0], s.points.v[0]), (DVec3::ZERO, DVec3::new(1.0, 1.5, 1.0)));
         s.drift(2.0, &rate);

@@ -99,21 +99,21 @@ impl Block for Points {
 
     fn find_non_finite(&self) -> Option<NonFiniteAt> {
         first_non_finite(&self.x)
-            .map(|particle| NonFiniteAt { particle, quantity: "position" })
-            .or_else(|| first_non_finite(&self.v).map(|particle| NonFiniteAt { particle, quantity: "velocity" }))
+            .map(|particle| NonFiniteAt::point(particle, "position"))
+            .or_else(|| first_non_finite(&self.v).map(|particle| NonFiniteAt::point(particle, "velocity")))
     }
 
     fn find_beyond(&self, bound: Real) -> Option<NonFiniteAt> {
         let beyond = |values: &[DVec3]| values.iter().position(|v| v.abs().max_element() > bound);
         beyond(&self.x)
-            .map(|particle| NonFiniteAt { particle, quantity: "position" })
-            .or_else(|| beyond(&self.v).map(|particle| NonFiniteAt { particle, quantity: "velocity" }))
+            .map(|particle| NonFiniteAt::point(particle, "position"))
+            .or_else(|| beyond(&self.v).map(|particle| NonFiniteAt::point(particle, "velocity")))
     }
 
     fn rate_non_finite(rate: &PointRates) -> Option<NonFiniteAt> {
         first_non_finite(&rate.dx)
-            .map(|particle| NonFiniteAt { particle, quantity: "position rate" })
-            .or_else(|| first_non_finite(&rate.dv).map(|particle| NonFiniteAt { particle, quantity: "acceleration" }))
+            .map(|particle| NonFiniteAt::point(particle, "position rate"))
+            .or_else(|| first_non_finite(&rate.dv).map(|particle| NonFiniteAt::point(particle, "acceleration")))
     }
 
     fn hash_into(&self, feed: &mut dyn FnMut(Real)) {

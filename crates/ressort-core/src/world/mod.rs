@@ -5,13 +5,14 @@
 //! ```text
 //! for each substep s of the frame (target time t = (frame·S + s + 1) / (fps·S), hit exactly):
 //!   prescribed motion   keyframed colliders posed over the substep; animated pins placed, moving
-//!   contacts            resting contacts, for an integrator that keeps them in its solve
+//!   contacts            resting contacts, for an integrator that keeps them in its solve; the rigid
+//!                       bodies' contacts with each other and the colliders, at the substep's start
 //!   integrate           simulation.advance_to(t): fixed scheme, one step; adaptive, its own steps;
 //!                       non-finite values and runaway energy caught inside → WorldStepError
 //!   collision           colliders push points out, with restitution and friction
-//!   constraints         cloths' strain limits (springs beyond max_stretch shortened), then collision
-//!                       again, in rounds until no spring is too long (at most 8); rigid contacts and joints
-//!                       will act here
+//!   constraints         the rigid bodies' contact impulses on their free motion (rigid::solver); cloths'
+//!                       strain limits (springs beyond max_stretch shortened), then collision again, in
+//!                       rounds until no spring is too long (at most 8)
 //!   prescribed motion   animated pins put on their keyframes at t
 //!   particle systems    each, parents before children: emit → integrate → collide → retire
 //! report                the frame checked for a runaway (energy, non-finite values) before it is reported;
@@ -33,14 +34,16 @@ use crate::state::State;
 use crate::system::Energy;
 
 mod object;
+mod rigid_contacts;
 mod strain_limit;
 
 pub use object::{ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
+pub use rigid_contacts::RigidContacts;
 
 /// The error of particle system `system` at `frame`, `substep`, naming the particle by its id.
 fn particle_error(system: &ParticleSystem, frame: usize, substep: usize, error: StepError) -> WorldStepError {
     let element = error.particle().and_then(|slot| system.ids().get(slot)).map(|&id| id as usize);
-    WorldStepError { frame, substep, object: Some(system.name.clone()), element, error }
+    WorldStepError { frame, substep, object: Some(system.name.clone()), element, error: Box::new(error) }
 }
 
 /// Frame timing.
@@ -84,6 +87,8 @@ pub struct WorldCheckpoint {
     pub frame: usize,
     pub simulation: SimulationCheckpoint,
     pub particle_systems: Vec<ParticleSystemCheckpoint>,
+    /// The rigid contact solver's warm-start impulses (see [`RigidContacts::checkpoint`]).
+    pub rigid_contacts: Vec<Real>,
 }
 
 /// A failed frame: where and why.
@@ -93,10 +98,11 @@ pub struct WorldStepError {
     pub frame: usize,
     /// Substep within the frame (0-based).
     pub substep: usize,
-    /// Object and object-local point index, when the error is about a point.
+    /// Object and object-local point index, when the error is about a point (a rigid body: its object, point
+    /// 0).
     pub object: Option<String>,
     pub element: Option<usize>,
-    pub error: StepError,
+    pub error: Box<StepError>,
 }
 
 impl std::fmt::Display for WorldStepError {
@@ -125,6 +131,8 @@ pub struct World {
     notes: Vec<String>,
     /// The stability advisor's warning before the run, when its step is beyond its scheme's stable step.
     stability_warning: Option<String>,
+    /// The rigid bodies' contacts.
+    rigid: RigidContacts,
     frame: usize,
 }
 
@@ -162,6 +170,7 @@ impl World {
                 contact.friction[i] = o.material.friction;
             }
         }
+        let rigid = RigidContacts::new(&colliders, crate::rigid::solver::SolverSettings::default());
         Self {
             simulation,
             objects,
@@ -172,8 +181,34 @@ impl World {
             animated_pins: Vec::new(),
             notes: Vec::new(),
             stability_warning: None,
+            rigid,
             frame: 0,
         }
+    }
+
+    /// The rigid contact solver's settings.
+    pub fn with_contact_solver(mut self, settings: crate::rigid::solver::SolverSettings) -> Self {
+        self.rigid = RigidContacts::new(&self.colliders, settings);
+        self
+    }
+
+    /// The rigid bodies' contacts of the last substep.
+    pub fn rigid_contacts(&self) -> &RigidContacts {
+        &self.rigid
+    }
+
+    /// The shape-frame pose (position, orientation) of the rigid body of object `name`.
+    pub fn body_pose(&self, name: &str) -> Option<(DVec3, glam::DQuat)> {
+        let body = self.object(name)?.body()?;
+        let (state, bodies) = (&self.simulation.state().bodies, self.simulation.system().rigid_bodies()?);
+        Some(bodies.bodies[body].shape_pose(state.x[body], state.q[body]))
+    }
+
+    /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name`.
+    pub fn body_velocity(&self, name: &str) -> Option<(DVec3, DVec3)> {
+        let body = self.object(name)?.body()?;
+        let (state, bodies) = (&self.simulation.state().bodies, self.simulation.system().rigid_bodies()?);
+        Some((bodies.velocity(state, body), bodies.angular_velocity(state, body)))
     }
 
     /// Adds notes of how the world was built.
@@ -314,12 +349,13 @@ impl World {
             let start = ((self.frame * substeps + substep) as Real) / rate;
             let target = ((self.frame * substeps + substep + 1) as Real) / rate;
             self.prescribed_motion(start, target);
-            self.contacts();
+            self.contacts(h);
             // Shapes other than planes push points out the way they came: keep where the step started.
             let keep_start = self.colliders.iter().any(Collider::uses_step_start);
             let step_start = keep_start.then(|| self.simulation.state().points.x.clone());
             steps.merge(&self.integrate(target).map_err(|error| self.step_error(frame, substep, error))?);
             self.project_collisions(step_start.as_deref(), h);
+            self.rigid.solve(&mut self.simulation, &self.colliders, h);
             // A collision pushes points out one by one and stretches the springs that cross an edge; the
             // strain limit pulls them back, which can push a point in again: a few rounds of both.
             for _ in 0..CONSTRAINT_ROUNDS {
@@ -361,8 +397,10 @@ impl World {
     }
 
     /// Phase *contacts*: the points resting on colliders, handed to an integrator that keeps them in its
-    /// solve (it says so through [`crate::Integrator::uses_contacts`]).
-    fn contacts(&mut self) {
+    /// solve (it says so through [`crate::Integrator::uses_contacts`]); the rigid bodies' contacts over the
+    /// substep of `h`.
+    fn contacts(&mut self, h: Real) {
+        self.rigid.find(&self.simulation, &self.colliders, h);
         if self.simulation.integrator_uses_contacts() && !self.colliders.is_empty() {
             let contacts = self.resting_contacts();
             self.simulation.set_contacts(&contacts);
@@ -491,9 +529,11 @@ impl World {
     }
 
     fn step_error(&self, frame: usize, substep: usize, error: StepError) -> WorldStepError {
-        let place = error.particle().and_then(|p| self.locate(p)).map(|(o, i)| (o.name.clone(), i));
+        let body =
+            error.body().and_then(|b| self.objects.iter().find(|o| o.body() == Some(b))).map(|o| (o.name.clone(), 0));
+        let place = error.particle().and_then(|p| self.locate(p)).map(|(o, i)| (o.name.clone(), i)).or(body);
         let (object, element) = place.map_or((None, None), |(o, i)| (Some(o), Some(i)));
-        WorldStepError { frame, substep, object, element, error }
+        WorldStepError { frame, substep, object, element, error: Box::new(error) }
     }
 
     /// The report of the current state (also valid for frame 0).
@@ -546,6 +586,7 @@ impl World {
             frame: self.frame,
             simulation: self.simulation.checkpoint(),
             particle_systems: self.particle_systems.iter().map(ParticleSystem::checkpoint).collect(),
+            rigid_contacts: self.rigid.checkpoint(),
         }
     }
 
@@ -558,6 +599,9 @@ impl World {
             });
         }
         self.simulation.restore(&checkpoint.simulation)?;
+        if !self.rigid.restore(&checkpoint.rigid_contacts) {
+            return Err(crate::SimulationError::StateMismatch { system: 0, state: checkpoint.rigid_contacts.len() });
+        }
         for (system, c) in self.particle_systems.iter_mut().zip(&checkpoint.particle_systems) {
             system.restore(c)?;
         }

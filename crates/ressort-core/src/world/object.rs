@@ -19,6 +19,8 @@ pub enum ObjectKind {
     Cloth,
     /// An emitter's particles (their number changes every frame).
     ParticleSystem,
+    /// A rigid body.
+    RigidBody,
 }
 
 impl ObjectKind {
@@ -29,6 +31,7 @@ impl ObjectKind {
             Self::SpringNetwork => "spring_network",
             Self::Cloth => "cloth",
             Self::ParticleSystem => "particle_system",
+            Self::RigidBody => "rigid_body",
         }
     }
 }
@@ -57,6 +60,10 @@ pub enum Family {
     Particles,
     SpringNetwork(SpringTopology),
     Cloth(ClothTopology),
+    /// A rigid body: its index among the system's bodies (it has no points).
+    RigidBody {
+        body: usize,
+    },
 }
 
 /// How an object's points meet colliders.
@@ -96,13 +103,14 @@ impl WorldObject {
             Family::Particles => ObjectKind::Particles,
             Family::SpringNetwork(_) => ObjectKind::SpringNetwork,
             Family::Cloth(_) => ObjectKind::Cloth,
+            Family::RigidBody { .. } => ObjectKind::RigidBody,
         }
     }
 
     /// The springs of a spring network or a cloth.
     pub fn springs(&self) -> Option<&SpringTopology> {
         match &self.family {
-            Family::Particles => None,
+            Family::Particles | Family::RigidBody { .. } => None,
             Family::SpringNetwork(springs) | Family::Cloth(ClothTopology { springs, .. }) => Some(springs),
         }
     }
@@ -112,6 +120,14 @@ impl WorldObject {
         match &self.family {
             Family::Cloth(cloth) => &cloth.triangles,
             _ => &[],
+        }
+    }
+
+    /// The body's index among the rigid bodies, for a rigid body.
+    pub fn body(&self) -> Option<usize> {
+        match self.family {
+            Family::RigidBody { body } => Some(body),
+            _ => None,
         }
     }
 

@@ -8,6 +8,8 @@ mod jacobians;
 mod newton;
 mod particles;
 mod projective;
+mod rigid_contact;
+mod rigid_free;
 mod rk45;
 mod soundness;
 mod spring_energy;

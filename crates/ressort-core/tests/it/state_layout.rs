@@ -37,7 +37,18 @@ fn no_integrator_or_solver_touches_a_state_block_directly() {
     let files = sources(&dir);
     assert!(files.len() >= 12, "found only {} integrator sources under {}", files.len(), dir.display());
     // A block's fields and the types that would let a scheme assume the layout.
-    let forbidden = [".points", "Points", "PointRates", "particle_x", "particle_v", "MechanicalSystem", "LinearSystem"];
+    let forbidden = [
+        ".points",
+        "Points",
+        "PointRates",
+        ".bodies",
+        "Bodies",
+        "BodyRates",
+        "particle_x",
+        "particle_v",
+        "MechanicalSystem",
+        "LinearSystem",
+    ];
     let mut offences = Vec::new();
     for path in &files {
         let source = std::fs::read_to_string(path).unwrap();

@@ -9,7 +9,7 @@ use ressort_core::{SimulationCheckpoint, State, StepReport, WorldCheckpoint};
 use super::{le_bytes, BakeError};
 use crate::parse::sha256_hex;
 
-const CHECKPOINT_MAGIC: &[u8; 8] = b"RSCKPT02";
+const CHECKPOINT_MAGIC: &[u8; 8] = b"RSCKPT03";
 
 /// The checkpoint file of frame `index`, relative to the bake's folder.
 pub(crate) fn checkpoint_name(index: usize) -> String {
@@ -101,6 +101,7 @@ pub(crate) fn encode_checkpoint(c: &WorldCheckpoint) -> Vec<u8> {
             w.count(n);
         }
     }
+    w.reals(&c.rigid_contacts);
     let mut bytes = CHECKPOINT_MAGIC.to_vec();
     bytes.extend(le_bytes(&w.0, |v| f64::from_bits(v.to_bits().to_le())));
     bytes.extend(sha256_hex(&bytes).as_bytes());
@@ -148,5 +149,6 @@ pub(crate) fn decode_checkpoint(bytes: &[u8], path: &Path) -> Result<WorldCheckp
             totals: ParticleTotals { born: r.count()?, died: r.count()?, dropped: r.count()? },
         });
     }
-    Ok(WorldCheckpoint { frame, simulation, particle_systems })
+    let rigid_contacts = r.reals()?;
+    Ok(WorldCheckpoint { frame, simulation, particle_systems, rigid_contacts })
 }

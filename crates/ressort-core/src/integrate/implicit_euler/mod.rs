@@ -119,10 +119,22 @@ impl Integrator for ImplicitEuler {
             return points::step_points(points, state, dt);
         }
         if let Some(mechanical) = system.mechanical() {
-            if self.method == ImplicitMethod::Projective {
-                return self.step_projective(mechanical, state, dt);
+            let mut report = StepReport { steps_accepted: 1, last_dt: dt, ..Default::default() };
+            if !mechanical.masses().is_empty() {
+                report = if self.method == ImplicitMethod::Projective {
+                    self.step_projective(mechanical, state, dt)?
+                } else {
+                    self.step_mechanical(mechanical, state, dt)?
+                };
             }
-            return self.step_mechanical(mechanical, state, dt);
+            if let Some(rigid) = system.rigid_bodies() {
+                // The bodies move on their own between contacts: each its own backward step.
+                rigid.implicit_step(state, dt);
+                if mechanical.masses().is_empty() {
+                    state.time += dt;
+                }
+            }
+            return Ok(report);
         }
         Err(StepError::Unsupported {
             integrator: "implicit_euler",

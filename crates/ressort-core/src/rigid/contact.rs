@@ -1,0 +1,324 @@
+//! Which bodies touch which, and where: found at the start of each substep, before the free motion, so the
+//! solver can keep the motion of the step from closing a gap it has not yet closed (speculative contacts).
+//!
+//! * **Broad phase**: each body's bounding box at its pose, grown by its speculative distance, sorted by
+//!   its lowest x and swept (sweep and prune); every body against every collider's box.
+//! * **Narrow phase**: parry3d-f64's contact manifolds of each candidate pair, within the pair's
+//!   speculative distance `d = SPECULATIVE_DISTANCE + h (|v_a| + |v_b| + |ω_a| r_a + |ω_b| r_b)`, so a body
+//!   that would cross a thin wall within the step (a 2 cm ball at 100 m/s against a 1 cm wall) meets it as a
+//!   contact at a positive distance and the solver stops it there.
+//!
+//! Pairs are taken in ascending order of their indices and each manifold's points in parry's order: the same
+//! state gives the same contacts in the same order, on any number of threads.
+
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
+use parry3d_f64::math::Pose;
+use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher, TrackedContact};
+use parry3d_f64::shape::SharedShape;
+
+use super::dynamics::RigidBodies;
+use crate::math::{DQuat, DVec3, Real};
+use crate::state::Bodies;
+
+/// Every pair is looked at within this distance at least [m].
+pub const SPECULATIVE_DISTANCE: Real = 0.02;
+
+/// What a body touches: another body or a collider.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Other {
+    Body(usize),
+    Collider(usize),
+}
+
+/// The identity of a contact point from one substep to the next: the pair and the shapes' features (for
+/// warm starting the solver with the impulses it found last time).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct ContactKey {
+    pub other: Other,
+    pub body: usize,
+    pub features: [u32; 4],
+}
+
+/// One contact point between body `body` and `other`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactPoint {
+    pub key: ContactKey,
+    /// Unit normal from `other` to `body` (the direction that pushes `body` out).
+    pub normal: DVec3,
+    /// The point on `other`, in its shape frame, and on `body`, in its shape frame.
+    pub local_other: DVec3,
+    pub local_body: DVec3,
+    /// The midpoint of the two points in the world at detection, where the impulses act [m].
+    pub anchor: DVec3,
+    /// Signed distance between the two points along the normal at detection [m] (negative: overlapping).
+    pub separation: Real,
+    /// Relative normal velocity at detection [m/s] (negative: approaching), for restitution.
+    pub approach: Real,
+    pub friction: Real,
+    pub restitution: Real,
+}
+
+/// A collider as a body sees it: its parry shape placed in the collider's frame, its material.
+#[derive(Clone)]
+pub struct ColliderGeometry {
+    pub shape: SharedShape,
+    /// The shape's place in the collider's frame.
+    pub local: Pose,
+    pub friction: Real,
+    pub restitution: Real,
+}
+
+impl std::fmt::Debug for ColliderGeometry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "ColliderGeometry({:?}, friction {}, restitution {})",
+            self.shape.shape_type(),
+            self.friction,
+            self.restitution
+        )
+    }
+}
+
+/// A collider's poses over the substep (the frame it moves rigidly by, at the start and at the end).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ColliderPoses {
+    pub start: Pose,
+    pub end: Pose,
+}
+
+impl ColliderPoses {
+    pub const STILL: Self = Self { start: Pose::IDENTITY, end: Pose::IDENTITY };
+
+    /// The velocity of the collider's material at world point `x` over a step of `h` (0 when still).
+    pub fn velocity_at(&self, x: DVec3, h: Real) -> DVec3 {
+        if self.start == self.end || h <= 0.0 {
+            return DVec3::ZERO;
+        }
+        (x - self.start.transform_point(self.end.inverse_transform_point(x))) / h
+    }
+}
+
+/// The parry pose of a body's shape for the state `(x, q)`.
+pub fn shape_pose(bodies: &RigidBodies, state: &Bodies, i: usize) -> Pose {
+    let (position, orientation): (DVec3, DQuat) = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
+    Pose::from_parts(position, orientation)
+}
+
+/// Combined Coulomb coefficient of two materials: `sqrt(μ₁ μ₂)` (as for points on colliders).
+pub fn mix_friction(a: Real, b: Real) -> Real {
+    (a * b).sqrt()
+}
+
+/// Combined restitution of two materials: the larger.
+pub fn mix_restitution(a: Real, b: Real) -> Real {
+    a.max(b)
+}
+
+/// How far a body may move relative to anything within a step of `h` (its speculative reach) [m].
+fn reach(bodies: &RigidBodies, state: &Bodies, i: usize, h: Real) -> Real {
+    let body = &bodies.bodies[i];
+    if !body.is_dynamic() {
+        return 0.0;
+    }
+    let radius = body.collision_shape.compute_local_bounding_sphere().radius();
+    let v = bodies.velocity(state, i).length();
+    let w = bodies.angular_velocity(state, i).length();
+    h * (v + w * radius)
+}
+
+/// The contact finder, with the buffers it reuses from substep to substep.
+#[derive(Default)]
+pub struct ContactFinder {
+    manifolds: Vec<ContactManifold<(), ()>>,
+    /// The pairs of bodies whose boxes overlap, ascending.
+    pairs: Vec<(usize, usize)>,
+}
+
+impl ContactFinder {
+    /// Every contact point of the bodies with each other and with the colliders, at the state's poses and
+    /// the colliders' `start` poses, for a substep of `h`.
+    pub fn find(
+        &mut self,
+        bodies: &RigidBodies,
+        state: &Bodies,
+        colliders: &[ColliderGeometry],
+        collider_poses: &[ColliderPoses],
+        h: Real,
+    ) -> Vec<ContactPoint> {
+        let n = bodies.len();
+        let poses: Vec<Pose> = (0..n).map(|i| shape_pose(bodies, state, i)).collect();
+        let reaches: Vec<Real> = (0..n).map(|i| reach(bodies, state, i, h)).collect();
+        let boxes: Vec<Aabb> = (0..n)
+            .map(|i| {
+                bodies.bodies[i].collision_shape.compute_aabb(&poses[i]).loosened(reaches[i] + SPECULATIVE_DISTANCE)
+            })
+            .collect();
+        self.broad_phase(bodies, &boxes);
+        // The colliders first: a pile is solved from the ground up.
+        let mut contacts = Vec::new();
+        for (k, collider) in colliders.iter().enumerate() {
+            let placed = collider_poses.get(k).copied().unwrap_or(ColliderPoses::STILL);
+            let pose = placed.start * collider.local;
+            let collider_box = collider.shape.compute_aabb(&pose);
+            for b in (0..n).filter(|&b| bodies.bodies[b].is_dynamic() && boxes[b].intersects(&collider_box)) {
+                let body = &bodies.bodies[b];
+                let context = PairContext {
+                    other: Other::Collider(k),
+                    body: b,
+                    other_shape: &collider.shape,
+                    other_pose: pose,
+                    body_pose: poses[b],
+                    prediction: reaches[b] + SPECULATIVE_DISTANCE,
+                    friction: mix_friction(collider.friction, body.friction),
+                    restitution: mix_restitution(collider.restitution, body.restitution),
+                };
+                self.pair(bodies, state, &context, |x| placed.velocity_at(x, h), &mut contacts);
+            }
+        }
+        let pairs = std::mem::take(&mut self.pairs);
+        for &(a, b) in &pairs {
+            let (body_a, body_b) = (&bodies.bodies[a], &bodies.bodies[b]);
+            let context = PairContext {
+                other: Other::Body(a),
+                body: b,
+                other_shape: &body_a.collision_shape,
+                other_pose: poses[a],
+                body_pose: poses[b],
+                prediction: reaches[a] + reaches[b] + SPECULATIVE_DISTANCE,
+                friction: mix_friction(body_a.friction, body_b.friction),
+                restitution: mix_restitution(body_a.restitution, body_b.restitution),
+            };
+            self.pair(
+                bodies,
+                state,
+                &context,
+                |x| bodies.velocity(state, a) + bodies.angular_velocity(state, a).cross(x - state.x[a]),
+                &mut contacts,
+            );
+        }
+        self.pairs = pairs;
+        contacts
+    }
+
+    /// Sweep and prune on x: the pairs of overlapping boxes with at least one dynamic body, ascending.
+    fn broad_phase(&mut self, bodies: &RigidBodies, boxes: &[Aabb]) {
+        self.pairs.clear();
+        let mut order: Vec<usize> = (0..boxes.len()).collect();
+        order.sort_by(|&i, &j| boxes[i].mins.x.total_cmp(&boxes[j].mins.x).then(i.cmp(&j)));
+        for (k, &i) in order.iter().enumerate() {
+            for &j in &order[k + 1..] {
+                if boxes[j].mins.x > boxes[i].maxs.x {
+                    break;
+                }
+                let dynamic = bodies.bodies[i].is_dynamic() || bodies.bodies[j].is_dynamic();
+                if dynamic && boxes[i].intersects(&boxes[j]) {
+                    self.pairs.push((i.min(j), i.max(j)));
+                }
+            }
+        }
+        self.pairs.sort_unstable();
+    }
+
+    /// The manifolds of one pair, appended to `contacts`; `other_velocity` gives the velocity of the other's
+    /// material at a world point.
+    fn pair(
+        &mut self,
+        bodies: &RigidBodies,
+        state: &Bodies,
+        c: &PairContext<'_>,
+        other_velocity: impl Fn(DVec3) -> DVec3,
+        contacts: &mut Vec<ContactPoint>,
+    ) {
+        let body = &bodies.bodies[c.body];
+        let pose12 = c.other_pose.inv_mul(&c.body_pose);
+        self.manifolds.clear();
+        let mut workspace = None;
+        let found = DefaultQueryDispatcher.contact_manifolds(
+            &pose12,
+            c.other_shape.as_ref(),
+            body.collision_shape.as_ref(),
+            c.prediction,
+            &mut self.manifolds,
+            &mut workspace,
+        );
+        if found.is_err() {
+            return;
+        }
+        for manifold in &self.manifolds {
+            // A sub-shape's manifold (a part of a compound) has its points and normal in the part's frame.
+            let (sub1, sub2) = manifold.subshape_poses.as_ref().map_or((Pose::IDENTITY, Pose::IDENTITY), |p| {
+                (p.pos1.unwrap_or(Pose::IDENTITY), p.pos2.unwrap_or(Pose::IDENTITY))
+            });
+            let normal = c.other_pose.rotation * (sub1.rotation * manifold.local_n1);
+            if !normal.is_finite() || normal.length_squared() < 0.5 {
+                continue;
+            }
+            let kept = four_spread(&manifold.points, |p| sub2.transform_point(p.local_p2), manifold.local_n2);
+            for point in kept.iter().map(|&k| &manifold.points[k]) {
+                let local_other = sub1.transform_point(point.local_p1);
+                let local_body = sub2.transform_point(point.local_p2);
+                let world_body = c.body_pose.transform_point(local_body);
+                let world_other = c.other_pose.transform_point(local_other);
+                let v_body = bodies.velocity(state, c.body)
+                    + bodies.angular_velocity(state, c.body).cross(world_body - state.x[c.body]);
+                let approach = normal.dot(v_body - other_velocity(world_body));
+                contacts.push(ContactPoint {
+                    key: ContactKey {
+                        other: c.other,
+                        body: c.body,
+                        features: [manifold.subshape1, manifold.subshape2, point.fid1.0, point.fid2.0],
+                    },
+                    normal,
+                    local_other,
+                    local_body,
+                    anchor: 0.5 * (world_body + world_other),
+                    separation: point.dist,
+                    approach,
+                    friction: c.friction,
+                    restitution: c.restitution,
+                });
+            }
+        }
+    }
+}
+
+/// The indices (ascending) of at most four points of a manifold that span its contact patch: the deepest,
+/// the one farthest from it, the one making the largest triangle with them, and the one farthest outside
+/// that triangle (a face-on-face clip of two boxes gives up to eight points, some of them the same corner
+/// twice; four well-spread points carry the same load with a solve that converges faster and keeps its warm
+/// start from one substep to the next).
+fn four_spread<T>(points: &[TrackedContact<T>], at: impl Fn(&TrackedContact<T>) -> DVec3, normal: DVec3) -> Vec<usize> {
+    if points.len() <= 4 {
+        return (0..points.len()).collect();
+    }
+    let x: Vec<DVec3> = points.iter().map(&at).collect();
+    let area = |a: usize, b: usize, c: usize| (x[b] - x[a]).cross(x[c] - x[a]).dot(normal);
+    let argmax =
+        |score: &dyn Fn(usize) -> Real| (0..x.len()).fold(0, |best, k| if score(k) > score(best) { k } else { best });
+    let first = argmax(&|k| -points[k].dist);
+    let second = argmax(&|k| (x[k] - x[first]).length_squared());
+    let third = argmax(&|k| area(first, second, k).abs());
+    let orientation = area(first, second, third).signum();
+    let outside = |k: usize| {
+        let edges = [area(first, second, k), area(second, third, k), area(third, first, k)];
+        edges.iter().map(|a| -a * orientation).fold(Real::NEG_INFINITY, Real::max)
+    };
+    let fourth = argmax(&outside);
+    let mut kept = vec![first, second, third, fourth];
+    kept.sort_unstable();
+    kept.dedup();
+    kept
+}
+
+/// What a pair's manifolds need to know of it.
+struct PairContext<'a> {
+    other: Other,
+    body: usize,
+    other_shape: &'a SharedShape,
+    other_pose: Pose,
+    body_pose: Pose,
+    prediction: Real,
+    friction: Real,
+    restitution: Real,
+}

@@ -1,0 +1,517 @@
+//! The contact impulses of the World's constraints phase: Box2D v3's soft step (Catto, "Solver2D", 2024),
+//! one substep of it after the integrator's free motion.
+//!
+//! The integrator has moved each body freely from its start state to `(x_f, q_f, v_f, ω_f)`. The solver then
+//! works on the velocities, with the contacts found at the start of the substep, anchored where they were
+//! found (`r = c − x₀` for each side, `c` the midpoint of the two contact points, `x₀` the centres at the
+//! start), the normal `n` fixed:
+//!
+//! ```text
+//! warm start   apply the normal impulses the same contacts needed last substep
+//! solve        k iterations:   s = s_now − h v_n,f   (the end separation if the bodies stopped now)
+//!              s > 0:  v_n ≥ −s/h                    speculative: close the gap, never overshoot
+//!              s ≤ 0:  v_n ≥ min(−b s, v_push)       push an overlap out at the rate of a soft spring,
+//!                      b = ω/(2ζ + hω)               ω = 2π·30 Hz, ζ = 10 (Box2D v3's soft contact)
+//!              Δλ = −m_n (v_n − target), λ ≥ 0; friction |λ_t| ≤ μ λ (Coulomb's cone) on two tangents
+//! positions    x ← x_f + h (v − v_f),  q ← C(h (ω − ω_f)) q_f      (as if the free motion had these
+//!                                                                velocities: exact for symplectic Euler)
+//! relax        j iterations of the same at the end poses and their separations, without the push-out (so
+//!              it does not become a bounce: the overlap is gone from the positions, its velocity is taken
+//!              back), on the contacts that touch there (a gap still open is the next substep's)
+//! restitution  where the approach was faster than 1 m/s: v_n ← −e v_n,impact + the free motion's change
+//!              after the impact (λ ≥ 0), v_n,impact the normal velocity at the moment the gap found at
+//!              detection closes within the free motion
+//! ```
+//! The velocity constraint is hard (`v_n ≥ 0` is met, not softened) and only the push-out of an overlap is
+//! soft: a resting contact carries its load with no steady overlap, and a body arriving fast at a contact it
+//! touches is stopped there rather than let in by a fraction of its speed.
+//! Impulses change `P` by `J` and `L` by `r × J` on each side with the same `c`: the linear momentum and
+//! the angular momentum `Σ x₀ × P + L` of the bodies are conserved by every contact of the solve, and the
+//! end positions `x₀ + h v` (the free motion of a body without forces) carry the same angular momentum;
+//! the relax and restitution impulses act at the end poses (`c` the midpoint of the contact points there,
+//! `r = c − x`), where they conserve `Σ x × P + L` too. Friction is `√(μ₁μ₂)`, restitution the larger of
+//! the two (documented in `docs/rigid-bodies.md`). Contacts are solved in the order they were found, so the
+//! result is the same on any number of threads.
+
+use std::collections::BTreeMap;
+
+use parry3d_f64::math::Pose;
+
+use super::contact::{shape_pose, ColliderGeometry, ColliderPoses, ContactPoint, Other};
+use super::dynamics::RigidBodies;
+use super::rotation::cayley;
+use crate::math::{DMat3, DVec3, Real};
+use crate::state::{normalize_orientations, Bodies};
+
+/// The solver's settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverSettings {
+    /// Iterations with the soft push-out.
+    pub iterations: usize,
+    /// Iterations without it, after the positions are updated.
+    pub relax_iterations: usize,
+    /// Stiffness of the push-out spring [Hz] (at most a quarter of the substep rate).
+    pub contact_hertz: Real,
+    /// Its damping ratio.
+    pub damping_ratio: Real,
+    /// Fastest push-out [m/s].
+    pub push_max_velocity: Real,
+    /// Slower approaches do not bounce [m/s].
+    pub restitution_threshold: Real,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            iterations: 8,
+            relax_iterations: 4,
+            contact_hertz: 30.0,
+            damping_ratio: 10.0,
+            push_max_velocity: 3.0,
+            restitution_threshold: 1.0,
+        }
+    }
+}
+
+/// The velocity of each body during the solve, and its inverse mass and world inverse inertia.
+struct Motion {
+    v: Vec<DVec3>,
+    w: Vec<DVec3>,
+    inv_mass: Vec<Real>,
+    inv_inertia: Vec<DMat3>,
+}
+
+impl Motion {
+    fn velocity_at(&self, body: Option<usize>, r: DVec3) -> DVec3 {
+        body.map_or(DVec3::ZERO, |i| self.v[i] + self.w[i].cross(r))
+    }
+
+    fn apply(&mut self, body: Option<usize>, r: DVec3, impulse: DVec3) {
+        if let Some(i) = body {
+            self.v[i] += self.inv_mass[i] * impulse;
+            self.w[i] += self.inv_inertia[i] * r.cross(impulse);
+        }
+    }
+
+    /// `1/m + (r×d)·I⁻¹(r×d)` of one side along `d`.
+    fn inverse_mass_along(&self, body: Option<usize>, r: DVec3, d: DVec3) -> Real {
+        body.map_or(0.0, |i| {
+            let rd = r.cross(d);
+            self.inv_mass[i] + rd.dot(self.inv_inertia[i] * rd)
+        })
+    }
+}
+
+/// One contact point, ready to solve.
+struct Row {
+    body: usize,
+    other: Option<usize>,
+    r_body: DVec3,
+    r_other: DVec3,
+    normal: DVec3,
+    tangents: [DVec3; 2],
+    normal_mass: Real,
+    tangent_mass: [Real; 2],
+    /// End separation if nothing moved from here on [m].
+    separation: Real,
+    /// The other side's material velocity (a moving collider's) [m/s].
+    surface_velocity: DVec3,
+    friction: Real,
+    restitution: Real,
+    /// The normal velocity at impact, and the one the bounce leaves with at the end of the step [m/s].
+    approach: Real,
+    bounce: Real,
+    normal_impulse: Real,
+    tangent_impulse: [Real; 2],
+    max_normal_impulse: Real,
+}
+
+impl Row {
+    fn relative_velocity(&self, m: &Motion) -> DVec3 {
+        m.velocity_at(Some(self.body), self.r_body) - m.velocity_at(self.other, self.r_other) - self.surface_velocity
+    }
+
+    fn apply(&self, m: &mut Motion, impulse: DVec3) {
+        m.apply(Some(self.body), self.r_body, impulse);
+        m.apply(self.other, self.r_other, -impulse);
+    }
+
+    /// Sets the lever arms from each centre of mass to the point where the impulses act, and the effective
+    /// masses along the normal and the tangents there.
+    fn set_arms(&mut self, r_body: DVec3, r_other: DVec3, m: &Motion) {
+        (self.r_body, self.r_other) = (r_body, r_other);
+        let effective = |d: DVec3| {
+            let k = m.inverse_mass_along(Some(self.body), r_body, d) + m.inverse_mass_along(self.other, r_other, d);
+            if k > 0.0 {
+                1.0 / k
+            } else {
+                0.0
+            }
+        };
+        self.normal_mass = effective(self.normal);
+        self.tangent_mass = [effective(self.tangents[0]), effective(self.tangents[1])];
+    }
+}
+
+/// The push-out of an overlap over one step (module documentation): `v_n ≥ min(−rate · s, push_max)`.
+#[derive(Clone, Copy, Debug)]
+struct Softness {
+    rate: Real,
+    push_max: Real,
+}
+
+/// Any unit vector perpendicular to unit `n`, chosen the same way every time.
+fn perpendicular(n: DVec3) -> DVec3 {
+    let axis = if n.x.abs() < 0.577 { DVec3::X } else { DVec3::Y };
+    n.cross(axis).normalize()
+}
+
+/// A normal impulse kept for warm starting, and where it acted on the body (in the body's shape frame).
+///
+/// Friction starts from zero every substep: warm-started friction impulses, stale once the load has moved
+/// between the corners of a rocking box, made tall stacks rock more (a 10-box stack fell over in 10 s with
+/// them and stands without).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct KeptImpulse {
+    local: DVec3,
+    normal: Real,
+}
+
+/// A new contact takes the impulse of last substep's contact of the same pair nearest to it on the body,
+/// when that is this close [m]. Matching by place rather than by the shapes' feature ids keeps the warm
+/// start when the clip of two faces names a corner by the other face's vertex from one substep to the next.
+const WARM_MATCH_DISTANCE: Real = 0.01;
+
+/// The solver and the impulses it keeps for warm starting.
+#[derive(Clone, Debug, Default)]
+pub struct ContactSolver {
+    pub settings: SolverSettings,
+    /// Last substep's impulses, per pair (the other side, the body).
+    warm: BTreeMap<(Other, usize), Vec<KeptImpulse>>,
+}
+
+/// What the solver reports of one substep.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveReport {
+    pub contacts: usize,
+    /// Largest normal impulse [N·s].
+    pub max_impulse: Real,
+}
+
+impl ContactSolver {
+    pub fn new(settings: SolverSettings) -> Self {
+        Self { settings, warm: BTreeMap::new() }
+    }
+
+    /// Last substep's normal impulse for each of `contacts`: each takes the nearest unused kept impulse of
+    /// its pair.
+    fn warm_starts(&self, contacts: &[ContactPoint]) -> Vec<Real> {
+        let mut used: BTreeMap<(Other, usize), Vec<bool>> = BTreeMap::new();
+        contacts
+            .iter()
+            .map(|c| {
+                let pair = (c.key.other, c.key.body);
+                let Some(kept) = self.warm.get(&pair) else { return 0.0 };
+                let used = used.entry(pair).or_insert_with(|| vec![false; kept.len()]);
+                let nearest = (0..kept.len())
+                    .filter(|&k| !used[k])
+                    .map(|k| (k, (kept[k].local - c.local_body).length()))
+                    .filter(|&(_, d)| d <= WARM_MATCH_DISTANCE)
+                    .min_by(|a, b| a.1.total_cmp(&b.1));
+                nearest.map_or(0.0, |(k, _)| {
+                    used[k] = true;
+                    kept[k].normal
+                })
+            })
+            .collect()
+    }
+
+    /// Resolves `contacts` (found at the substep's start, when the centres of mass were at `start`) on the
+    /// bodies' free motion `state` over a substep of `h`; colliders are where `collider_poses` put them at
+    /// the substep's end.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        bodies: &RigidBodies,
+        state: &mut Bodies,
+        start: &[DVec3],
+        contacts: &[ContactPoint],
+        colliders: &[ColliderGeometry],
+        collider_poses: &[ColliderPoses],
+        h: Real,
+    ) -> SolveReport {
+        if contacts.is_empty() {
+            self.warm.clear();
+            return SolveReport::default();
+        }
+        let n = bodies.len();
+        let inertia: Vec<DMat3> = (0..n)
+            .map(|i| {
+                let r = DMat3::from_quat(state.q[i]);
+                r * DMat3::from_diagonal(bodies.bodies[i].inertia) * r.transpose()
+            })
+            .collect();
+        let mut motion = Motion {
+            v: (0..n).map(|i| bodies.velocity(state, i)).collect(),
+            w: (0..n).map(|i| bodies.angular_velocity(state, i)).collect(),
+            inv_mass: bodies.bodies.iter().map(|b| b.inverse_mass()).collect(),
+            inv_inertia: (0..n)
+                .map(|i| if bodies.bodies[i].is_dynamic() { inertia[i].inverse() } else { DMat3::ZERO })
+                .collect(),
+        };
+        let (v_free, w_free) = (motion.v.clone(), motion.w.clone());
+        let poses: Vec<Pose> = (0..n).map(|i| shape_pose(bodies, state, i)).collect();
+        let warm = self.warm_starts(contacts);
+        let mut rows: Vec<Row> = contacts
+            .iter()
+            .zip(warm)
+            .map(|(c, warm)| row(c, warm, start, &poses, colliders, collider_poses, &motion, h))
+            .collect();
+        for row in &rows {
+            row.apply(&mut motion, row.normal_impulse * row.normal);
+        }
+        let soft = self.softness(h);
+        for _ in 0..self.settings.iterations {
+            for row in &mut rows {
+                solve_row(row, &mut motion, h, Some(soft));
+            }
+        }
+        for i in (0..n).filter(|&i| bodies.bodies[i].is_dynamic()) {
+            state.x[i] += h * (motion.v[i] - v_free[i]);
+            state.q[i] = cayley(h * (motion.w[i] - w_free[i])) * state.q[i];
+        }
+        normalize_orientations(&mut state.q);
+        let poses: Vec<Pose> = (0..n).map(|i| shape_pose(bodies, state, i)).collect();
+        for (row, c) in rows.iter_mut().zip(contacts) {
+            let (point_body, point_other) = contact_points(c, &poses, colliders, collider_poses);
+            let anchor = 0.5 * (point_body + point_other);
+            row.separation = row.normal.dot(point_body - point_other);
+            row.set_arms(anchor - state.x[row.body], row.other.map_or(DVec3::ZERO, |a| anchor - state.x[a]), &motion);
+        }
+        for _ in 0..self.settings.relax_iterations {
+            for row in &mut rows {
+                solve_row(row, &mut motion, h, None);
+            }
+        }
+        for row in &mut rows {
+            restitute(row, &mut motion, self.settings.restitution_threshold);
+        }
+        for i in (0..n).filter(|&i| bodies.bodies[i].is_dynamic()) {
+            state.p[i] = bodies.bodies[i].mass * motion.v[i];
+            state.l[i] = inertia[i] * motion.w[i];
+        }
+        self.warm.clear();
+        let mut report = SolveReport { contacts: rows.len(), max_impulse: 0.0 };
+        for (row, c) in rows.iter().zip(contacts) {
+            let kept = KeptImpulse { local: c.local_body, normal: row.normal_impulse };
+            self.warm.entry((c.key.other, c.key.body)).or_default().push(kept);
+            report.max_impulse = report.max_impulse.max(row.max_normal_impulse);
+        }
+        report
+    }
+
+    /// The push-out of overlaps over a step of `h`.
+    fn softness(&self, h: Real) -> Softness {
+        let hertz = self.settings.contact_hertz.min(0.25 / h);
+        let omega = 2.0 * std::f64::consts::PI * hertz;
+        Softness {
+            rate: omega / (2.0 * self.settings.damping_ratio + h * omega),
+            push_max: self.settings.push_max_velocity,
+        }
+    }
+}
+
+/// Contact `c` ready to solve, with its warm-start normal impulse.
+#[allow(clippy::too_many_arguments)]
+fn row(
+    c: &ContactPoint,
+    normal_impulse: Real,
+    start: &[DVec3],
+    poses: &[Pose],
+    colliders: &[ColliderGeometry],
+    collider_poses: &[ColliderPoses],
+    motion: &Motion,
+    h: Real,
+) -> Row {
+    let body = c.key.body;
+    let (point_body, point_other) = contact_points(c, poses, colliders, collider_poses);
+    let (other, surface_velocity) = match c.key.other {
+        Other::Body(a) => (Some(a), DVec3::ZERO),
+        Other::Collider(k) => {
+            (None, collider_poses.get(k).copied().unwrap_or(ColliderPoses::STILL).velocity_at(point_other, h))
+        }
+    };
+    let normal = c.normal;
+    let t0 = perpendicular(normal);
+    let tangents = [t0, normal.cross(t0)];
+    let mut row = Row {
+        body,
+        other,
+        r_body: DVec3::ZERO,
+        r_other: DVec3::ZERO,
+        normal,
+        tangents,
+        normal_mass: 0.0,
+        tangent_mass: [0.0; 2],
+        separation: 0.0,
+        surface_velocity,
+        friction: c.friction,
+        restitution: c.restitution,
+        approach: c.approach,
+        bounce: 0.0,
+        normal_impulse,
+        tangent_impulse: [0.0; 2],
+        max_normal_impulse: 0.0,
+    };
+    row.set_arms(c.anchor - start[body], other.map_or(DVec3::ZERO, |a| c.anchor - start[a]), motion);
+    let free_normal_velocity = row.relative_velocity(motion).dot(normal);
+    row.separation = normal.dot(point_body - point_other) - h * free_normal_velocity;
+    let (impact, after) = velocity_at_impact(c.separation, c.approach, free_normal_velocity, h);
+    row.approach = impact;
+    row.bounce = -row.restitution * impact + after;
+    row
+}
+
+/// The normal velocity at the moment a gap `s₀` closes, when the relative normal velocity goes linearly
+/// from `v₀` (at detection) to `v₁` (the free motion's, at the end of the step of `h`): the smallest
+/// `τ ∈ [0, 1]` with `s₀ + h (v₀ τ + ½ (v₁ − v₀) τ²) = 0` gives `v₀ + τ (v₁ − v₀)` (`v₀` for an overlap,
+/// `v₁` when the gap does not close within the step); and the change of velocity the free motion makes
+/// after the impact, `(1 − τ)(v₁ − v₀)`.
+fn velocity_at_impact(s0: Real, v0: Real, v1: Real, h: Real) -> (Real, Real) {
+    if s0 <= 0.0 {
+        return (v0, v1 - v0);
+    }
+    let (a, b, c) = (0.5 * h * (v1 - v0), h * v0, s0);
+    let tau = if a.abs() < 1e-12 * (b.abs() + c) {
+        (b < 0.0).then(|| -c / b)
+    } else {
+        let discriminant = b * b - 4.0 * a * c;
+        (discriminant >= 0.0).then(|| {
+            let root = discriminant.sqrt();
+            let (t1, t2) = ((-b - root) / (2.0 * a), (-b + root) / (2.0 * a));
+            if t1.min(t2) >= 0.0 {
+                t1.min(t2)
+            } else {
+                t1.max(t2)
+            }
+        })
+    };
+    let tau = tau.filter(|t| (0.0..=1.0).contains(t)).unwrap_or(1.0);
+    (v0 + tau * (v1 - v0), (1.0 - tau) * (v1 - v0))
+}
+
+/// The points of contact `c` on its body and on the other side, in the world at `poses` (a collider at its
+/// end pose).
+fn contact_points(
+    c: &ContactPoint,
+    poses: &[Pose],
+    colliders: &[ColliderGeometry],
+    collider_poses: &[ColliderPoses],
+) -> (DVec3, DVec3) {
+    let point_body = poses[c.key.body].transform_point(c.local_body);
+    let point_other = match c.key.other {
+        Other::Body(a) => poses[a].transform_point(c.local_other),
+        Other::Collider(k) => {
+            let placed = collider_poses.get(k).copied().unwrap_or(ColliderPoses::STILL);
+            (placed.end * colliders[k].local).transform_point(c.local_other)
+        }
+    };
+    (point_body, point_other)
+}
+
+/// One iteration on one contact: the normal impulse (with the push-out of an overlap when `soft` is given),
+/// then friction within the cone of the new normal impulse.
+fn solve_row(row: &mut Row, m: &mut Motion, h: Real, soft: Option<Softness>) {
+    let vn = row.relative_velocity(m).dot(row.normal);
+    let s = row.separation;
+    // Relaxing, a contact whose gap is still open has nothing to hold: the next substep finds it again.
+    if soft.is_some() || s <= 0.0 {
+        let bias = match soft {
+            _ if s > 0.0 => s / h,
+            Some(soft) => (soft.rate * s).max(-soft.push_max),
+            None => 0.0,
+        };
+        let delta = -row.normal_mass * (vn + bias);
+        let total = (row.normal_impulse + delta).max(0.0);
+        let applied = total - row.normal_impulse;
+        row.normal_impulse = total;
+        row.max_normal_impulse = row.max_normal_impulse.max(total);
+        row.apply(m, applied * row.normal);
+    }
+
+    let limit = row.friction * row.normal_impulse;
+    let vt = row.relative_velocity(m);
+    let mut wanted: [Real; 2] =
+        std::array::from_fn(|k| row.tangent_impulse[k] - row.tangent_mass[k] * vt.dot(row.tangents[k]));
+    let length = (wanted[0] * wanted[0] + wanted[1] * wanted[1]).sqrt();
+    if length > limit {
+        let scale = if length > 0.0 { limit / length } else { 0.0 };
+        wanted = [wanted[0] * scale, wanted[1] * scale];
+    }
+    let change =
+        (wanted[0] - row.tangent_impulse[0]) * row.tangents[0] + (wanted[1] - row.tangent_impulse[1]) * row.tangents[1];
+    row.tangent_impulse = wanted;
+    row.apply(m, change);
+}
+
+/// The bounce: a contact that touches at the end of the step, approached faster than `threshold` and pushed
+/// leaves at `e` times its speed at impact.
+fn restitute(row: &mut Row, m: &mut Motion, threshold: Real) {
+    if row.restitution == 0.0 || row.approach > -threshold || row.max_normal_impulse == 0.0 || row.separation > 0.0 {
+        return;
+    }
+    let vn = row.relative_velocity(m).dot(row.normal);
+    let delta = -row.normal_mass * (vn - row.bounce);
+    let total = (row.normal_impulse + delta).max(0.0);
+    let applied = total - row.normal_impulse;
+    row.normal_impulse = total;
+    row.max_normal_impulse = row.max_normal_impulse.max(total);
+    row.apply(m, applied * row.normal);
+}
+
+/// The warm-start impulses as checkpoint words, and back.
+impl ContactSolver {
+    /// Every kept impulse: its pair (by bits), then each point's place and impulses.
+    pub fn checkpoint(&self) -> Vec<Real> {
+        let mut words = vec![Real::from_bits(self.warm.len() as u64)];
+        for (&(other, body), kept) in &self.warm {
+            let (kind, index) = match other {
+                Other::Body(i) => (0u64, i as u64),
+                Other::Collider(k) => (1u64, k as u64),
+            };
+            words.extend([kind, index, body as u64, kept.len() as u64].map(Real::from_bits));
+            for k in kept {
+                words.extend([k.local.x, k.local.y, k.local.z, k.normal]);
+            }
+        }
+        words
+    }
+
+    /// Reads what [`ContactSolver::checkpoint`] wrote; `None` when the words are inconsistent.
+    pub fn restore(&mut self, words: &[Real]) -> Option<()> {
+        let mut words = words.iter();
+        let mut next = || words.next().copied();
+        let pairs = next()?.to_bits();
+        let mut warm = BTreeMap::new();
+        for _ in 0..pairs {
+            let (kind, index, body, count) =
+                (next()?.to_bits(), next()?.to_bits(), next()?.to_bits(), next()?.to_bits());
+            let other = match kind {
+                0 => Other::Body(index as usize),
+                1 => Other::Collider(index as usize),
+                _ => return None,
+            };
+            let mut kept = Vec::new();
+            for _ in 0..count.min(1 << 20) {
+                let (x, y, z, normal) = (next()?, next()?, next()?, next()?);
+                kept.push(KeptImpulse { local: DVec3::new(x, y, z), normal });
+            }
+            warm.insert((other, body as usize), kept);
+        }
+        if next().is_some() {
+            return None;
+        }
+        self.warm = warm;
+        Some(())
+    }
+}

@@ -1,0 +1,76 @@
+//! The World's rigid-body contacts: found in the *contacts* phase (at the substep's start, before the free
+//! motion), resolved in the *constraints* phase (after it), against each other and every collider.
+
+use crate::collide::Collider;
+use crate::math::{DVec3, Real};
+use crate::rigid::contact::{ColliderGeometry, ColliderPoses, ContactFinder, ContactPoint};
+use crate::rigid::solver::{ContactSolver, SolveReport, SolverSettings};
+use crate::simulation::Simulation;
+
+/// The contact finder, the solver and the contacts of the current substep.
+#[derive(Default)]
+pub struct RigidContacts {
+    colliders: Vec<ColliderGeometry>,
+    finder: ContactFinder,
+    solver: ContactSolver,
+    contacts: Vec<ContactPoint>,
+    /// The bodies' centres of mass when the contacts were found.
+    start: Vec<DVec3>,
+    /// The last substep's solve.
+    pub last: SolveReport,
+}
+
+impl RigidContacts {
+    /// The contacts of the bodies with `colliders` (their shapes as parry's) and with each other.
+    pub fn new(colliders: &[Collider], settings: SolverSettings) -> Self {
+        let colliders = colliders
+            .iter()
+            .map(|c| {
+                let (shape, local) = c.shape.parry_geometry();
+                ColliderGeometry { shape, local, friction: c.friction, restitution: c.restitution }
+            })
+            .collect();
+        Self { colliders, solver: ContactSolver::new(settings), ..Default::default() }
+    }
+
+    /// The contacts at the start of a substep of `h`, colliders at their start poses.
+    pub fn find(&mut self, simulation: &Simulation, colliders: &[Collider], h: Real) {
+        let Some(bodies) = simulation.system().rigid_bodies() else { return };
+        let poses: Vec<ColliderPoses> = colliders.iter().map(Collider::parry_poses).collect();
+        let state = &simulation.state().bodies;
+        self.contacts = self.finder.find(bodies, state, &self.colliders, &poses, h);
+        self.start.clone_from(&state.x);
+    }
+
+    /// The contact impulses on the free motion of the substep.
+    pub fn solve(&mut self, simulation: &mut Simulation, colliders: &[Collider], h: Real) {
+        if simulation.system().rigid_bodies().is_none() {
+            return;
+        }
+        let poses: Vec<ColliderPoses> = colliders.iter().map(Collider::parry_poses).collect();
+        let (solver, contacts, geometry, start) = (&mut self.solver, &self.contacts, &self.colliders, &self.start);
+        let mut report = SolveReport::default();
+        simulation.modify_state(|state, system| {
+            let Some(bodies) = system.rigid_bodies() else { return false };
+            report = solver.solve(bodies, &mut state.bodies, start, contacts, geometry, &poses, h);
+            report.contacts > 0
+        });
+        self.last = report;
+    }
+
+    /// The contacts of the current substep.
+    pub fn contacts(&self) -> &[ContactPoint] {
+        &self.contacts
+    }
+
+    /// The solver's warm-start impulses, as checkpoint words.
+    pub fn checkpoint(&self) -> Vec<Real> {
+        self.solver.checkpoint()
+    }
+
+    /// Reads [`RigidContacts::checkpoint`]'s words (none: nothing kept); false when they are inconsistent.
+    pub fn restore(&mut self, words: &[Real]) -> bool {
+        let nothing = [Real::from_bits(0)];
+        self.solver.restore(if words.is_empty() { &nothing } else { words }).is_some()
+    }
+}
