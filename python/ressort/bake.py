@@ -10,8 +10,9 @@ import numpy as np
 
 from ressort.errors import BakeError, ParameterError
 
-BAKE_FORMAT_VERSION = 2
-"""Version 2 adds particle systems (per-frame rows and attributes); a bake without them is written as version 1."""
+BAKE_FORMAT_VERSION = 3
+"""Version 2 adds particle systems (per-frame rows and attributes), version 3 rigid bodies (per-frame poses); a bake
+is written as the oldest version that holds it."""
 
 
 def require_folder(path: Path) -> None:
@@ -139,7 +140,8 @@ class Bake:
         return bool(frames) and all(f.get("velocities") for f in frames)
 
     def kind(self, name: str) -> str:
-        """The kind of object ``name``: ``particles``, ``spring_network``, ``cloth`` (and kinds of later formats)."""
+        """The kind of object ``name``: ``particles``, ``spring_network``, ``cloth``, ``particle_system``,
+        ``rigid_body`` (and kinds of later formats)."""
         return str(self._object(name).get("kind", "particles"))
 
     def times(self) -> np.ndarray:
@@ -249,6 +251,27 @@ class Bake:
             result[key] = rows[start : start + count].copy()
         return result
 
+    def pose(self, name: str, frame: int) -> tuple[np.ndarray, np.ndarray]:
+        """The pose of rigid body ``name`` at ``frame``: its shape frame's position (3,) [m] and orientation as a
+        unit quaternion (4,) in the scene format's w, x, y, z order, both float64 (stored as float32)."""
+        body = self._object(name).get("rigid_body")
+        if not isinstance(body, dict):
+            raise ParameterError(f"{name!r} is a {self.kind(name)}, not a rigid body: it has no pose")
+        path = self._frame_file(frame, "poses")
+        try:
+            data = np.fromfile(path, dtype="<f4")
+        except OSError as error:
+            raise BakeError(f"{path}: pose file cannot be read ({error})") from None
+        row = int(body["pose_row"])
+        if data.size % 7 or data.size < 7 * (row + 1):
+            raise BakeError(f"{path}: truncated pose file ({data.size} floats; the bake is damaged)")
+        if self.verify_reads:
+            digest = self.manifest["frames"][frame].get("poses_sha256")
+            if digest and hashlib.sha256(data.tobytes()).hexdigest() != digest:
+                raise BakeError(f"{path}: pose file does not match its checksum in the manifest (the bake is damaged)")
+        values = data.reshape(-1, 7)[row].astype(np.float64)
+        return values[:3], values[3:]
+
     def springs(self, name: str) -> np.ndarray | None:
         """Spring end points of ``name`` as (springs, 2) uint32 object-local indices, or None."""
         topology = self._object(name).get("springs")
@@ -287,7 +310,8 @@ class Bake:
         """Indices of frames whose files do not match their checksum."""
         bad = []
         for entry in self.manifest["frames"]:
-            files = [(entry[key], entry[f"{key}_sha256"]) for key in ("positions", "velocities") if entry.get(key)]
+            keys = ("positions", "velocities", "poses")
+            files = [(entry[key], entry[f"{key}_sha256"]) for key in keys if entry.get(key)]
             files += [(a["file"], a["sha256"]) for a in entry.get("attributes", {}).values()]
             for file, expected in files:
                 try:

@@ -70,11 +70,128 @@ pub struct SceneDesc {
     pub cloth: Vec<ClothDesc>,
     #[serde(default)]
     pub emitter: Vec<EmitterDesc>,
+    #[serde(default)]
+    pub rigid_body: Vec<RigidBodyDesc>,
     /// Sections of later features, rejected with "not supported yet".
     #[serde(default)]
-    pub rigid_body: Option<IgnoredAny>,
-    #[serde(default)]
     pub soft_body: Option<IgnoredAny>,
+}
+
+/// `[[rigid_body]]`: a solid that moves as one (the lecture's second level), or a lattice of copies.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigidBodyDesc {
+    pub name: String,
+    pub shape: BodyShapeDesc,
+    /// [kg/m³] (give this or `mass`; 1000 when neither is given).
+    #[serde(default)]
+    pub density: Option<f64>,
+    /// [kg], spread uniformly over the shape.
+    #[serde(default)]
+    pub mass: Option<f64>,
+    /// Where the shape's own frame is (a box's centre, a capsule's middle) [m].
+    #[serde(default)]
+    pub position: [f64; 3],
+    /// Unit quaternion w, x, y, z of the shape's frame (or `rotate_deg`).
+    #[serde(default)]
+    pub orientation: Option<[f64; 4]>,
+    /// `Rz(γ) Ry(β) Rx(α)` for [α, β, γ] in degrees (or `orientation`).
+    #[serde(default)]
+    pub rotate_deg: Option<[f64; 3]>,
+    /// Velocity of the centre of mass [m/s].
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// [rad/s], world frame.
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// Coulomb coefficient, ≥ 0 (mixed with the other side's as √(μ₁μ₂)).
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// In [0, 1] (the larger of the two sides' is used).
+    #[serde(default)]
+    pub restitution: f64,
+    /// Never moves (a floor, a wall, a table others rest on).
+    #[serde(default)]
+    pub fixed: bool,
+    /// `Ṗ = … − c P` [1/s], ≥ 0.
+    #[serde(default)]
+    pub linear_damping: f64,
+    /// `L̇ = … − c L` [1/s], ≥ 0.
+    #[serde(default)]
+    pub angular_damping: f64,
+    /// Multiplies gravity on the body.
+    #[serde(default = "one")]
+    pub gravity_scale: f64,
+    /// A lattice of copies, named `name[k]`.
+    #[serde(default)]
+    pub array: Option<BodyArrayDesc>,
+}
+
+/// `shape = { box = { size } }`, sphere { radius }, capsule / cylinder / cone { radius, height } (axis along
+/// the body's y), convex { file, scale } (the hull of an OBJ's vertices).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyShapeDesc {
+    Sphere(RadiusDesc),
+    Box(SizeDesc),
+    Capsule(RoundDesc),
+    Cylinder(RoundDesc),
+    Cone(RoundDesc),
+    Convex(ConvexDesc),
+}
+
+/// A ball of `radius` [m].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadiusDesc {
+    pub radius: f64,
+}
+
+/// A box of edge lengths `size` [m].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SizeDesc {
+    pub size: [f64; 3],
+}
+
+/// A round shape along y: `radius` and `height` [m] (a capsule's height is between its caps' centres).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoundDesc {
+    pub radius: f64,
+    pub height: f64,
+}
+
+/// The convex hull of the vertices of an OBJ file (relative to the scene), scaled about the file's origin.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConvexDesc {
+    pub file: String,
+    #[serde(default)]
+    pub scale: Option<f64>,
+}
+
+/// `array = { count = [nx, ny, nz], spacing = [dx, dy, dz], jitter = { … } }`: copies at
+/// `position + (i dx, j dy, k dz)`, numbered with x fastest.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyArrayDesc {
+    pub count: [i64; 3],
+    pub spacing: [f64; 3],
+    #[serde(default)]
+    pub jitter: Option<JitterDesc>,
+}
+
+/// Seeded random offsets of each copy: up to `position` [m] along each axis and `angle_deg` about each axis.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JitterDesc {
+    #[serde(default)]
+    pub position: f64,
+    #[serde(default)]
+    pub angle_deg: f64,
+    #[serde(default)]
+    pub seed: i64,
 }
 
 /// `[settings]`.

@@ -15,6 +15,8 @@ use crate::desc::{
 use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;
 
+mod rigid;
+
 /// Every problem of `desc` (Err), or the warnings of a valid scene (Ok).
 pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     let mut c = Checker::default();
@@ -38,6 +40,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     for (i, collider) in desc.collider.iter().enumerate() {
         c.collider(&format!("collider[{i}]"), collider);
     }
+    for (i, body) in desc.rigid_body.iter().enumerate() {
+        c.rigid_body(&format!("rigid_body[{i}]"), body);
+    }
     for (i, emitter) in desc.emitter.iter().enumerate() {
         c.emitter(&format!("emitter[{i}]"), emitter, &desc.emitter[..i]);
     }
@@ -47,10 +52,7 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     if let Some(expect) = &desc.expect {
         c.expect(expect, &desc.settings);
     }
-    let later = [
-        ("rigid_body", desc.rigid_body.is_some(), "the rigid-body issue"),
-        ("soft_body", desc.soft_body.is_some(), "the soft-body issue"),
-    ];
+    let later = [("soft_body", desc.soft_body.is_some(), "the soft-body issue")];
     for (section, present, issue) in later {
         if present {
             c.error(section, format!("not supported yet: [[{section}]] (comes with {issue})"));
@@ -58,8 +60,11 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     }
     let has_later_objects = later.iter().any(|&(_, present, _)| present);
     let no_objects = desc.particles.is_empty() && desc.spring_network.is_empty() && desc.cloth.is_empty();
-    if no_objects && desc.emitter.is_empty() && !has_later_objects {
-        c.error("", "the scene has no object; add a [[particles]], [[spring_network]], [[cloth]] or [[emitter]]");
+    if no_objects && desc.emitter.is_empty() && desc.rigid_body.is_empty() && !has_later_objects {
+        c.error(
+            "",
+            "the scene has no object; add a [[particles]], [[spring_network]], [[cloth]], [[rigid_body]] or [[emitter]]",
+        );
     }
     if c.errors.is_empty() {
         Ok(c.warnings)
@@ -352,6 +357,7 @@ impl Checker {
             .chain(desc.spring_network.iter().enumerate().map(|(i, n)| (format!("spring_network[{i}]"), &n.name)))
             .chain(desc.cloth.iter().enumerate().map(|(i, c)| (format!("cloth[{i}]"), &c.name)))
             .chain(desc.emitter.iter().enumerate().map(|(i, e)| (format!("emitter[{i}]"), &e.name)))
+            .chain(desc.rigid_body.iter().enumerate().map(|(i, b)| (format!("rigid_body[{i}]"), &b.name)))
             .chain(desc.collider.iter().enumerate().map(|(i, c)| (format!("collider[{i}]"), &c.name)));
         let mut seen: HashMap<&str, String> = HashMap::new();
         for (path, name) in names {
@@ -365,7 +371,7 @@ impl Checker {
                     format!("{path}.name"),
                     format!(
                         "duplicate name {name:?} (already used by {first}); names must be unique across particles, \
-                         spring networks, cloths, emitters and colliders"
+                         spring networks, cloths, rigid bodies, emitters and colliders"
                     ),
                 );
             } else {
@@ -732,15 +738,7 @@ impl Checker {
             }
         }
         self.quantity(&format!("{path}.friction"), c.friction, Rule::NonNegative, "the friction coefficient");
-        if !(0.0..=1.0).contains(&c.restitution) {
-            self.error(
-                format!("{path}.restitution"),
-                format!(
-                    "{} is not valid; restitution must be in [0, 1] (0: no bounce, 1: elastic)",
-                    num(c.restitution)
-                ),
-            );
-        }
+        self.restitution(&format!("{path}.restitution"), c.restitution);
         if let Some(motion) = &c.motion {
             let kpath = format!("{path}.motion.keyframes");
             self.keyframe_list(&kpath, motion.keyframes.iter().map(|k| (k.time, &k.position)));
@@ -841,6 +839,14 @@ impl Checker {
                         opath,
                         format!("{name:?} is a collider; forces act on particles, spring networks, cloths and emitters only"),
                     );
+                } else if desc.rigid_body.iter().any(|b| &b.name == name) {
+                    self.error(
+                        opath,
+                        format!(
+                            "{name:?} is a rigid body; bodies feel gravity (times their gravity_scale) and their own \
+                             linear_damping and angular_damping, not [[force]] sections"
+                        ),
+                    );
                 } else {
                     let valid = if dynamic.is_empty() { "none".to_string() } else { dynamic.join(", ") };
                     self.error(opath, format!("no object named {name:?}; valid: {valid}"));
@@ -880,6 +886,16 @@ impl Checker {
     }
 
     /// A non-zero finite vector (normalised by the engine).
+    /// A coefficient of restitution, in [0, 1].
+    fn restitution(&mut self, path: &str, e: f64) {
+        if !(0.0..=1.0).contains(&e) {
+            self.error(
+                path,
+                format!("{} is not valid; restitution must be in [0, 1] (0: no bounce, 1: elastic)", num(e)),
+            );
+        }
+    }
+
     fn direction(&mut self, path: &str, v: &[f64; 3], what: &str) -> bool {
         self.direction_with_hint(path, v, what, "")
     }

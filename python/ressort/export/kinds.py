@@ -3,9 +3,9 @@
 Every exporter writes *geometries*, never bake kinds: each format module has one writer function per geometry
 in its ``WRITERS`` table (``usd.WRITERS["mesh"]`` writes a mesh to USD, ``ply.WRITERS["mesh"]`` to PLY, …).
 A new object kind of the bake plugs in here, by naming the geometry it is exported as; a kind that needs a
-geometry no format writes yet (rigid bodies: a time-sampled transform of a fixed shape) adds it to
-``GEOMETRIES`` and one writer to every format's table (``tests/python/test_export.py`` checks every table is
-complete).
+geometry no format writes yet adds it to ``GEOMETRIES`` and one writer to every format's table
+(``tests/python/test_export.py`` checks every table is complete). Rigid bodies are exported as the mesh of their
+surface moving with them (a time-sampled transform of a fixed shape would be one more geometry).
 
 Geometries:
 
@@ -36,6 +36,7 @@ OBJECT_KINDS: dict[str, Kind] = {
     "spring_network": Kind("network"),
     "cloth": Kind("mesh"),
     "particle_system": Kind("points", varying=True),
+    "rigid_body": Kind("mesh"),  # its surface's vertices, moved with the body (the poses are in the bake too)
 }
 
 # Collider kinds are exported as ``static_mesh``; colliders.MESHES builds the mesh of each kind.

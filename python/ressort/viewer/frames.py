@@ -50,6 +50,7 @@ KINDS: dict[str, Kind] = {
     "spring_network": Kind("network"),
     "cloth": Kind("mesh"),
     "particle_system": Kind("points", attributes=True),
+    "rigid_body": Kind("mesh"),
 }
 
 # Names a bake may give per-point attributes, mapped onto the packet's names.

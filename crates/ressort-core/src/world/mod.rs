@@ -37,7 +37,7 @@ mod object;
 mod rigid_contacts;
 mod strain_limit;
 
-pub use object::{ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
+pub use object::{BodyTopology, ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
 pub use rigid_contacts::RigidContacts;
 
 /// The error of particle system `system` at `frame`, `substep`, naming the particle by its id.
@@ -64,7 +64,7 @@ pub struct FrameReport {
     /// Steps of this frame.
     pub steps: StepReport,
     pub energy: Option<Energy>,
-    /// Lowest y of any point [m].
+    /// Lowest y of any point or rigid body's surface [m].
     pub min_height: Real,
     /// Largest length / rest length over every spring, when there are springs.
     pub max_stretch: Option<Real>,
@@ -202,6 +202,26 @@ impl World {
         let body = self.object(name)?.body()?;
         let (state, bodies) = (&self.simulation.state().bodies, self.simulation.system().rigid_bodies()?);
         Some(bodies.bodies[body].shape_pose(state.x[body], state.q[body]))
+    }
+
+    /// The surface vertices of every rigid body in the world, object by object, and their velocities (what a
+    /// bake stores of the bodies beside their poses, so every reader of meshes shows them).
+    pub fn body_surfaces(&self) -> (Vec<DVec3>, Vec<DVec3>) {
+        let (mut points, mut velocities) = (Vec::new(), Vec::new());
+        let Some(bodies) = self.simulation.system().rigid_bodies() else { return (points, velocities) };
+        let state = &self.simulation.state().bodies;
+        for object in &self.objects {
+            let Family::RigidBody(topology) = &object.family else { continue };
+            let i = topology.body;
+            let (position, orientation) = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
+            let (v, w) = (bodies.velocity(state, i), bodies.angular_velocity(state, i));
+            for &p in &topology.surface {
+                let x = position + orientation * p;
+                points.push(x);
+                velocities.push(v + w.cross(x - state.x[i]));
+            }
+        }
+        (points, velocities)
     }
 
     /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name`.
@@ -543,6 +563,7 @@ impl World {
             .particle_systems
             .iter()
             .map(ParticleSystem::lowest_height)
+            .chain(std::iter::once(lowest_height(&self.body_surfaces().0)))
             .fold(lowest_height(&state.points.x), |a, b| if b < a { b } else { a });
         let mut max_stretch: Option<Real> = None;
         for object in &self.objects {

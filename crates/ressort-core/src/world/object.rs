@@ -6,7 +6,7 @@
 
 use std::ops::Range;
 
-use crate::math::Real;
+use crate::math::{DVec3, Real};
 
 /// What an object is, by name (scene sections and bakes use these names).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,10 +60,17 @@ pub enum Family {
     Particles,
     SpringNetwork(SpringTopology),
     Cloth(ClothTopology),
-    /// A rigid body: its index among the system's bodies (it has no points).
-    RigidBody {
-        body: usize,
-    },
+    /// A rigid body (it has no points of the state).
+    RigidBody(BodyTopology),
+}
+
+/// A rigid body's index among the system's bodies, and its surface for display and export: vertices in the
+/// shape's own frame and triangles of them.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BodyTopology {
+    pub body: usize,
+    pub surface: Vec<DVec3>,
+    pub triangles: Vec<[usize; 3]>,
 }
 
 /// How an object's points meet colliders.
@@ -103,30 +110,32 @@ impl WorldObject {
             Family::Particles => ObjectKind::Particles,
             Family::SpringNetwork(_) => ObjectKind::SpringNetwork,
             Family::Cloth(_) => ObjectKind::Cloth,
-            Family::RigidBody { .. } => ObjectKind::RigidBody,
+            Family::RigidBody(_) => ObjectKind::RigidBody,
         }
     }
 
     /// The springs of a spring network or a cloth.
     pub fn springs(&self) -> Option<&SpringTopology> {
         match &self.family {
-            Family::Particles | Family::RigidBody { .. } => None,
+            Family::Particles | Family::RigidBody(_) => None,
             Family::SpringNetwork(springs) | Family::Cloth(ClothTopology { springs, .. }) => Some(springs),
         }
     }
 
-    /// The surface triangles of a cloth (object-local indices); empty for other families.
+    /// The surface triangles of a cloth (object-local indices) or of a rigid body (indices of its surface
+    /// vertices); empty for other families.
     pub fn triangles(&self) -> &[[usize; 3]] {
         match &self.family {
             Family::Cloth(cloth) => &cloth.triangles,
+            Family::RigidBody(body) => &body.triangles,
             _ => &[],
         }
     }
 
     /// The body's index among the rigid bodies, for a rigid body.
     pub fn body(&self) -> Option<usize> {
-        match self.family {
-            Family::RigidBody { body } => Some(body),
+        match &self.family {
+            Family::RigidBody(topology) => Some(topology.body),
             _ => None,
         }
     }

@@ -4,14 +4,17 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use ressort_core::{FrameReport, ObjectKind, State, StepReport, World};
+use ressort_core::{Family, FrameReport, ObjectKind, State, StepReport, World};
 
 use super::checkpoint::{checkpoint_name, decode_checkpoint, encode_checkpoint};
 use super::manifest::{
     read_manifest, AttributeFile, ColliderEntry, FrameEntry, Manifest, ObjectEntry, OverridesEntry, ParticleRows,
-    SceneEntry, SpringTopology, TriangleTopology,
+    RigidBodyEntry, SceneEntry, SpringTopology, TriangleTopology,
 };
-use super::{io_error, le_bytes, write_atomic, BakeError, BAKE_FORMAT_VERSION, BAKE_FORMAT_VERSION_WITHOUT_PARTICLES};
+use super::{
+    io_error, le_bytes, write_atomic, BakeError, BAKE_FORMAT_VERSION, BAKE_FORMAT_VERSION_WITHOUT_PARTICLES,
+    BAKE_FORMAT_VERSION_WITH_PARTICLES,
+};
 use crate::build::{build_world, run_settings, Overrides};
 use crate::file_queue::{Batch, FileQueue};
 use crate::parse::{load_scene_file, sha256_hex, ValidScene};
@@ -68,6 +71,9 @@ impl Baker {
         let copy = if is_json { "scene.json" } else { "scene.toml" };
         write_atomic(&dir.join(copy), scene_source)?;
         let mut objects = Vec::new();
+        // A rigid body's rows (its surface's vertices) follow the state's points.
+        let mut body_rows = world.state().particle_count();
+        let mut pose_row = 0;
         for (k, o) in world.objects().iter().enumerate() {
             let springs = match o.springs().filter(|s| !s.ends.is_empty()) {
                 None => None,
@@ -90,17 +96,32 @@ impl Baker {
                 write_atomic(&dir.join(&file), &le_bytes(&indices, u32::to_le))?;
                 Some(TriangleTopology { file, count: o.triangles().len() })
             };
+            let (mut first_point, mut point_count, mut rigid_body) = (o.first_point(), o.point_count(), None);
+            if let Family::RigidBody(topology) = &o.family {
+                let bodies = world.simulation().system().rigid_bodies().expect("a world with a rigid body has bodies");
+                let body = &bodies.bodies[topology.body];
+                (first_point, point_count) = (body_rows, topology.surface.len());
+                body_rows += point_count;
+                rigid_body = Some(RigidBodyEntry {
+                    pose_row,
+                    shape: body.shape.name().into(),
+                    mass: body.mass,
+                    fixed: !body.is_dynamic(),
+                });
+                pose_row += 1;
+            }
             objects.push(ObjectEntry {
                 name: o.name.clone(),
                 kind: o.kind().name().into(),
-                first_point: o.first_point(),
-                point_count: o.point_count(),
+                first_point,
+                point_count,
                 max_particles: None,
                 springs,
                 triangles,
+                rigid_body,
             });
         }
-        let fixed_rows = world.state().particle_count();
+        let fixed_rows = body_rows;
         for p in world.particle_systems() {
             objects.push(ObjectEntry {
                 name: p.name.clone(),
@@ -110,14 +131,17 @@ impl Baker {
                 max_particles: Some(p.spec().max_particles),
                 springs: None,
                 triangles: None,
+                rigid_body: None,
             });
         }
         let manifest = Manifest {
             format: "ressort-bake".into(),
-            format_version: if world.particle_systems().is_empty() {
-                BAKE_FORMAT_VERSION_WITHOUT_PARTICLES
-            } else {
+            format_version: if pose_row > 0 {
                 BAKE_FORMAT_VERSION
+            } else if !world.particle_systems().is_empty() {
+                BAKE_FORMAT_VERSION_WITH_PARTICLES
+            } else {
+                BAKE_FORMAT_VERSION_WITHOUT_PARTICLES
             },
             engine_version: env!("CARGO_PKG_VERSION").into(),
             scene: SceneEntry {
@@ -132,7 +156,7 @@ impl Baker {
                 substeps: overrides.substeps,
                 frames: overrides.frames,
             },
-            point_count: world.state().particle_count(),
+            point_count: fixed_rows,
             frames_planned: settings.frame_count + 1,
             settings,
             objects,
@@ -269,6 +293,17 @@ impl Baker {
         write_atomic(&self.dir.join("manifest.json"), &self.manifest_bytes())
     }
 
+    /// The pose of every rigid body, in the order of the objects: position x, y, z, orientation w, x, y, z.
+    fn pose_rows(&self) -> Vec<f32> {
+        let mut rows = Vec::new();
+        for o in self.world.objects() {
+            if let Some((p, q)) = o.body().and_then(|_| self.world.body_pose(&o.name)) {
+                rows.extend([p.x, p.y, p.z, q.w, q.x, q.y, q.z].map(|c| c as f32));
+            }
+        }
+        rows
+    }
+
     /// Frame file(s), then the checkpoint, then the manifest (see the module documentation), queued to be
     /// written while the next frames are computed ([`FileQueue`]).
     fn write_current_frame(&mut self) -> Result<(), BakeError> {
@@ -276,15 +311,17 @@ impl Baker {
         let index = self.world.frame();
         let state = self.world.state();
         let systems = self.world.particle_systems();
-        let rows = |pick: fn(&State) -> &Vec<glam::DVec3>| -> Vec<u8> {
+        let surfaces = self.world.body_surfaces();
+        let rows = |pick: fn(&State) -> &Vec<glam::DVec3>, bodies: &[glam::DVec3]| -> Vec<u8> {
             let mut bytes = f32_bytes(pick(state));
+            bytes.extend(f32_bytes(bodies));
             for p in systems {
                 bytes.extend(f32_bytes(pick(p.state())));
             }
             bytes
         };
         let positions = frame_name(index, "pos");
-        let bytes = rows(|s| &s.points.x);
+        let bytes = rows(|s| &s.points.x, &surfaces.0);
         let positions_sha256 = sha256_hex(&bytes);
         batch.writes.push((self.dir.join(&positions), bytes));
         let mut entry = FrameEntry {
@@ -297,16 +334,26 @@ impl Baker {
             point_count: None,
             particles: Vec::new(),
             attributes: Default::default(),
+            poses: None,
+            poses_sha256: None,
         };
         if self.manifest.settings.velocities {
             let name = frame_name(index, "vel");
-            let bytes = rows(|s| &s.points.v);
+            let bytes = rows(|s| &s.points.v, &surfaces.1);
             entry.velocities_sha256 = Some(sha256_hex(&bytes));
             batch.writes.push((self.dir.join(&name), bytes));
             entry.velocities = Some(name);
         }
+        let poses = self.pose_rows();
+        if !poses.is_empty() {
+            let file = frame_name(index, "poses");
+            let bytes = le_bytes(&poses, |v: f32| f32::from_bits(v.to_bits().to_le()));
+            entry.poses_sha256 = Some(sha256_hex(&bytes));
+            batch.writes.push((self.dir.join(&file), bytes));
+            entry.poses = Some(file);
+        }
         if !systems.is_empty() {
-            let mut first = state.particle_count();
+            let mut first = self.manifest.point_count;
             let (mut ids, mut age, mut size, mut color) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             for p in systems {
                 entry.particles.push(ParticleRows { object: p.name.clone(), first_point: first, point_count: p.len() });
@@ -365,4 +412,8 @@ fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {
             _ => true,
         }
         && frame.attributes.values().all(|a| check(&a.file, &a.sha256))
+        && match (&frame.poses, &frame.poses_sha256) {
+            (Some(f), Some(d)) => check(f, d),
+            _ => true,
+        }
 }

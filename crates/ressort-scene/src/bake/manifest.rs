@@ -31,6 +31,12 @@ pub struct FrameEntry {
     /// Per-particle attribute files (`ids`, `age`, `size`, `color`), one row per particle-system row.
     #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
     pub attributes: std::collections::BTreeMap<String, AttributeFile>,
+    /// The rigid bodies' poses (float32, 7 a body: position x, y, z, orientation w, x, y, z), one row per
+    /// rigid-body object in the order of the manifest's objects.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poses: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub poses_sha256: Option<String>,
 }
 
 /// Where a particle system's particles are in one frame.
@@ -84,6 +90,21 @@ pub struct ObjectEntry {
     pub springs: Option<SpringTopology>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub triangles: Option<TriangleTopology>,
+    /// Rigid bodies: the body's row in the frames' pose files and what it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rigid_body: Option<RigidBodyEntry>,
+}
+
+/// What a rigid body of the bake is: its row in the pose files, its shape (in the shape's own frame, whose
+/// pose the pose files hold), its mass and whether it is fixed. Its points are its surface's vertices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RigidBodyEntry {
+    pub pose_row: usize,
+    /// `sphere`, `box`, `capsule`, `cylinder`, `cone` or `convex`.
+    pub shape: String,
+    /// [kg]
+    pub mass: f64,
+    pub fixed: bool,
 }
 
 /// A static collider, for viewers and exporters: `kind` names the shape and decides which of the

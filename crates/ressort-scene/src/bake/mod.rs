@@ -34,13 +34,14 @@ mod manifest;
 pub use baker::Baker;
 pub use manifest::{
     read_manifest, AttributeFile, ColliderEntry, FrameEntry, Manifest, MotionKey, ObjectEntry, OverridesEntry,
-    ParticleRows, SceneEntry, SpringTopology, TriangleTopology,
+    ParticleRows, RigidBodyEntry, SceneEntry, SpringTopology, TriangleTopology,
 };
 
-/// Version of the bake directory layout this build writes and reads.
-/// The version a bake with particle systems is written as; one without them is written as version 1,
-/// which it is (version 2 only adds the per-frame particle rows and attributes).
-pub const BAKE_FORMAT_VERSION: u32 = 2;
+/// The newest version of the bake directory layout this build writes and reads. A bake is written as the
+/// oldest version that holds it: 1 without particle systems or rigid bodies, 2 with particle systems (it
+/// adds the per-frame particle rows and attributes), 3 with rigid bodies (it adds the per-frame poses).
+pub const BAKE_FORMAT_VERSION: u32 = 3;
+pub(crate) const BAKE_FORMAT_VERSION_WITH_PARTICLES: u32 = 2;
 pub(crate) const BAKE_FORMAT_VERSION_WITHOUT_PARTICLES: u32 = 1;
 
 /// Why a bake could not be created, continued or written.

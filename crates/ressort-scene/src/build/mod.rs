@@ -3,8 +3,9 @@
 //!
 //! One module per part of a scene: [`settings`] (run settings, overrides, integrator options),
 //! [`assembly`] (the mechanical system the objects share), [`points`] (particles and spring networks),
-//! [`cloth`] (grid and mesh cloths, pins, bending), [`forces`] (gravity, drag, wind), [`colliders`], and
-//! [`particles`] (emitters become particle systems). A new model family is one more module here.
+//! [`cloth`] (grid and mesh cloths, pins, bending), [`forces`] (gravity, drag, wind), [`colliders`],
+//! [`rigid`] (rigid bodies) and [`particles`] (emitters become particle systems). A new model family is one
+//! more module here.
 
 use glam::DVec3;
 
@@ -20,6 +21,7 @@ mod colliders;
 mod forces;
 mod particles;
 mod points;
+mod rigid;
 mod settings;
 
 pub(crate) use forces::{noise_seed, wind_turbulence};
@@ -42,12 +44,15 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         models.push(Box::new(springs));
     }
     let colliders = colliders::colliders(scene)?;
-    let surroundings = surroundings_work(desc, &assembly, &colliders);
+    let bodies = rigid::rigid_bodies(scene, assembly.x.len())?;
+    let surroundings = surroundings_work(desc, &assembly, bodies.bodies.dynamic_mass(), &colliders);
     let system = MechanicalSystem::new(std::mem::take(&mut assembly.mass), &assembly.pins, models)
-        .map_err(|e| internal(e.to_string()))?;
+        .map_err(|e| internal(e.to_string()))?
+        .with_bodies(bodies.bodies);
     let (kind, options) = settings::integrator_options(&settings).map_err(internal)?;
     let threads = overrides.threads.unwrap_or(desc.settings.threads as usize);
-    let state = State::new(std::mem::take(&mut assembly.x), std::mem::take(&mut assembly.v));
+    let state = State::new(std::mem::take(&mut assembly.x), std::mem::take(&mut assembly.v)).with_bodies(bodies.state);
+    assembly.objects.extend(bodies.objects);
     let mut simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
         .map_err(|e| internal(e.to_string()))?;
     simulation.allow_energy_gain(surroundings);
@@ -83,9 +88,10 @@ fn stability_warning(simulation: &Simulation, kind: IntegratorKind, dt: f64) -> 
 fn surroundings_work(
     desc: &SceneDesc,
     assembly: &assembly::Assembly,
+    body_mass: f64,
     colliders: &[ressort_core::collide::Collider],
 ) -> f64 {
-    let mass: f64 = assembly.mass.iter().sum();
+    let mass: f64 = assembly.mass.iter().sum::<f64>() + body_mass;
     let reach = ressort_core::math::extent(assembly.x.iter().copied()).max(1.0);
     let winds = desc
         .force
