@@ -44,6 +44,6 @@ pub use stability::StabilityAdvice;
 pub use state::{flat, Block, Bodies, BodyRates, ElementKind, NonFiniteAt, PointRates, Points, State, StateDot};
 pub use system::{Energy, IndependentPoints, Linear, Mechanical, System};
 pub use world::{
-    AnimatedPin, BodyTopology, ClothTopology, ContactMaterial, ContactProperties, Family, FrameReport, FrameSettings, ObjectKind,
-    SpringTopology, World, WorldCheckpoint, WorldObject, WorldStepError,
+    AnimatedPin, BodyTopology, ClothTopology, ContactMaterial, ContactProperties, Family, FrameReport, FrameSettings,
+    ObjectKind, SpringTopology, World, WorldCheckpoint, WorldObject, WorldStepError,
 };

@@ -13,7 +13,7 @@
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose;
-use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher, TrackedContact};
+use parry3d_f64::query::{ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher};
 use parry3d_f64::shape::SharedShape;
 
 use super::dynamics::RigidBodies;
@@ -231,47 +231,69 @@ impl ContactFinder {
         contacts: &mut Vec<ContactPoint>,
     ) {
         let body = &bodies.bodies[c.body];
-        let pose12 = c.other_pose.inv_mul(&c.body_pose);
-        self.manifolds.clear();
-        let mut workspace = None;
-        let found = DefaultQueryDispatcher.contact_manifolds(
-            &pose12,
-            c.other_shape.as_ref(),
-            body.collision_shape.as_ref(),
-            c.prediction,
-            &mut self.manifolds,
-            &mut workspace,
-        );
-        if found.is_err() {
-            return;
-        }
-        for manifold in &self.manifolds {
-            // A sub-shape's manifold (a part of a compound) has its points and normal in the part's frame.
-            let (sub1, sub2) = manifold.subshape_poses.as_ref().map_or((Pose::IDENTITY, Pose::IDENTITY), |p| {
-                (p.pos1.unwrap_or(Pose::IDENTITY), p.pos2.unwrap_or(Pose::IDENTITY))
+        let mut patches: Vec<(DVec3, Vec<Candidate>)> = Vec::new();
+        if let (Some(plane), Some(vertices)) = (c.other_shape.as_halfspace(), corners(&body.collision_shape)) {
+            // A polyhedron on a plane: every corner within reach, not only the lowest feature, so a box that
+            // lands on one corner and turns onto a face within the step meets the plane with each corner.
+            let normal = c.other_pose.rotation * plane.normal;
+            let origin = c.other_pose.translation;
+            let near = vertices.iter().enumerate().filter_map(|(k, &v)| {
+                let world = c.body_pose.transform_point(v);
+                let dist = normal.dot(world - origin);
+                (dist < c.prediction).then(|| Candidate {
+                    local_other: c.other_pose.inverse_transform_point(world - dist * normal),
+                    local_body: v,
+                    dist,
+                    features: [0, 0, 0, k as u32],
+                })
             });
-            let normal = c.other_pose.rotation * (sub1.rotation * manifold.local_n1);
+            patches.push((normal, near.collect()));
+        } else {
+            let pose12 = c.other_pose.inv_mul(&c.body_pose);
+            self.manifolds.clear();
+            let mut workspace = None;
+            let found = DefaultQueryDispatcher.contact_manifolds(
+                &pose12,
+                c.other_shape.as_ref(),
+                body.collision_shape.as_ref(),
+                c.prediction,
+                &mut self.manifolds,
+                &mut workspace,
+            );
+            if found.is_err() {
+                return;
+            }
+            for manifold in &self.manifolds {
+                // A sub-shape's manifold (a part of a compound) has its points and normal in the part's frame.
+                let (sub1, sub2) = manifold.subshape_poses.as_ref().map_or((Pose::IDENTITY, Pose::IDENTITY), |p| {
+                    (p.pos1.unwrap_or(Pose::IDENTITY), p.pos2.unwrap_or(Pose::IDENTITY))
+                });
+                let normal = c.other_pose.rotation * (sub1.rotation * manifold.local_n1);
+                let points = manifold.points.iter().map(|point| Candidate {
+                    local_other: sub1.transform_point(point.local_p1),
+                    local_body: sub2.transform_point(point.local_p2),
+                    dist: point.dist,
+                    features: [manifold.subshape1, manifold.subshape2, point.fid1.0, point.fid2.0],
+                });
+                patches.push((normal, points.collect()));
+            }
+        }
+        for (normal, candidates) in patches {
             if !normal.is_finite() || normal.length_squared() < 0.5 {
                 continue;
             }
-            let kept = four_spread(&manifold.points, |p| sub2.transform_point(p.local_p2), manifold.local_n2);
-            for point in kept.iter().map(|&k| &manifold.points[k]) {
-                let local_other = sub1.transform_point(point.local_p1);
-                let local_body = sub2.transform_point(point.local_p2);
-                let world_body = c.body_pose.transform_point(local_body);
-                let world_other = c.other_pose.transform_point(local_other);
+            for k in four_spread(&candidates, c.body_pose.rotation.inverse() * normal) {
+                let point = &candidates[k];
+                let world_body = c.body_pose.transform_point(point.local_body);
+                let world_other = c.other_pose.transform_point(point.local_other);
                 let v_body = bodies.velocity(state, c.body)
                     + bodies.angular_velocity(state, c.body).cross(world_body - state.x[c.body]);
                 let approach = normal.dot(v_body - other_velocity(world_body));
                 contacts.push(ContactPoint {
-                    key: ContactKey {
-                        other: c.other,
-                        body: c.body,
-                        features: [manifold.subshape1, manifold.subshape2, point.fid1.0, point.fid2.0],
-                    },
+                    key: ContactKey { other: c.other, body: c.body, features: point.features },
                     normal,
-                    local_other,
-                    local_body,
+                    local_other: point.local_other,
+                    local_body: point.local_body,
                     anchor: 0.5 * (world_body + world_other),
                     separation: point.dist,
                     approach,
@@ -283,16 +305,43 @@ impl ContactFinder {
     }
 }
 
+/// A contact point before it is kept: where it is on each side (shape frames), how far apart, which features.
+struct Candidate {
+    local_other: DVec3,
+    local_body: DVec3,
+    dist: Real,
+    features: [u32; 4],
+}
+
+/// The corners of a polyhedral shape (a box, a hull), in its frame; `None` for round shapes.
+fn corners(shape: &SharedShape) -> Option<Vec<DVec3>> {
+    if let Some(cuboid) = shape.as_cuboid() {
+        let h = cuboid.half_extents;
+        return Some(
+            (0..8).map(|k| DVec3::new(h.x, h.y, h.z) * DVec3::new(sign(k, 0), sign(k, 1), sign(k, 2))).collect(),
+        );
+    }
+    shape.as_convex_polyhedron().map(|hull| hull.points().to_vec())
+}
+
+fn sign(k: usize, bit: usize) -> Real {
+    if k >> bit & 1 == 1 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
 /// The indices (ascending) of at most four points of a manifold that span its contact patch: the deepest,
 /// the one farthest from it, the one making the largest triangle with them, and the one farthest outside
 /// that triangle (a face-on-face clip of two boxes gives up to eight points, some of them the same corner
 /// twice; four well-spread points carry the same load with a solve that converges faster and keeps its warm
 /// start from one substep to the next).
-fn four_spread<T>(points: &[TrackedContact<T>], at: impl Fn(&TrackedContact<T>) -> DVec3, normal: DVec3) -> Vec<usize> {
+fn four_spread(points: &[Candidate], normal: DVec3) -> Vec<usize> {
     if points.len() <= 4 {
         return (0..points.len()).collect();
     }
-    let x: Vec<DVec3> = points.iter().map(&at).collect();
+    let x: Vec<DVec3> = points.iter().map(|p| p.local_body).collect();
     let area = |a: usize, b: usize, c: usize| (x[b] - x[a]).cross(x[c] - x[a]).dot(normal);
     let argmax =
         |score: &dyn Fn(usize) -> Real| (0..x.len()).fold(0, |best, k| if score(k) > score(best) { k } else { best });

@@ -7,8 +7,8 @@ use ressort_core::collide::{Collider, ColliderShape};
 use ressort_core::math::{DQuat, DVec3, Real};
 use ressort_core::rigid::{BodyMotion, BodyShape, MassSpec, RigidBodies, RigidBody};
 use ressort_core::{
-    Bodies, BodyTopology, Family, FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation, State, World,
-    WorldObject,
+    Bodies, BodyTopology, Family, FrameSettings, IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation,
+    State, World, WorldObject,
 };
 
 use crate::support::gravity;
@@ -51,7 +51,9 @@ fn world(bodies: Vec<Placed>, colliders: Vec<Collider>, kind: IntegratorKind, wi
         state.p.push(momentum);
         state.l.push(angular);
     }
-    let objects = (0..bodies.len()).map(|i| WorldObject::new(&format!("body{i}"), Family::RigidBody(BodyTopology { body: i, ..Default::default() }), 0..0));
+    let objects = (0..bodies.len()).map(|i| {
+        WorldObject::new(&format!("body{i}"), Family::RigidBody(BodyTopology { body: i, ..Default::default() }), 0..0)
+    });
     let objects: Vec<_> = objects.collect();
     let models = if with_gravity { vec![gravity()] } else { vec![] };
     let system = MechanicalSystem::new(vec![], &[], models)

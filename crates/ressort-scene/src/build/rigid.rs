@@ -112,7 +112,8 @@ fn add_copies(built: &mut SceneBodies, desc: &RigidBodyDesc, body: RigidBody, po
     let (velocity, angular_velocity) = (DVec3::from_array(desc.velocity), DVec3::from_array(desc.angular_velocity));
     let copies = count[0] * count[1] * count[2];
     for k in 0..copies {
-        let site = DVec3::new((k % count[0]) as f64, ((k / count[0]) % count[1]) as f64, (k / (count[0] * count[1])) as f64);
+        let site =
+            DVec3::new((k % count[0]) as f64, ((k / count[0]) % count[1]) as f64, (k / (count[0] * count[1])) as f64);
         let mut position = base_position + site * spacing;
         let mut q = base_orientation;
         if let (Some(rng), Some(j)) = (rng.as_mut(), jitter.as_ref()) {
@@ -121,7 +122,8 @@ fn add_copies(built: &mut SceneBodies, desc: &RigidBodyDesc, body: RigidBody, po
             q = rotation_from_degrees(angles) * q;
         }
         let (x, q) = body.state_pose(position, q);
-        let (p, l) = if body.is_dynamic() { body.momenta(q, velocity, angular_velocity) } else { (DVec3::ZERO, DVec3::ZERO) };
+        let (p, l) =
+            if body.is_dynamic() { body.momenta(q, velocity, angular_velocity) } else { (DVec3::ZERO, DVec3::ZERO) };
         let index = built.bodies.len();
         let name = if desc.array.is_some() { format!("{}[{k}]", desc.name) } else { desc.name.clone() };
         let topology = BodyTopology { body: index, surface: surface.clone(), triangles: triangles.clone() };

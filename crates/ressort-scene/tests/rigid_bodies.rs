@@ -1,0 +1,184 @@
+//! Scenes of rigid bodies: a pile comes to rest on the ground without sinking into it, a body's mass and
+//! inertia are its shape's, a hull of no volume is refused at its field, bakes store poses and are the same
+//! bit for bit on 1, 2 and 3 threads and after a resume.
+
+use std::path::{Path, PathBuf};
+
+use ressort_core::World;
+use ressort_scene::bake::Baker;
+use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneFormat};
+
+fn folder(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("ressort-rigid-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn world_of(text: &str, threads: Option<usize>) -> World {
+    let scene = load_scene_str(text, "<rigid test>", SceneFormat::Toml).unwrap_or_else(|e| panic!("{e}\n{text}"));
+    build_world(&scene, &Overrides { threads, ..Overrides::default() }).unwrap_or_else(|e| panic!("{e}")).0
+}
+
+/// 27 jittered boxes and a ball dropped on the ground, 2 s at 60 fps.
+const PILE: &str = r#"
+format = 1
+
+[settings]
+duration = 2.0
+fps = 60
+substeps = 4
+integrator = "symplectic_euler"
+
+[[rigid_body]]
+name = "crate"
+shape = { box = { size = [0.2, 0.2, 0.2] } }
+density = 500.0
+friction = 0.5
+position = [0.0, 0.5, 0.0]
+array = { count = [3, 3, 3], spacing = [0.3, 0.3, 0.3], jitter = { position = 0.03, angle_deg = 17, seed = 1 } }
+
+[[rigid_body]]
+name = "ball"
+shape = { sphere = { radius = 0.15 } }
+position = [0.3, 2.0, 0.3]
+restitution = 0.5
+
+[[collider]]
+name = "ground"
+shape = { plane = { normal = [0, 1, 0] } }
+"#;
+
+#[test]
+fn a_pile_comes_to_rest_on_the_ground_without_sinking_into_it() {
+    let mut world = world_of(PILE, None);
+    let mut lowest = f64::INFINITY;
+    for _ in 0..180 {
+        let report = world.step_frame().expect("frame");
+        lowest = lowest.min(report.min_height);
+    }
+    assert!(lowest > -5e-3, "a box sank {:.2} mm into the ground", -1e3 * lowest);
+    let kinetic = world.energy().unwrap().kinetic;
+    assert!(kinetic < 0.05, "the pile still moves after 3 s: kinetic energy {kinetic} J");
+    assert_eq!(world.objects().len(), 28);
+    assert!(world.body_pose("crate[26]").is_some() && world.body_pose("ball").is_some());
+}
+
+#[test]
+fn a_bodys_mass_and_inertia_are_its_shapes() {
+    let world = world_of(
+        r#"
+format = 1
+[[rigid_body]]
+name = "slab"
+shape = { box = { size = [0.4, 0.2, 0.1] } }
+density = 800.0
+[[rigid_body]]
+name = "rod"
+shape = { cylinder = { radius = 0.05, height = 1.0 } }
+mass = 3.0
+"#,
+        None,
+    );
+    let bodies = world.simulation().system().rigid_bodies().unwrap();
+    let slab = &bodies.bodies[0];
+    let m = 800.0 * 0.4 * 0.2 * 0.1;
+    assert!((slab.mass - m).abs() < 1e-12 * m);
+    let mut moments = slab.inertia.to_array();
+    moments.sort_by(f64::total_cmp);
+    let mut expected = [(0.2f64, 0.1f64), (0.4, 0.1), (0.4, 0.2)].map(|(a, b)| m * (a * a + b * b) / 12.0);
+    expected.sort_by(f64::total_cmp);
+    for (got, want) in moments.iter().zip(expected) {
+        assert!((got - want).abs() < 1e-9 * want, "box moments {moments:?}, m(a² + b²)/12 = {expected:?}");
+    }
+    let rod = &bodies.bodies[1];
+    assert!((rod.mass - 3.0).abs() < 1e-12);
+    let across = 3.0 * (3.0 * 0.05 * 0.05 + 1.0) / 12.0; // m (3r² + h²)/12
+    assert!(rod.inertia.to_array().iter().filter(|&&i| (i - across).abs() < 1e-9 * across).count() == 2);
+}
+
+#[test]
+fn a_hull_with_no_volume_is_refused_at_its_field() {
+    let dir = folder("flat-hull");
+    std::fs::write(dir.join("flat.obj"), "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3\nf 1 3 4\n").unwrap();
+    let scene_path = dir.join("scene.toml");
+    let text = "format = 1\n[[rigid_body]]\nname = \"card\"\nshape = { convex = { file = \"flat.obj\" } }\n";
+    std::fs::write(&scene_path, text).unwrap();
+    let scene = load_scene_file(&scene_path).expect("the scene itself is valid");
+    let error = build_world(&scene, &Overrides::default()).err().expect("a flat hull is refused");
+    let shown = error.to_string();
+    assert!(shown.contains("rigid_body[0].shape.convex.file"), "{shown}");
+    assert!(shown.contains("no volume"), "{shown}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_rigid_run_is_the_same_bit_for_bit_on_one_two_and_three_threads() {
+    let hash = |threads| {
+        let mut world = world_of(PILE, Some(threads));
+        for _ in 0..60 {
+            world.step_frame().expect("frame");
+        }
+        world.state().state_hash()
+    };
+    let one = hash(1);
+    assert_eq!(hash(2), one);
+    assert_eq!(hash(3), one);
+}
+
+/// Every file of a bake folder but the report, by name.
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut all = Vec::new();
+    for sub in ["", "frames", "topology", "checkpoints"] {
+        let mut entries: Vec<_> = std::fs::read_dir(dir.join(sub)).unwrap().flatten().map(|e| e.path()).collect();
+        entries.sort();
+        for path in entries.into_iter().filter(|p| p.is_file()) {
+            all.push((path.strip_prefix(dir).unwrap().display().to_string(), std::fs::read(&path).unwrap()));
+        }
+    }
+    all
+}
+
+#[test]
+fn a_rigid_bake_stores_poses_and_resumes_byte_identical() {
+    let dir = folder("bake");
+    let scene_path = dir.join("pile.toml");
+    std::fs::write(&scene_path, PILE.replace("duration = 2.0", "duration = 0.5")).unwrap();
+    let scene = load_scene_file(&scene_path).unwrap();
+    let source = std::fs::read(&scene_path).unwrap();
+    let bake = |out: &Path, stop_after: Option<usize>| {
+        let mut baker = Baker::create(out, &scene, &source, Some(&scene_path), &Overrides::default(), true).unwrap();
+        let mut frames = 0;
+        while !baker.is_complete() {
+            baker.step().unwrap();
+            frames += 1;
+            if Some(frames) == stop_after {
+                baker.finish("interrupted", None).unwrap();
+                let mut resumed = Baker::resume(out).unwrap();
+                while !resumed.is_complete() {
+                    resumed.step().unwrap();
+                }
+                return;
+            }
+        }
+    };
+    let (whole, resumed) = (dir.join("whole"), dir.join("resumed"));
+    bake(&whole, None);
+    bake(&resumed, Some(11));
+    let (a, b) = (files(&whole), files(&resumed));
+    assert_eq!(a.iter().map(|f| &f.0).collect::<Vec<_>>(), b.iter().map(|f| &f.0).collect::<Vec<_>>());
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after a resume");
+    }
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(whole.join("manifest.json")).unwrap()).unwrap();
+    assert_eq!(manifest["format_version"], 3);
+    let last = manifest["frames"].as_array().unwrap().last().unwrap().clone();
+    let poses = std::fs::read(whole.join(last["poses"].as_str().unwrap())).unwrap();
+    assert_eq!(poses.len(), 28 * 7 * 4, "seven float32 a body");
+    let ball = manifest["objects"].as_array().unwrap().iter().find(|o| o["name"] == "ball").unwrap().clone();
+    assert_eq!(ball["kind"], "rigid_body");
+    assert_eq!(ball["rigid_body"]["shape"], "sphere");
+    assert!(ball["triangles"]["count"].as_u64().unwrap() > 0);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
