@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ressort._ressort import INTEGRATORS, LinearSystem, Simulation, SpringNetwork, World, __version__
+from ressort._ressort import INTEGRATORS, LinearSystem, RigidBody, Simulation, SpringNetwork, World, __version__
 from ressort.bake import Bake, open_bake
 from ressort.errors import (
     BakeError,
@@ -38,6 +38,7 @@ __all__ = [
     "ParameterError",
     "Particles",
     "RessortError",
+    "RigidBody",
     "SceneError",
     "Simulation",
     "SpringNetwork",

@@ -142,3 +142,16 @@ pub fn stability_dict<'py>(
     d.set_item("advice", a.advise(kind, dt))?;
     Ok(d)
 }
+
+/// A numpy vector.
+pub type Vector<'py> = Bound<'py, numpy::PyArray1<f64>>;
+
+/// `v` as a numpy vector `(3,)`.
+pub fn vector(py: Python<'_>, v: DVec3) -> Vector<'_> {
+    numpy::PyArray1::from_vec(py, v.to_array().to_vec())
+}
+
+/// A unit quaternion as a numpy vector `(4,)` in the scene format's w, x, y, z order.
+pub fn quaternion_wxyz(py: Python<'_>, q: glam::DQuat) -> Vector<'_> {
+    numpy::PyArray1::from_vec(py, vec![q.w, q.x, q.y, q.z])
+}

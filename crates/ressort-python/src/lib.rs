@@ -5,6 +5,7 @@
 mod convert;
 mod errors;
 mod linear_system;
+mod rigid_body;
 mod simulation;
 mod spring_network;
 mod world;
@@ -17,6 +18,7 @@ fn _ressort(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("INTEGRATORS", ressort_core::IntegratorKind::ALL.map(|k| k.name()).to_vec())?;
     m.add("MAX_FRAMES", ressort_scene::MAX_FRAMES)?;
     m.add_class::<spring_network::SpringNetwork>()?;
+    m.add_class::<rigid_body::RigidBody>()?;
     m.add_class::<linear_system::LinearSystem>()?;
     m.add_class::<simulation::Simulation>()?;
     m.add_class::<world::World>()?;

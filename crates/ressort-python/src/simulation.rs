@@ -6,11 +6,13 @@ use numpy::{IntoPyArray, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
 use ressort_core::model::{Gravity, LinearDrag, Springs};
-use ressort_core::{ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, State, System};
+use ressort_core::rigid::RigidBodies;
+use ressort_core::{Bodies, ForceModel, IntegratorKind, IntegratorOptions, MechanicalSystem, State, System};
 
-use crate::convert::{points_to_numpy, stability_dict, stats_dict, vec3};
+use crate::convert::{points_to_numpy, quaternion_wxyz, stability_dict, stats_dict, vec3, vector, Vector};
 use crate::errors::{parameter_error, step_error, warn_stability};
 use crate::linear_system::LinearSystem;
+use crate::rigid_body::RigidBody;
 use crate::spring_network::SpringNetwork;
 
 /// A named block of points in the combined state.
@@ -92,6 +94,8 @@ fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptio
 pub struct Simulation {
     inner: ressort_core::Simulation,
     objects: Vec<ObjectRange>,
+    /// The rigid bodies' names, in the order of the state's bodies.
+    bodies: Vec<String>,
 }
 
 impl Simulation {
@@ -115,8 +119,17 @@ impl Simulation {
         Ok(object.start..object.start + object.count)
     }
 
+    /// The index of rigid body `name`.
+    fn body(&self, name: &str) -> PyResult<usize> {
+        self.bodies.iter().position(|b| b == name).ok_or_else(|| {
+            let valid = self.bodies.iter().map(|b| format!("{b:?}")).collect::<Vec<_>>().join(", ");
+            parameter_error(format!("no rigid body named {name:?}; rigid bodies: {valid}"))
+        })
+    }
+
     fn build_mechanical(
         networks: &[SpringNetwork],
+        rigid: &[RigidBody],
         gravity: DVec3,
         drag: f64,
         wind: DVec3,
@@ -151,8 +164,23 @@ impl Simulation {
                 Springs::new(n, ends, rest, stiffness, damping).map_err(|e| parameter_error(e.to_string()))?;
             models.push(Box::new(springs));
         }
-        let system = MechanicalSystem::new(mass, &pins, models).map_err(|e| parameter_error(e.to_string()))?;
-        Ok((system, State::new(x, v)))
+        let mut bodies = Bodies::default();
+        for r in rigid {
+            let (position, orientation) = r.body.state_pose(r.position, r.orientation);
+            let (p, l) = if r.body.is_dynamic() {
+                r.body.momenta(orientation, r.velocity, r.angular_velocity)
+            } else {
+                (DVec3::ZERO, DVec3::ZERO)
+            };
+            bodies.x.push(position);
+            bodies.q.push(orientation);
+            bodies.p.push(p);
+            bodies.l.push(l);
+        }
+        let system = MechanicalSystem::new(mass, &pins, models)
+            .map_err(|e| parameter_error(e.to_string()))?
+            .with_bodies(RigidBodies::new(rigid.iter().map(|r| r.body.clone()).collect()));
+        Ok((system, State::new(x, v).with_bodies(bodies)))
     }
 }
 
@@ -187,13 +215,27 @@ impl Simulation {
             return Err(parameter_error(format!("drag = {drag}: must be finite and >= 0 (1/s)")));
         }
         if systems.is_empty() {
-            return Err(parameter_error("Simulation needs at least one system (a SpringNetwork or a LinearSystem)"));
+            return Err(parameter_error(
+                "Simulation needs at least one system (a SpringNetwork, a RigidBody or a LinearSystem)",
+            ));
         }
         let mut objects = Vec::new();
         let mut networks = Vec::new();
+        let mut rigid: Vec<RigidBody> = Vec::new();
+        let mut bodies: Vec<String> = Vec::new();
         let mut linear: Option<LinearSystem> = None;
         let mut start = 0;
         for (k, item) in systems.iter().enumerate() {
+            if let Ok(body) = item.cast::<RigidBody>() {
+                let body = body.get().clone();
+                let name = body.name.clone().unwrap_or_else(|| format!("rigid_body_{k}"));
+                if objects.iter().any(|o: &ObjectRange| o.name == name) || bodies.contains(&name) {
+                    return Err(parameter_error(format!("systems[{k}]: the name {name:?} is used twice")));
+                }
+                bodies.push(name);
+                rigid.push(body);
+                continue;
+            }
             let (name, count) = if let Ok(net) = item.cast::<SpringNetwork>() {
                 let net = net.get().clone();
                 let name = net.name.clone().unwrap_or_else(|| format!("spring_network_{k}"));
@@ -208,11 +250,11 @@ impl Simulation {
                 (name, count)
             } else {
                 return Err(parameter_error(format!(
-                    "systems[{k}]: expected a SpringNetwork or a LinearSystem, got {}",
+                    "systems[{k}]: expected a SpringNetwork, a RigidBody or a LinearSystem, got {}",
                     item.get_type().name()?
                 )));
             };
-            if objects.iter().any(|o: &ObjectRange| o.name == name) {
+            if objects.iter().any(|o: &ObjectRange| o.name == name) || bodies.contains(&name) {
                 return Err(parameter_error(format!("systems[{k}]: the name {name:?} is used twice")));
             }
             objects.push(ObjectRange { name, start, count });
@@ -222,7 +264,7 @@ impl Simulation {
             Some(lin) if systems.len() == 1 => (Box::new(lin.system), State::new(lin.positions, lin.velocities)),
             Some(_) => return Err(parameter_error("a LinearSystem must be simulated alone")),
             None => {
-                let (system, state) = Self::build_mechanical(&networks, gravity, drag, wind)?;
+                let (system, state) = Self::build_mechanical(&networks, &rigid, gravity, drag, wind)?;
                 (Box::new(system), state)
             }
         };
@@ -237,7 +279,7 @@ impl Simulation {
         if let Some(warning) = advice.and_then(|a| a.warning(kind, dt)) {
             Python::attach(|py| warn_stability(py, &warning))?;
         }
-        Ok(Self { inner, objects })
+        Ok(Self { inner, objects, bodies })
     }
 
     /// Advances by `dt` (adaptive schemes take their own steps over that interval).
@@ -299,6 +341,34 @@ impl Simulation {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let range = self.range(which)?;
         Ok(points_to_numpy(py, &self.inner.state().points.v[range]))
+    }
+
+    /// Names of the rigid bodies, in order.
+    #[getter]
+    fn bodies(&self) -> Vec<String> {
+        self.bodies.clone()
+    }
+
+    /// The pose of rigid body `name`: its shape frame's position `(3,)` [m] and orientation, a unit
+    /// quaternion `(4,)` w, x, y, z.
+    fn pose<'py>(&self, py: Python<'py>, name: &str) -> PyResult<(Vector<'py>, Vector<'py>)> {
+        let i = self.body(name)?;
+        let (state, bodies) = (&self.inner.state().bodies, self.inner.system().rigid_bodies().expect("bodies"));
+        let (p, q) = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
+        Ok((vector(py, p), quaternion_wxyz(py, q)))
+    }
+
+    /// The velocity `(3,)` [m/s] of rigid body `name`'s centre of mass and its angular velocity `(3,)` [rad/s].
+    fn body_velocity<'py>(&self, py: Python<'py>, name: &str) -> PyResult<(Vector<'py>, Vector<'py>)> {
+        let i = self.body(name)?;
+        let (state, bodies) = (&self.inner.state().bodies, self.inner.system().rigid_bodies().expect("bodies"));
+        Ok((vector(py, bodies.velocity(state, i)), vector(py, bodies.angular_velocity(state, i))))
+    }
+
+    /// The angular momentum `(3,)` [kg·m²/s] of rigid body `name` about its centre of mass (world frame).
+    fn angular_momentum<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Vector<'py>> {
+        let i = self.body(name)?;
+        Ok(vector(py, self.inner.state().bodies.l[i]))
     }
 
     /// Counters since the start.

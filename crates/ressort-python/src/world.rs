@@ -1,5 +1,6 @@
 //! `ressort.World` (a scene loaded and stepped frame by frame) and the bake writer behind `ressort run`.
 
+use std::borrow::Cow;
 use std::path::PathBuf;
 
 use glam::DVec3;
@@ -10,7 +11,7 @@ use ressort_core::FrameReport;
 use ressort_scene::bake::{BakeError, Baker};
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ValidScene};
 
-use crate::convert::{points_to_numpy, stability_dict, stats_dict};
+use crate::convert::{points_to_numpy, quaternion_wxyz, stability_dict, stats_dict, vector, Vector};
 use crate::errors::{bake_error, parameter_error, scene_error, warn_stability, world_step_error};
 
 fn overrides(
@@ -118,6 +119,9 @@ pub fn scene_stability(path: &str) -> PyResult<(Vec<String>, Vec<String>)> {
     Ok((notes, advice.warning(kind, settings.dt).into_iter().collect()))
 }
 
+/// Positions and velocities of an object's points, borrowed from the state or computed (a rigid body's).
+type PointsOf<'a> = (Cow<'a, [DVec3]>, Cow<'a, [DVec3]>);
+
 /// A scene loaded into the engine, stepped one frame at a time.
 #[pyclass(module = "ressort._ressort")]
 pub struct World {
@@ -143,18 +147,32 @@ impl World {
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 
-    /// The points of object `name`: a block of the mechanical state, or a particle system's state.
-    fn points(&self, name: &str) -> PyResult<(&[DVec3], &[DVec3])> {
+    /// The points of object `name`: a block of the mechanical state, a particle system's state, or a rigid
+    /// body's surface vertices.
+    fn points(&self, name: &str) -> PyResult<PointsOf<'_>> {
         if let Some(p) = self.world.particle_system(name) {
-            return Ok((&p.state().points.x, &p.state().points.v));
+            return Ok((Cow::Borrowed(&p.state().points.x), Cow::Borrowed(&p.state().points.v)));
         }
-        let object = self.world.object(name).ok_or_else(|| {
+        if let Some((x, v)) = self.world.body_surface(name) {
+            return Ok((Cow::Owned(x), Cow::Owned(v)));
+        }
+        let range = self.object(name)?.points.clone();
+        let state = self.world.state();
+        Ok((Cow::Borrowed(&state.points.x[range.clone()]), Cow::Borrowed(&state.points.v[range])))
+    }
+
+    fn object(&self, name: &str) -> PyResult<&ressort_core::WorldObject> {
+        self.world.object(name).ok_or_else(|| {
             let names: Vec<String> = self.objects().iter().map(|o| format!("{o:?}")).collect();
             parameter_error(format!("no object named {name:?}; objects: {}", names.join(", ")))
-        })?;
-        let range = object.points.clone();
-        let state = self.world.state();
-        Ok((&state.points.x[range.clone()], &state.points.v[range]))
+        })
+    }
+
+    /// The pose and velocities of the rigid body `name`: ((position, orientation), (velocity, angular velocity)).
+    fn body(&self, name: &str) -> PyResult<((DVec3, glam::DQuat), (DVec3, DVec3))> {
+        let object = self.object(name)?;
+        let pose = self.world.body_pose(name).zip(self.world.body_velocity(name));
+        pose.ok_or_else(|| parameter_error(format!("{name:?} is a {}, not a rigid body", object.kind().name())))
     }
 }
 
@@ -261,14 +279,42 @@ impl World {
         self.warnings.clone()
     }
 
-    /// Positions `(n, 3)` [m] of the object `name`.
+    /// The pose of the rigid body `name`: its shape frame's position `(3,)` [m] and orientation, a unit
+    /// quaternion `(4,)` in the scene format's w, x, y, z order.
+    fn pose<'py>(&self, py: Python<'py>, name: &str) -> PyResult<(Vector<'py>, Vector<'py>)> {
+        let ((p, q), _) = self.body(name)?;
+        Ok((vector(py, p), quaternion_wxyz(py, q)))
+    }
+
+    /// The pose of the rigid body `name` as a 4×4 matrix `[[R, p], [0, 1]]` (points of the shape frame to the
+    /// world).
+    fn transforms<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let ((p, q), _) = self.body(name)?;
+        let m = glam::DMat4::from_rotation_translation(q, p);
+        let rows: Vec<Vec<f64>> = (0..4).map(|r| (0..4).map(|c| m.col(c)[r]).collect()).collect();
+        PyArray2::from_vec2(py, &rows).map_err(|e| parameter_error(e.to_string()))
+    }
+
+    /// The velocity `(3,)` [m/s] of the rigid body `name`'s centre of mass.
+    fn velocity<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Vector<'py>> {
+        let (_, (v, _)) = self.body(name)?;
+        Ok(vector(py, v))
+    }
+
+    /// The angular velocity `(3,)` [rad/s] of the rigid body `name`, world frame.
+    fn angular_velocity<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Vector<'py>> {
+        let (_, (_, w)) = self.body(name)?;
+        Ok(vector(py, w))
+    }
+
+    /// Positions `(n, 3)` [m] of the object `name` (a rigid body's: its surface's vertices).
     fn positions<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(points_to_numpy(py, self.points(name)?.0))
+        Ok(points_to_numpy(py, &self.points(name)?.0))
     }
 
     /// Velocities `(n, 3)` [m/s] of the object `name`.
     fn velocities<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        Ok(points_to_numpy(py, self.points(name)?.1))
+        Ok(points_to_numpy(py, &self.points(name)?.1))
     }
 
     /// Per-particle attributes of the particle system `name`: `ids` (uint64), `age` [s], `size` [m] and

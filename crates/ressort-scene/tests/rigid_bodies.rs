@@ -58,8 +58,11 @@ fn a_pile_comes_to_rest_on_the_ground_without_sinking_into_it() {
         lowest = lowest.min(report.min_height);
     }
     assert!(lowest > -5e-3, "a box sank {:.2} mm into the ground", -1e3 * lowest);
-    let kinetic = world.energy().unwrap().kinetic;
-    assert!(kinetic < 0.05, "the pile still moves after 3 s: kinetic energy {kinetic} J");
+    // The crates are at rest (the ball may still roll: nothing resists rolling).
+    for k in 0..27 {
+        let (v, w) = world.body_velocity(&format!("crate[{k}]")).unwrap();
+        assert!(v.length() < 0.01 && w.length() < 0.1, "crate[{k}] still moves after 3 s: {v}, {w}");
+    }
     assert_eq!(world.objects().len(), 28);
     assert!(world.body_pose("crate[26]").is_some() && world.body_pose("ball").is_some());
 }

@@ -332,20 +332,35 @@ fn sign(k: usize, bit: usize) -> Real {
     }
 }
 
-/// The indices (ascending) of at most four points of a manifold that span its contact patch: the deepest,
-/// the one farthest from it, the one making the largest triangle with them, and the one farthest outside
-/// that triangle (a face-on-face clip of two boxes gives up to eight points, some of them the same corner
-/// twice; four well-spread points carry the same load with a solve that converges faster and keeps its warm
-/// start from one substep to the next).
+/// The indices (ascending) of at most four points of a manifold that span its contact patch, seen along the
+/// normal: of the points that project to nearly the same place only the deepest counts (a thin box lying
+/// flat has a near and a far corner over each place; a face-on-face clip of two boxes names some corners
+/// twice), then the deepest, the one farthest from it, the one making the largest triangle with them, and the
+/// one farthest outside that triangle. Four well-spread points carry the same load with a solve that
+/// converges faster and keeps its warm start from one substep to the next.
 fn four_spread(points: &[Candidate], normal: DVec3) -> Vec<usize> {
     if points.len() <= 4 {
         return (0..points.len()).collect();
     }
-    let x: Vec<DVec3> = points.iter().map(|p| p.local_body).collect();
+    let projected = |k: usize| points[k].local_body - points[k].local_body.dot(normal) * normal;
+    let mut by_depth: Vec<usize> = (0..points.len()).collect();
+    by_depth.sort_by(|&a, &b| points[a].dist.total_cmp(&points[b].dist).then(a.cmp(&b)));
+    let span = by_depth.iter().map(|&k| (projected(k) - projected(by_depth[0])).length()).fold(0.0, Real::max);
+    let mut distinct: Vec<usize> = Vec::new();
+    for &k in &by_depth {
+        if distinct.iter().all(|&d| (projected(d) - projected(k)).length() > MERGE_FRACTION * span) {
+            distinct.push(k);
+        }
+    }
+    if distinct.len() <= 4 {
+        distinct.sort_unstable();
+        return distinct;
+    }
+    let x: Vec<DVec3> = distinct.iter().map(|&k| projected(k)).collect();
     let area = |a: usize, b: usize, c: usize| (x[b] - x[a]).cross(x[c] - x[a]).dot(normal);
     let argmax =
         |score: &dyn Fn(usize) -> Real| (0..x.len()).fold(0, |best, k| if score(k) > score(best) { k } else { best });
-    let first = argmax(&|k| -points[k].dist);
+    let first = 0; // the deepest
     let second = argmax(&|k| (x[k] - x[first]).length_squared());
     let third = argmax(&|k| area(first, second, k).abs());
     let orientation = area(first, second, third).signum();
@@ -354,11 +369,14 @@ fn four_spread(points: &[Candidate], normal: DVec3) -> Vec<usize> {
         edges.iter().map(|a| -a * orientation).fold(Real::NEG_INFINITY, Real::max)
     };
     let fourth = argmax(&outside);
-    let mut kept = vec![first, second, third, fourth];
+    let mut kept: Vec<usize> = [first, second, third, fourth].map(|k| distinct[k]).to_vec();
     kept.sort_unstable();
     kept.dedup();
     kept
 }
+
+/// Points of a patch closer than this fraction of the patch's span, seen along the normal, are one place.
+const MERGE_FRACTION: Real = 0.05;
 
 /// What a pair's manifolds need to know of it.
 struct PairContext<'a> {

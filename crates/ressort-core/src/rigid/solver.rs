@@ -64,7 +64,7 @@ impl Default for SolverSettings {
     fn default() -> Self {
         Self {
             iterations: 8,
-            relax_iterations: 4,
+            relax_iterations: 6,
             contact_hertz: 30.0,
             damping_ratio: 10.0,
             push_max_velocity: 3.0,

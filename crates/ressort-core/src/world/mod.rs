@@ -208,20 +208,29 @@ impl World {
     /// bake stores of the bodies beside their poses, so every reader of meshes shows them).
     pub fn body_surfaces(&self) -> (Vec<DVec3>, Vec<DVec3>) {
         let (mut points, mut velocities) = (Vec::new(), Vec::new());
-        let Some(bodies) = self.simulation.system().rigid_bodies() else { return (points, velocities) };
-        let state = &self.simulation.state().bodies;
         for object in &self.objects {
-            let Family::RigidBody(topology) = &object.family else { continue };
-            let i = topology.body;
-            let (position, orientation) = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
-            let (v, w) = (bodies.velocity(state, i), bodies.angular_velocity(state, i));
-            for &p in &topology.surface {
-                let x = position + orientation * p;
-                points.push(x);
-                velocities.push(v + w.cross(x - state.x[i]));
+            if let Some((x, v)) = self.surface_of(object) {
+                points.extend(x);
+                velocities.extend(v);
             }
         }
         (points, velocities)
+    }
+
+    /// The surface vertices of the rigid body of object `name` in the world, and their velocities.
+    pub fn body_surface(&self, name: &str) -> Option<(Vec<DVec3>, Vec<DVec3>)> {
+        self.surface_of(self.object(name)?)
+    }
+
+    fn surface_of(&self, object: &WorldObject) -> Option<(Vec<DVec3>, Vec<DVec3>)> {
+        let Family::RigidBody(topology) = &object.family else { return None };
+        let (bodies, state) = (self.simulation.system().rigid_bodies()?, &self.simulation.state().bodies);
+        let i = topology.body;
+        let (position, orientation) = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
+        let (v, w) = (bodies.velocity(state, i), bodies.angular_velocity(state, i));
+        let points: Vec<DVec3> = topology.surface.iter().map(|&p| position + orientation * p).collect();
+        let velocities = points.iter().map(|&x| v + w.cross(x - state.x[i])).collect();
+        Some((points, velocities))
     }
 
     /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name`.

@@ -248,3 +248,16 @@ fn a_fast_small_ball_does_not_pass_through_a_thin_wall() {
     assert!(position(&w, 0).x < 0.985 + 1e-3, "the ball passed the fixed wall: x = {}", position(&w, 0).x);
     assert_eq!(position(&w, 1), DVec3::new(1.0, 0.5, 0.0));
 }
+
+#[test]
+fn a_thin_slab_dropped_flat_rests_on_its_face() {
+    // A 2 cm slab falling flat: its near and far corners lie over the same places of the ground, and the
+    // near ones must carry it.
+    let slab = body(BodyShape::Box { half_extents: DVec3::new(0.1, 0.01, 0.05) }, 0.4, 0.0);
+    let mut b = placed(slab, DVec3::new(0.0, 0.3, 0.0));
+    b.q = DQuat::from_rotation_z(0.02);
+    let mut w = world(vec![b], vec![ground(0.4, 0.0)], IntegratorKind::SymplecticEuler, true);
+    frames(&mut w, 120);
+    let y = position(&w, 0).y;
+    assert!((y - 0.01).abs() < 1e-3, "the slab's centre rests at {y} m, half its thickness is 0.01 m");
+}

@@ -13,6 +13,9 @@ use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
 use crate::parse::ValidScene;
 
+/// The random stream of the lattices' jitter ("rigid" in ASCII).
+const JITTER_STREAM: u64 = 0x72_6967_6964;
+
 /// Density of a body that gives neither density nor mass (water's) [kg/m³].
 const DEFAULT_DENSITY: f64 = 1000.0;
 
@@ -107,7 +110,7 @@ fn add_copies(built: &mut SceneBodies, desc: &RigidBodyDesc, body: RigidBody, po
         Some(a) => (a.count.map(|n| n.max(1) as usize), DVec3::from_array(a.spacing), a.jitter.clone()),
         None => ([1, 1, 1], DVec3::ZERO, None),
     };
-    let mut rng = jitter.as_ref().map(|j| Rng::seeded(j.seed as u64, 0x7269_6769_64));
+    let mut rng = jitter.as_ref().map(|j| Rng::seeded(j.seed as u64, JITTER_STREAM));
     let (base_position, base_orientation) = (DVec3::from_array(desc.position), orientation(desc));
     let (velocity, angular_velocity) = (DVec3::from_array(desc.velocity), DVec3::from_array(desc.angular_velocity));
     let copies = count[0] * count[1] * count[2];
