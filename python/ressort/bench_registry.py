@@ -35,6 +35,7 @@ BENCHMARKS: dict[str, Benchmark] = {
     ),
     "particles-fountain": Benchmark("20,000 births/s, ≈ 40,000 alive, against numpy", "bench_particles"),
     "export-usd": Benchmark("128² cloth, 121 frames to USD (target < 3 s)", "bench_export"),
+    "rigid-pile": Benchmark("512 boxes dropped on the ground, 4 s at 240 Hz, against PyBullet", "bench_rigid"),
     "viewer-cloth": Benchmark("the viewer playing a 128² cloth in headless Chromium: frame times", "bench_viewer"),
 }
 

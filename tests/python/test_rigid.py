@@ -107,7 +107,7 @@ def test_world_gives_poses_transforms_and_velocities_of_its_bodies():
     assert np.linalg.norm(world.velocity("crate")) < 1e-3 and world.angular_velocity("ball").shape == (3,)
     corners = world.positions("crate")
     assert corners.shape == (8, 3) and corners[:, 1].min() > -5e-3
-    with pytest.raises(ressort.ParameterError, match="not a rigid body|no object"):
+    with pytest.raises(ressort.ParameterError, match=r"no object named .ground."):
         world.pose("ground")
 
 

@@ -64,7 +64,7 @@ fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptio
             }
             "linear_solver" => {
                 let name: String =
-                    value.extract().map_err(|_| parameter_error("linear_solver: expected \"cg\" or \"cholesky\""))?;
+                    value.extract().map_err(|_| parameter_error("linear_solver: expected \"auto\", \"cg\" or \"cholesky\""))?;
                 o.linear_solver =
                     ressort_core::LinearSolverKind::from_name(&name).map_err(|e| parameter_error(e.to_string()))?;
             }

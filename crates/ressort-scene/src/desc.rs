@@ -302,7 +302,7 @@ impl ImplicitDesc {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LinearSolverDesc {
-    /// "cg" or "cholesky".
+    /// "auto" (Cholesky up to 40 000 points, CG beyond), "cg" or "cholesky".
     #[serde(deserialize_with = "engine_name")]
     pub kind: LinearSolverKind,
     /// Relative residual.
@@ -312,7 +312,7 @@ pub struct LinearSolverDesc {
 
 impl Default for LinearSolverDesc {
     fn default() -> Self {
-        Self { kind: LinearSolverKind::Cg, tolerance: 1e-6, max_iterations: 500 }
+        Self { kind: LinearSolverKind::Auto, tolerance: 1e-6, max_iterations: 500 }
     }
 }
 

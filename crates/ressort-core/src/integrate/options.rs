@@ -110,19 +110,29 @@ impl ImplicitMethod {
 /// The linear solver of implicit Euler's Baraff–Witkin step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum LinearSolverKind {
+    /// Sparse Cholesky for systems of up to [`AUTO_DIRECT_MAX_POINTS`] points, CG beyond (the default: on
+    /// every cloth and network of the benchmark table the direct solve is the faster, and it never fails to
+    /// converge).
+    Auto,
     /// Conjugate gradient, block-Jacobi preconditioned, warm started.
     Cg,
     /// Sparse Cholesky (faer): symbolic factorisation once, numeric every step.
     Cholesky,
 }
 
+/// The most points `auto` solves by sparse Cholesky: a 200 × 200 cloth. The factor of a sheet's matrix
+/// grows like `n log n` in memory; past this size CG's cost per solve (a few hundred products with the
+/// sparse matrix) no longer loses to the factorisation.
+pub const AUTO_DIRECT_MAX_POINTS: usize = 40_000;
+
 impl LinearSolverKind {
     /// Every solver.
-    pub const ALL: [LinearSolverKind; 2] = [Self::Cg, Self::Cholesky];
+    pub const ALL: [LinearSolverKind; 3] = [Self::Auto, Self::Cg, Self::Cholesky];
 
-    /// The name used in scene files and Python (`"cg"`, `"cholesky"`).
+    /// The name used in scene files and Python (`"auto"`, `"cg"`, `"cholesky"`).
     pub fn name(self) -> &'static str {
         match self {
+            Self::Auto => "auto",
             Self::Cg => "cg",
             Self::Cholesky => "cholesky",
         }
@@ -132,8 +142,17 @@ impl LinearSolverKind {
     pub fn from_name(name: &str) -> Result<Self, OptionError> {
         Self::ALL.into_iter().find(|k| k.name() == name).ok_or_else(|| OptionError {
             option: "linear_solver",
-            message: format!("unknown linear solver {name:?}; valid: cg, cholesky"),
+            message: format!("unknown linear solver {name:?}; valid: auto, cg, cholesky"),
         })
+    }
+
+    /// The solver that runs for a system of `points` points (`auto` chooses by size).
+    pub fn for_points(self, points: usize) -> LinearSolverKind {
+        match self {
+            Self::Auto if points <= AUTO_DIRECT_MAX_POINTS => Self::Cholesky,
+            Self::Auto => Self::Cg,
+            other => other,
+        }
     }
 }
 
@@ -229,7 +248,7 @@ impl Default for IntegratorOptions {
             newton_tolerance: 1e-6,
             projective_iterations: 10,
             chebyshev_rho: DEFAULT_CHEBYSHEV_RHO,
-            linear_solver: LinearSolverKind::Cg,
+            linear_solver: LinearSolverKind::Auto,
             cg_tolerance: 1e-6,
             cg_max_iterations: 500,
         }

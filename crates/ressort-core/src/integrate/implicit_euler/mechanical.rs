@@ -116,7 +116,7 @@ impl MechanicalSolve {
         cg: CgParams,
         time: Real,
     ) -> Result<(u64, Real), StepError> {
-        match solver {
+        match solver.for_points(system.masses().len()) {
             LinearSolverKind::Cg if self.direct_solves_left > 0 => {
                 self.direct_solves_left -= 1;
                 self.solve_direct(system, time).map(|()| (0, 0.0))
@@ -145,7 +145,7 @@ impl MechanicalSolve {
                     Err(source) => Err(StepError::LinearSolve { time, source }),
                 }
             }
-            LinearSolverKind::Cholesky => self.solve_direct(system, time).map(|()| (0, 0.0)),
+            LinearSolverKind::Cholesky | LinearSolverKind::Auto => self.solve_direct(system, time).map(|()| (0, 0.0)),
         }
     }
 

@@ -1,0 +1,157 @@
+"""``ressort bench rigid-pile``: 512 boxes of side 0.2 m (density 1000, friction 0.5) in an 8 × 8 × 8 lattice of
+spacing 0.3 m, the lowest layer 0.5 m above the ground, each jittered by up to ±3 cm and ±0.3 rad (seeded),
+dropped on a plane; 4 s at 60 fps. Against PyBullet (an optional dependency, ``pip install pybullet``) at 240 Hz
+with 10 solver iterations, in the same run, both on one thread.
+
+Figures for each engine: wall time (median of the repeats), the kinetic energy at 4 s, the lowest box corner over
+the run (how far anything went below the ground) and at the end. ressort runs its scene defaults (symplectic
+Euler, 4 substeps a frame: 240 Hz, the contact solver's 8 + 6 sweeps); sleeping does not exist yet, so the figure
+is the cost of the whole pile every step.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+import time
+
+import numpy as np
+
+import ressort
+from ressort.bench import write_results
+
+COUNT, SIDE, SPACING, LOW = 8, 0.2, 0.3, 0.5  # lattice, box edge [m], spacing [m], lowest layer's height [m]
+DENSITY, FRICTION = 1000.0, 0.5
+JITTER_POSITION, JITTER_ANGLE = 0.03, 0.3  # [m], [rad]
+DURATION, FPS, SUBSTEPS = 4.0, 60, 4
+SEED = 1
+
+
+def pile_scene() -> dict:
+    return {
+        "format": 1,
+        "settings": {"duration": DURATION, "fps": FPS, "substeps": SUBSTEPS, "integrator": "symplectic_euler"},
+        "rigid_body": [
+            {
+                "name": "box",
+                "shape": {"box": {"size": [SIDE, SIDE, SIDE]}},
+                "density": DENSITY,
+                "friction": FRICTION,
+                "position": [-(COUNT - 1) * SPACING / 2, LOW, -(COUNT - 1) * SPACING / 2],
+                "array": {
+                    "count": [COUNT, COUNT, COUNT],
+                    "spacing": [SPACING, SPACING, SPACING],
+                    "jitter": {"position": JITTER_POSITION, "angle_deg": math.degrees(JITTER_ANGLE), "seed": SEED},
+                },
+            }
+        ],
+        "collider": [{"name": "ground", "shape": {"plane": {"normal": [0, 1, 0]}}, "friction": FRICTION}],
+    }
+
+
+def run_ressort() -> dict:
+    world = ressort.World.from_dict(pile_scene(), threads=1)
+    lowest = math.inf
+    started = time.perf_counter()
+    for _ in range(world.frame_count):
+        report = world.step_frame()
+        lowest = min(lowest, report["min_height"])
+    wall = time.perf_counter() - started
+    return {
+        "wall_s": wall,
+        "kinetic_energy_j": report["kinetic_energy"],
+        "lowest_corner_m": lowest,
+        "lowest_corner_at_end_m": report["min_height"],
+    }
+
+
+def run_pybullet() -> dict | None:
+    try:
+        import pybullet as p
+    except ImportError:
+        return None
+    rng = np.random.default_rng(SEED)
+    client = p.connect(p.DIRECT)
+    p.setGravity(0, 0, -9.81, physicsClientId=client)
+    p.setPhysicsEngineParameter(fixedTimeStep=1 / (FPS * SUBSTEPS), numSolverIterations=10, physicsClientId=client)
+    plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=client)
+    ground = p.createMultiBody(0, plane, physicsClientId=client)
+    p.changeDynamics(ground, -1, lateralFriction=FRICTION, physicsClientId=client)
+    shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[SIDE / 2] * 3, physicsClientId=client)
+    mass = DENSITY * SIDE**3
+    bodies = []
+    start = -(COUNT - 1) * SPACING / 2
+    for k in range(COUNT**3):
+        i, j, layer = k % COUNT, (k // COUNT) % COUNT, k // (COUNT * COUNT)
+        position = np.array([start + i * SPACING, start + j * SPACING, LOW + layer * SPACING])  # z up
+        position += rng.uniform(-JITTER_POSITION, JITTER_POSITION, 3)
+        orientation = p.getQuaternionFromEuler(rng.uniform(-JITTER_ANGLE, JITTER_ANGLE, 3).tolist())
+        body = p.createMultiBody(mass, shape, basePosition=position.tolist(), baseOrientation=orientation,
+                                 physicsClientId=client)  # fmt: skip
+        p.changeDynamics(body, -1, lateralFriction=FRICTION, physicsClientId=client)
+        bodies.append(body)
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * SIDE / 2
+
+    def lowest_corner() -> float:
+        low = math.inf
+        for b in bodies:
+            x, q = p.getBasePositionAndOrientation(b, physicsClientId=client)
+            rotation = np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
+            low = min(low, float((corners @ rotation.T + x)[:, 2].min()))
+        return low
+
+    lowest = math.inf
+    started = time.perf_counter()
+    checks = 0.0
+    for _ in range(round(DURATION * FPS)):
+        for _ in range(SUBSTEPS):
+            p.stepSimulation(physicsClientId=client)
+        measured = time.perf_counter()
+        lowest = min(lowest, lowest_corner())
+        checks += time.perf_counter() - measured
+    wall = time.perf_counter() - started - checks
+    kinetic = 0.0
+    for b in bodies:
+        v, w = p.getBaseVelocity(b, physicsClientId=client)
+        kinetic += 0.5 * mass * float(np.dot(v, v)) + 0.5 * mass * SIDE**2 / 6 * float(np.dot(w, w))
+    final = lowest_corner()
+    p.disconnect(physicsClientId=client)
+    return {"wall_s": wall, "kinetic_energy_j": kinetic, "lowest_corner_m": lowest, "lowest_corner_at_end_m": final}
+
+
+def bench(repeat: int = 3) -> dict:
+    ours = [run_ressort() for _ in range(repeat)]
+    theirs = [r for r in (run_pybullet() for _ in range(repeat)) if r is not None]
+    result = {
+        "benchmark": "rigid_pile",
+        "boxes": COUNT**3,
+        "frames": round(DURATION * FPS),
+        "rate_hz": FPS * SUBSTEPS,
+        "repeat": repeat,
+        "ressort": {**ours[-1], "wall_s": statistics.median(r["wall_s"] for r in ours)},
+    }
+    if theirs:
+        result["pybullet"] = {**theirs[-1], "wall_s": statistics.median(r["wall_s"] for r in theirs)}
+        result["speedup"] = result["pybullet"]["wall_s"] / result["ressort"]["wall_s"]
+    return result
+
+
+def main(out, repeats: int) -> int:
+    r = bench(repeats)
+
+    def line(name: str, f: dict) -> str:
+        low, end = f["lowest_corner_m"] * 1e3, f["lowest_corner_at_end_m"] * 1e3
+        return (
+            f"  {name:<8} {f['wall_s']:.2f} s, kinetic energy at {DURATION:g} s {f['kinetic_energy_j']:.3g} J, "
+            f"lowest corner {low:.1f} mm over the run, {end:.1f} mm at the end"
+        )
+
+    print(f"rigid_pile: {r['boxes']} boxes, {r['frames']} frames at {r['rate_hz']} Hz, median of {r['repeat']}:")
+    print(line("ressort", r["ressort"]))
+    if "pybullet" in r:
+        print(line("pybullet", r["pybullet"]))
+        print(f"  ressort is {r['speedup']:.2f}× PyBullet's speed")
+    else:
+        print("  pybullet is not installed (pip install pybullet): no comparison")
+    write_results(out, r)
+    return 0
