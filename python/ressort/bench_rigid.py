@@ -1,6 +1,6 @@
 """``ressort bench rigid-pile``: 512 boxes of side 0.2 m (density 1000, friction 0.5) in an 8 × 8 × 8 lattice of
 spacing 0.3 m, the lowest layer 0.5 m above the ground, each jittered by up to ±3 cm and ±0.3 rad (seeded),
-dropped on a plane; 4 s at 60 fps. Against PyBullet (an optional dependency, ``pip install pybullet``) at 240 Hz
+dropped on a plane; 4 s at 60 fps. Against PyBullet (an optional dependency: ``pip install "ressort[bench]"``) at 240 Hz
 with 10 solver iterations, in the same run, both on one thread.
 
 Figures for each engine: wall time (median of the repeats), the kinetic energy at 4 s, the lowest box corner over

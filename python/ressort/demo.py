@@ -1,13 +1,14 @@
-"""``ressort demo``: a built-in scene — a cloth falls onto a ball and a crate and folds over them, while
-balls bounce on the ground in front — baked and ready to look at."""
+"""``ressort demo``: a built-in scene — a cloth falls onto a ball and a crate and folds over them, a ball knocks
+over a tower of crates, sparks rise and bounce — baked and ready to look at."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-DEMO_SCENE = """# ressort demo: a cloth falls onto a ball and a crate and folds over them; balls bounce on the ground
-# in front. Every solver setting is the default (implicit Euler, CG with its Cholesky fallback, the cloth's
-# strain limit of 1.1).
+DEMO_SCENE = """# ressort demo: a cloth falls onto a ball and a crate and folds over them; a heavy ball thrown at a
+# tower of crates knocks it over; a fountain of sparks rises and bounces on the ground. Every solver
+# setting is the default (implicit Euler with sparse Cholesky for the cloth, the cloth's strain limit of
+# 1.1, the rigid contact solver; the sparks are stepped by the same integrator).
 format = 1
 
 [settings]
@@ -28,12 +29,6 @@ air_drag = 0.04
 thickness = 0.005
 friction = 0.6
 
-[[particles]]
-name = "balls"
-positions = [[-0.3, 0.3, 0.5], [-0.15, 0.45, 0.55], [0.0, 0.6, 0.6], [0.15, 0.75, 0.55], [0.3, 0.9, 0.5]]
-velocities = [[0.5, 0.0, -0.2], [0.3, 1.0, 0.0], [0.0, 2.0, -0.2], [-0.3, 0.5, -0.1], [-0.5, 0.0, 0.0]]
-mass = 0.1
-
 [[collider]]
 name = "ball"
 shape = { sphere = { center = [-0.14, 0.28, -0.02], radius = 0.28 } }
@@ -50,13 +45,42 @@ shape = { plane = { normal = [0.0, 1.0, 0.0], offset = 0.0 } }
 restitution = 0.6
 friction = 0.3
 
-[[force]]
-drag = { coefficient = 0.05 }
-objects = ["balls"]
+[[rigid_body]]
+name = "tower"
+shape = { box = { size = [0.12, 0.12, 0.12] } }
+density = 300.0
+friction = 0.5
+position = [1.4, 0.06, -0.06]
+array = { count = [1, 5, 2], spacing = [0.0, 0.12, 0.12] }
+
+[[rigid_body]]
+name = "bowler"
+shape = { sphere = { radius = 0.1 } }
+density = 600.0
+friction = 0.5
+restitution = 0.3
+linear_damping = 0.6
+angular_damping = 0.6
+position = [2.4, 0.35, 0.0]
+velocity = [-3.5, 1.2, 0.0]
+
+[[emitter]]
+name = "sparks"
+shape = { point = [-1.0, 0.05, 0.0] }
+rate = 600.0
+lifetime = { mean = 1.5 }
+velocity = { direction = [0.0, 1.0, 0.0], speed = 3.5, speed_spread = 0.5, jitter = [0.6, 0.0, 0.6] }
+mass = 0.001
+size = { start = 0.02, end = 0.008 }
+color = { start = [1.0, 0.8, 0.3, 1.0], end = [1.0, 0.3, 0.1, 0.3] }
+max_particles = 2000
+restitution = 0.5
+friction = 0.2
 
 [expect]
 frames = 180
-min_height = -0.000001
+# the cloth and the sparks stay on top of the ground, the crates within 5 mm of it
+min_height = -0.005
 max_stretch = 1.2
 """
 

@@ -407,7 +407,8 @@ def test_demo_bakes_and_says_how_to_look_at_it(demo_bake):
     assert "docs/bake-format.md" in result.stdout
     bake = ressort.open_bake(out)
     assert bake.status == "complete" and bake.verify() == []
-    assert set(bake.objects) == {"sheet", "balls"}
+    assert set(bake.objects) == {"sheet", "bowler", "sparks"} | {f"tower[{k}]" for k in range(10)}
+    assert bake.kind("bowler") == "rigid_body" and bake.kind("sparks") == "particle_system"
     last = bake.positions("sheet", bake.frame_count - 1)
     assert last.shape == (576, 3) and last.dtype == np.float32
     assert bake.triangles("sheet").shape == (2 * 23 * 23, 3)
@@ -451,7 +452,7 @@ def test_bench_output_may_be_a_folder_and_a_path_that_cannot_be_written_is_refus
 def test_bench_offers_every_registered_benchmark_with_its_description_and_runner():
     from ressort.bench_registry import BENCHMARKS
 
-    names = ["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "viewer-cloth"]
+    names = ["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "rigid-pile", "viewer-cloth"]
     assert list(BENCHMARKS) == names
     shown = run_cli("bench", "--help", timeout=20)
     assert shown.returncode == 0

@@ -60,7 +60,8 @@ def test_frame_packet_holds_each_objects_positions(demo_bake):
     bake = ressort.open_bake(out)
     header = decode_packet(frames.frame_packet(bake, 90))
     assert header["frame"] == 90 and header["time"] == pytest.approx(90 / bake.fps)
-    assert [o["count"] for o in header["objects"]] == [5, 576]
+    counts = [o["count"] for o in header["objects"]]
+    assert counts[:2] == [576, 8] and counts == [len(bake.positions(name, 90)) for name in bake.objects]
     for obj, name in zip(header["objects"], bake.objects, strict=True):
         np.testing.assert_array_equal(obj["position"], bake.positions(name, 90))
 
@@ -68,14 +69,20 @@ def test_frame_packet_holds_each_objects_positions(demo_bake):
 def test_describe_frames_the_bake_and_summarises_the_report(demo_bake):
     out, _ = demo_bake
     view = frames.describe(ressort.open_bake(out))
-    assert [(o["name"], o["draw"]) for o in view["objects"]] == [("balls", "points"), ("sheet", "mesh")]
-    assert view["objects"][1]["triangles"] == 1058
+    drawn = [(o["name"], o["draw"]) for o in view["objects"]]
+    tower = [(f"tower[{k}]", "mesh") for k in range(10)]
+    assert drawn == [("sheet", "mesh"), *tower, ("bowler", "mesh"), ("sparks", "points")]
+    assert view["objects"][0]["triangles"] == 1058 and view["objects"][1]["triangles"] == 12
     assert [c["kind"] for c in view["colliders"]] == ["sphere", "box", "plane"]
     low, high = np.array(view["bounds"]["min"]), np.array(view["bounds"]["max"])
-    assert (high > low).all() and low[1] >= -1e-6 and high[1] == pytest.approx(1.2, abs=1e-3)
+    assert (high > low).all() and low[1] >= -5e-3 and high[1] == pytest.approx(1.2, abs=1e-3)
     report = view["report"]
     assert report["status"] == "complete" and len(report["energy"]) == view["frame_count"] == 181
-    assert report["energy"][0] == pytest.approx(4.7508, rel=1e-3)
+    # E₀ = m g y of the cloth (0.2 kg/m² · 0.64 m² at 1.2 m), of the ten 0.5184 kg crates (Σ y = 3 m) and of the
+    # 2.513 kg ball thrown from 0.35 m at (−3.5, 1.2, 0) m/s, plus its ½ m v²; no spark is born yet
+    g, ball = 9.81, 600 * 4 / 3 * np.pi * 0.1**3
+    energy = 0.128 * g * 1.2 + 10 * 300 * 0.12**3 * g * 0.3 + ball * g * 0.35 + 0.5 * ball * (3.5**2 + 1.2**2)
+    assert report["energy"][0] == pytest.approx(energy, rel=1e-6)
 
 
 class EmitterBake(ressort.Bake):
@@ -285,13 +292,13 @@ def test_page_loads_without_console_errors_and_fills_the_panel(open_page, demo_b
     page.eval("window.ressortViewer.setFrame(100)")
     assert page.errors == []
     panel = page.page.locator("#panel").inner_text()
-    for text in ("demo", "complete", "balls", "sheet", "particles, 5 points", "cloth, 576 points", "implicit_euler"):
+    for text in ("demo", "complete", "sparks", "sheet", "rigid_body, 8 points", "cloth, 576 points", "implicit_euler"):
         assert text in panel
     assert page.page.locator("#energy-readout").inner_text().endswith(" J")
     assert page.message() is None
     stats = page.eval("window.ressortViewer.stats()")
     assert stats["frame"] == 100 and stats["error"] is None
-    assert [o["points"] for o in stats["objects"]] == [5, 576]
+    assert [o["points"] for o in stats["objects"]][:2] == [576, 8]
 
 
 @needs_chromium

@@ -63,8 +63,9 @@ fn parse_options(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<IntegratorOptio
                     IntegratorKind::from_name(&name).map_err(|e| parameter_error(format!("base: {}", e.message)))?;
             }
             "linear_solver" => {
-                let name: String =
-                    value.extract().map_err(|_| parameter_error("linear_solver: expected \"auto\", \"cg\" or \"cholesky\""))?;
+                let name: String = value
+                    .extract()
+                    .map_err(|_| parameter_error("linear_solver: expected \"auto\", \"cg\" or \"cholesky\""))?;
                 o.linear_solver =
                     ressort_core::LinearSolverKind::from_name(&name).map_err(|e| parameter_error(e.to_string()))?;
             }

@@ -302,7 +302,7 @@ impl ImplicitDesc {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LinearSolverDesc {
-    /// "auto" (Cholesky up to 40 000 points, CG beyond), "cg" or "cholesky".
+    /// "auto" (CG, then Cholesky after a solve that needed over 150 iterations), "cg" or "cholesky".
     #[serde(deserialize_with = "engine_name")]
     pub kind: LinearSolverKind,
     /// Relative residual.

@@ -110,9 +110,10 @@ impl ImplicitMethod {
 /// The linear solver of implicit Euler's Baraff–Witkin step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum LinearSolverKind {
-    /// Sparse Cholesky for systems of up to [`AUTO_DIRECT_MAX_POINTS`] points, CG beyond (the default: on
-    /// every cloth and network of the benchmark table the direct solve is the faster, and it never fails to
-    /// converge).
+    /// CG, and sparse Cholesky for the next solves once a CG solve needs more than
+    /// [`AUTO_DIRECT_AFTER_ITERATIONS`] iterations (the default: CG is the faster while the system is easy —
+    /// a cloth at rest converges in a few warm-started iterations — and a direct solve costs about as much
+    /// as two hundred CG iterations on the 64² cloth, where hard steps take several hundred).
     Auto,
     /// Conjugate gradient, block-Jacobi preconditioned, warm started.
     Cg,
@@ -120,10 +121,9 @@ pub enum LinearSolverKind {
     Cholesky,
 }
 
-/// The most points `auto` solves by sparse Cholesky: a 200 × 200 cloth. The factor of a sheet's matrix
-/// grows like `n log n` in memory; past this size CG's cost per solve (a few hundred products with the
-/// sparse matrix) no longer loses to the factorisation.
-pub const AUTO_DIRECT_MAX_POINTS: usize = 40_000;
+/// A CG solve of `auto` that needs more iterations than this sends the next solves to sparse Cholesky
+/// (then CG is tried again, see the implicit solve's `DIRECT_SOLVES_AFTER_FALLBACK`).
+pub const AUTO_DIRECT_AFTER_ITERATIONS: usize = 150;
 
 impl LinearSolverKind {
     /// Every solver.
@@ -144,15 +144,6 @@ impl LinearSolverKind {
             option: "linear_solver",
             message: format!("unknown linear solver {name:?}; valid: auto, cg, cholesky"),
         })
-    }
-
-    /// The solver that runs for a system of `points` points (`auto` chooses by size).
-    pub fn for_points(self, points: usize) -> LinearSolverKind {
-        match self {
-            Self::Auto if points <= AUTO_DIRECT_MAX_POINTS => Self::Cholesky,
-            Self::Auto => Self::Cg,
-            other => other,
-        }
     }
 }
 

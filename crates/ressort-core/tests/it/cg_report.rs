@@ -23,7 +23,7 @@ fn implicit(system: MechanicalSystem, state: State, options: &IntegratorOptions)
 
 #[test]
 fn one_free_point_takes_one_iteration_and_free_fall_reuses_its_warm_start() {
-    let options = IntegratorOptions { cg_tolerance: 1e-10, ..Default::default() };
+    let options = IntegratorOptions { cg_tolerance: 1e-10, linear_solver: LinearSolverKind::Cg, ..Default::default() };
     let (system, state) = pinned_spring(100.0, 1.0, 0.5, 0.1);
     let mut sim = implicit(system, state, &options);
     for step in 1..=20 {
@@ -47,7 +47,11 @@ fn one_free_point_takes_one_iteration_and_free_fall_reuses_its_warm_start() {
 fn chain_reports_iterations_that_grow_with_the_tolerance() {
     let iterations = |tolerance: Real| {
         let (system, state) = chain(15);
-        let mut sim = implicit(system, state, &IntegratorOptions { cg_tolerance: tolerance, ..Default::default() });
+        let mut sim = implicit(
+            system,
+            state,
+            &IntegratorOptions { cg_tolerance: tolerance, linear_solver: LinearSolverKind::Cg, ..Default::default() },
+        );
         let mut sum = 0;
         for step in 1..=10 {
             let report = sim.step().expect("step succeeds");
@@ -68,7 +72,12 @@ fn chain_reports_iterations_that_grow_with_the_tolerance() {
 #[test]
 fn cg_at_its_iteration_cap_falls_back_to_the_direct_solve() {
     let (system, state) = chain(15);
-    let options = IntegratorOptions { cg_tolerance: 1e-12, cg_max_iterations: 2, ..Default::default() };
+    let options = IntegratorOptions {
+        cg_tolerance: 1e-12,
+        cg_max_iterations: 2,
+        linear_solver: LinearSolverKind::Cg,
+        ..Default::default()
+    };
     let mut capped = implicit(system, state, &options);
     let (system, state) = chain(15);
     let direct = IntegratorOptions { linear_solver: LinearSolverKind::Cholesky, ..Default::default() };
@@ -86,7 +95,12 @@ fn cg_at_its_iteration_cap_falls_back_to_the_direct_solve() {
 /// uninterrupted run (the checkpoint carries how many are left).
 #[test]
 fn the_direct_solves_due_after_a_fallback_survive_a_checkpoint() {
-    let options = IntegratorOptions { cg_tolerance: 1e-12, cg_max_iterations: 2, ..Default::default() };
+    let options = IntegratorOptions {
+        cg_tolerance: 1e-12,
+        cg_max_iterations: 2,
+        linear_solver: LinearSolverKind::Cg,
+        ..Default::default()
+    };
     let (system, state) = chain(15);
     let mut whole = implicit(system, state, &options);
     for _ in 0..10 {

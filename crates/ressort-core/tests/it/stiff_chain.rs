@@ -4,7 +4,9 @@
 //! scheme's stability region, while implicit Euler's `1/(1 + hλ)` damps it.
 
 use ressort_core::math::{DVec3, Real};
-use ressort_core::{IntegratorKind, IntegratorOptions, MechanicalSystem, Simulation, State, StepError};
+use ressort_core::{
+    IntegratorKind, IntegratorOptions, LinearSolverKind, MechanicalSystem, Simulation, State, StepError,
+};
 
 use crate::support::{gravity, springs};
 
@@ -33,7 +35,8 @@ fn potential_drop() -> Real {
 
 fn simulation(kind: IntegratorKind) -> Simulation {
     let (system, state) = chain();
-    Simulation::new(Box::new(system), state, kind, &IntegratorOptions::default(), DT, 1).expect("valid")
+    let options = IntegratorOptions { linear_solver: LinearSolverKind::Cg, ..Default::default() };
+    Simulation::new(Box::new(system), state, kind, &options, DT, 1).expect("valid")
 }
 
 /// The linearised step (one Newton iteration) cannot see the `O((hv)²/l)` stretch a link gets when it

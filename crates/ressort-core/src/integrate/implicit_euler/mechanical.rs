@@ -12,6 +12,7 @@ use crate::math::{DMat3, DVec3, Real};
 use crate::state::State;
 use crate::system::Mechanical;
 
+use super::super::options::AUTO_DIRECT_AFTER_ITERATIONS;
 use super::super::{Contact, LinearSolverKind};
 
 /// The matrix, solvers and scratch of mechanical steps, built once per system.
@@ -116,12 +117,12 @@ impl MechanicalSolve {
         cg: CgParams,
         time: Real,
     ) -> Result<(u64, Real), StepError> {
-        match solver.for_points(system.masses().len()) {
-            LinearSolverKind::Cg if self.direct_solves_left > 0 => {
+        match solver {
+            LinearSolverKind::Cg | LinearSolverKind::Auto if self.direct_solves_left > 0 => {
                 self.direct_solves_left -= 1;
                 self.solve_direct(system, time).map(|()| (0, 0.0))
             }
-            LinearSolverKind::Cg => {
+            LinearSolverKind::Cg | LinearSolverKind::Auto => {
                 self.preconditioner.update(&self.matrix);
                 let result = solve_cg(
                     &self.matrix,
@@ -133,7 +134,13 @@ impl MechanicalSolve {
                     &mut self.workspace,
                 );
                 match result {
-                    Ok(report) => Ok((report.iterations as u64, report.relative_residual)),
+                    Ok(report) => {
+                        // A hard solve for CG is followed by hard ones: `auto` takes the direct solve for them.
+                        if solver == LinearSolverKind::Auto && report.iterations > AUTO_DIRECT_AFTER_ITERATIONS {
+                            self.direct_solves_left = DIRECT_SOLVES_AFTER_FALLBACK;
+                        }
+                        Ok((report.iterations as u64, report.relative_residual))
+                    }
                     // CG that runs out of iterations on a well-posed (positive definite) system falls back to
                     // the direct solve rather than giving up: the step is the same, only its cost differs. The
                     // iterations spent are counted; the next solves go to Cholesky first.
@@ -145,7 +152,7 @@ impl MechanicalSolve {
                     Err(source) => Err(StepError::LinearSolve { time, source }),
                 }
             }
-            LinearSolverKind::Cholesky | LinearSolverKind::Auto => self.solve_direct(system, time).map(|()| (0, 0.0)),
+            LinearSolverKind::Cholesky => self.solve_direct(system, time).map(|()| (0, 0.0)),
         }
     }
 
