@@ -67,9 +67,9 @@ velocity = [-3.5, 1.2, 0.0]
 [[emitter]]
 name = "sparks"
 shape = { point = [-1.0, 0.05, 0.0] }
-rate = 600.0
+rate = 250.0
 lifetime = { mean = 1.5 }
-velocity = { direction = [0.0, 1.0, 0.0], speed = 3.5, speed_spread = 0.5, jitter = [0.6, 0.0, 0.6] }
+velocity = { direction = [0.0, 1.0, 0.0], speed = 3.0, speed_spread = 0.4, jitter = [0.4, 0.0, 0.4] }
 mass = 0.001
 size = { start = 0.02, end = 0.008 }
 color = { start = [1.0, 0.8, 0.3, 1.0], end = [1.0, 0.3, 0.1, 0.3] }

@@ -91,7 +91,7 @@ def test_the_numpy_snippet_of_the_bake_format_document_works_as_written(demo_bak
     bake = ressort.open_bake(out)
     np.testing.assert_array_equal(namespace["sheet_points"], bake.positions("sheet", bake.frame_count - 1))
     np.testing.assert_array_equal(namespace["triangles"], bake.triangles("sheet"))
-    assert namespace["points"].shape == (bake.point_count, 3)
+    assert namespace["points"].shape == (bake.rows_at(bake.frame_count - 1), 3)
 
 
 def test_the_manifest_checksums_match_the_files(chain_bake):

@@ -29,8 +29,9 @@ def with_absolute_meshes(scene: dict, folder: Path) -> dict:
         mesh = cloth.get("mesh", {})
         if "file" in mesh:
             mesh["file"] = str(folder / mesh["file"])
-    for holder in [*scene.get("emitter", []), *scene.get("collider", [])]:
-        mesh = holder.get("shape", {}).get("mesh")
+    for holder in [*scene.get("emitter", []), *scene.get("collider", []), *scene.get("rigid_body", [])]:
+        shape = holder.get("shape", {})
+        mesh = shape.get("mesh") or shape.get("convex")
         if mesh and "file" in mesh:
             mesh["file"] = str(folder / mesh["file"])
     return scene

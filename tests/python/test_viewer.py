@@ -357,10 +357,10 @@ def test_wireframe_trails_and_visibility_change_the_picture(open_page, demo_bake
     page.eval("window.ressortViewer.setTrails(false)")
     page.eval("window.ressortViewer.redraw()")
     untrailed = page.pixels()
-    assert differs_from(untrailed, plain, tolerance=6).any(), "the balls' trails were not drawn"
-    page.eval("window.ressortViewer.setVisible('balls', false)")
+    assert differs_from(untrailed, plain, tolerance=6).any(), "the sparks' trails were not drawn"
+    page.eval("window.ressortViewer.setVisible('sparks', false)")
     page.eval("window.ressortViewer.redraw()")
-    assert differs_from(page.pixels(), untrailed).any(), "hiding the balls changed nothing"
+    assert differs_from(page.pixels(), untrailed).any(), "hiding the sparks changed nothing"
     assert page.errors == []
 
 
