@@ -81,37 +81,26 @@ struct Motion {
     inv_inertia: Vec<DMat3>,
 }
 
-impl Motion {
-    fn velocity_at(&self, body: Option<usize>, r: DVec3) -> DVec3 {
-        body.map_or(DVec3::ZERO, |i| self.v[i] + self.w[i].cross(r))
-    }
-
-    fn apply(&mut self, body: Option<usize>, r: DVec3, impulse: DVec3) {
-        if let Some(i) = body {
-            self.v[i] += self.inv_mass[i] * impulse;
-            self.w[i] += self.inv_inertia[i] * r.cross(impulse);
-        }
-    }
-
-    /// `1/m + (r×d)·I⁻¹(r×d)` of one side along `d`.
-    fn inverse_mass_along(&self, body: Option<usize>, r: DVec3, d: DVec3) -> Real {
-        body.map_or(0.0, |i| {
-            let rd = r.cross(d);
-            self.inv_mass[i] + rd.dot(self.inv_inertia[i] * rd)
-        })
-    }
+/// One direction of a contact's constraint (its normal or a tangent), its Jacobian precomputed: for a unit
+/// impulse along `d` at arm `r`, the body's velocity changes by `d/m` and its angular velocity by
+/// `I⁻¹ (r × d)`; the relative velocity along `d` is `d·(v_b − v_a) + (r_b × d)·ω_b − (r_a × d)·ω_a`.
+#[derive(Clone, Copy, Default)]
+struct Axis {
+    d: DVec3,
+    arm_body: DVec3,
+    arm_other: DVec3,
+    turn_body: DVec3,
+    turn_other: DVec3,
+    /// `1 / (1/m_b + 1/m_a + (r_b × d)·I_b⁻¹(r_b × d) + (r_a × d)·I_a⁻¹(r_a × d))`.
+    mass: Real,
 }
 
 /// One contact point, ready to solve.
 struct Row {
     body: usize,
     other: Option<usize>,
-    r_body: DVec3,
-    r_other: DVec3,
-    normal: DVec3,
-    tangents: [DVec3; 2],
-    normal_mass: Real,
-    tangent_mass: [Real; 2],
+    /// The normal, then the two tangents.
+    axes: [Axis; 3],
     /// End separation if nothing moved from here on [m].
     separation: Real,
     /// The other side's material velocity (a moving collider's) [m/s].
@@ -127,29 +116,44 @@ struct Row {
 }
 
 impl Row {
-    fn relative_velocity(&self, m: &Motion) -> DVec3 {
-        m.velocity_at(Some(self.body), self.r_body) - m.velocity_at(self.other, self.r_other) - self.surface_velocity
+    /// The relative velocity along axis `k` (0: the normal).
+    fn speed(&self, m: &Motion, k: usize) -> Real {
+        let a = &self.axes[k];
+        let b = self.body;
+        let mut speed = a.d.dot(m.v[b] - self.surface_velocity) + a.arm_body.dot(m.w[b]);
+        if let Some(o) = self.other {
+            speed -= a.d.dot(m.v[o]) + a.arm_other.dot(m.w[o]);
+        }
+        speed
     }
 
-    fn apply(&self, m: &mut Motion, impulse: DVec3) {
-        m.apply(Some(self.body), self.r_body, impulse);
-        m.apply(self.other, self.r_other, -impulse);
+    /// An impulse `λ` along axis `k` on the body, and `−λ` on the other side.
+    fn push(&self, m: &mut Motion, k: usize, impulse: Real) {
+        let a = &self.axes[k];
+        let b = self.body;
+        m.v[b] += (m.inv_mass[b] * impulse) * a.d;
+        m.w[b] += impulse * a.turn_body;
+        if let Some(o) = self.other {
+            m.v[o] -= (m.inv_mass[o] * impulse) * a.d;
+            m.w[o] -= impulse * a.turn_other;
+        }
     }
 
-    /// Sets the lever arms from each centre of mass to the point where the impulses act, and the effective
-    /// masses along the normal and the tangents there.
+    /// Sets the lever arms from each centre of mass to the point where the impulses act, and each axis'
+    /// Jacobian and effective mass there.
     fn set_arms(&mut self, r_body: DVec3, r_other: DVec3, m: &Motion) {
-        (self.r_body, self.r_other) = (r_body, r_other);
-        let effective = |d: DVec3| {
-            let k = m.inverse_mass_along(Some(self.body), r_body, d) + m.inverse_mass_along(self.other, r_other, d);
-            if k > 0.0 {
-                1.0 / k
-            } else {
-                0.0
+        for axis in &mut self.axes {
+            let d = axis.d;
+            axis.arm_body = r_body.cross(d);
+            axis.turn_body = m.inv_inertia[self.body] * axis.arm_body;
+            let mut k = m.inv_mass[self.body] + axis.arm_body.dot(axis.turn_body);
+            if let Some(o) = self.other {
+                axis.arm_other = r_other.cross(d);
+                axis.turn_other = m.inv_inertia[o] * axis.arm_other;
+                k += m.inv_mass[o] + axis.arm_other.dot(axis.turn_other);
             }
-        };
-        self.normal_mass = effective(self.normal);
-        self.tangent_mass = [effective(self.tangents[0]), effective(self.tangents[1])];
+            axis.mass = if k > 0.0 { 1.0 / k } else { 0.0 };
+        }
     }
 }
 
@@ -268,7 +272,7 @@ impl ContactSolver {
             .map(|(c, warm)| row(c, warm, start, &poses, colliders, collider_poses, &motion, h))
             .collect();
         for row in &rows {
-            row.apply(&mut motion, row.normal_impulse * row.normal);
+            row.push(&mut motion, 0, row.normal_impulse);
         }
         let soft = self.softness(h);
         for _ in 0..self.settings.iterations {
@@ -285,7 +289,7 @@ impl ContactSolver {
         for (row, c) in rows.iter_mut().zip(contacts) {
             let (point_body, point_other) = contact_points(c, &poses, colliders, collider_poses);
             let anchor = 0.5 * (point_body + point_other);
-            row.separation = row.normal.dot(point_body - point_other);
+            row.separation = row.axes[0].d.dot(point_body - point_other);
             row.set_arms(anchor - state.x[row.body], row.other.map_or(DVec3::ZERO, |a| anchor - state.x[a]), &motion);
         }
         for _ in 0..self.settings.relax_iterations {
@@ -344,15 +348,11 @@ fn row(
     let normal = c.normal;
     let t0 = perpendicular(normal);
     let tangents = [t0, normal.cross(t0)];
+    let axis = |d: DVec3| Axis { d, ..Axis::default() };
     let mut row = Row {
         body,
         other,
-        r_body: DVec3::ZERO,
-        r_other: DVec3::ZERO,
-        normal,
-        tangents,
-        normal_mass: 0.0,
-        tangent_mass: [0.0; 2],
+        axes: [axis(normal), axis(tangents[0]), axis(tangents[1])],
         separation: 0.0,
         surface_velocity,
         friction: c.friction,
@@ -364,7 +364,7 @@ fn row(
         max_normal_impulse: 0.0,
     };
     row.set_arms(c.anchor - start[body], other.map_or(DVec3::ZERO, |a| c.anchor - start[a]), motion);
-    let free_normal_velocity = row.relative_velocity(motion).dot(normal);
+    let free_normal_velocity = row.speed(motion, 0);
     row.separation = normal.dot(point_body - point_other) - h * free_normal_velocity;
     let (impact, after) = velocity_at_impact(c.separation, c.approach, free_normal_velocity, h);
     row.approach = impact;
@@ -422,7 +422,7 @@ fn contact_points(
 /// One iteration on one contact: the normal impulse (with the push-out of an overlap when `soft` is given),
 /// then friction within the cone of the new normal impulse.
 fn solve_row(row: &mut Row, m: &mut Motion, h: Real, soft: Option<Softness>) {
-    let vn = row.relative_velocity(m).dot(row.normal);
+    let vn = row.speed(m, 0);
     let s = row.separation;
     // Relaxing, a contact whose gap is still open has nothing to hold: the next substep finds it again.
     if soft.is_some() || s <= 0.0 {
@@ -431,27 +431,26 @@ fn solve_row(row: &mut Row, m: &mut Motion, h: Real, soft: Option<Softness>) {
             Some(soft) => (soft.rate * s).max(-soft.push_max),
             None => 0.0,
         };
-        let delta = -row.normal_mass * (vn + bias);
+        let delta = -row.axes[0].mass * (vn + bias);
         let total = (row.normal_impulse + delta).max(0.0);
         let applied = total - row.normal_impulse;
         row.normal_impulse = total;
         row.max_normal_impulse = row.max_normal_impulse.max(total);
-        row.apply(m, applied * row.normal);
+        row.push(m, 0, applied);
     }
 
     let limit = row.friction * row.normal_impulse;
-    let vt = row.relative_velocity(m);
     let mut wanted: [Real; 2] =
-        std::array::from_fn(|k| row.tangent_impulse[k] - row.tangent_mass[k] * vt.dot(row.tangents[k]));
+        std::array::from_fn(|k| row.tangent_impulse[k] - row.axes[k + 1].mass * row.speed(m, k + 1));
     let length = (wanted[0] * wanted[0] + wanted[1] * wanted[1]).sqrt();
     if length > limit {
         let scale = if length > 0.0 { limit / length } else { 0.0 };
         wanted = [wanted[0] * scale, wanted[1] * scale];
     }
-    let change =
-        (wanted[0] - row.tangent_impulse[0]) * row.tangents[0] + (wanted[1] - row.tangent_impulse[1]) * row.tangents[1];
+    for k in 0..2 {
+        row.push(m, k + 1, wanted[k] - row.tangent_impulse[k]);
+    }
     row.tangent_impulse = wanted;
-    row.apply(m, change);
 }
 
 /// The bounce: a contact that touches at the end of the step, approached faster than `threshold` and pushed
@@ -460,13 +459,13 @@ fn restitute(row: &mut Row, m: &mut Motion, threshold: Real) {
     if row.restitution == 0.0 || row.approach > -threshold || row.max_normal_impulse == 0.0 || row.separation > 0.0 {
         return;
     }
-    let vn = row.relative_velocity(m).dot(row.normal);
-    let delta = -row.normal_mass * (vn - row.bounce);
+    let vn = row.speed(m, 0);
+    let delta = -row.axes[0].mass * (vn - row.bounce);
     let total = (row.normal_impulse + delta).max(0.0);
     let applied = total - row.normal_impulse;
     row.normal_impulse = total;
     row.max_normal_impulse = row.max_normal_impulse.max(total);
-    row.apply(m, applied * row.normal);
+    row.push(m, 0, applied);
 }
 
 /// The warm-start impulses as checkpoint words, and back.
