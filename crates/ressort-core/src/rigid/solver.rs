@@ -447,10 +447,10 @@ fn solve_row(row: &mut Row, m: &mut Motion, h: Real, soft: Option<Softness>) {
         let scale = if length > 0.0 { limit / length } else { 0.0 };
         wanted = [wanted[0] * scale, wanted[1] * scale];
     }
-    for k in 0..2 {
-        row.push(m, k + 1, wanted[k] - row.tangent_impulse[k]);
+    let before = std::mem::replace(&mut row.tangent_impulse, wanted);
+    for (k, (now, was)) in wanted.iter().zip(before).enumerate() {
+        row.push(m, k + 1, now - was);
     }
-    row.tangent_impulse = wanted;
 }
 
 /// The bounce: a contact that touches at the end of the step, approached faster than `threshold` and pushed
