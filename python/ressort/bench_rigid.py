@@ -5,8 +5,8 @@ with 10 solver iterations, in the same run, both on one thread.
 
 Figures for each engine: wall time (median of the repeats), the kinetic energy at 4 s, the lowest box corner over
 the run (how far anything went below the ground) and at the end. ressort runs its scene defaults (symplectic
-Euler, 4 substeps a frame: 240 Hz, the contact solver's 8 + 6 sweeps); sleeping does not exist yet, so the figure
-is the cost of the whole pile every step.
+Euler, 4 substeps a frame: 240 Hz, the contact solver's 16 + 8 sweeps) and again with 8 + 6 sweeps; sleeping
+does not exist yet, so the figure is the cost of the whole pile every step.
 """
 
 from __future__ import annotations
@@ -27,10 +27,17 @@ DURATION, FPS, SUBSTEPS = 4.0, 60, 4
 SEED = 1
 
 
-def pile_scene() -> dict:
+# ressort's contact sweeps: the scene defaults (16 + 8), and half as many
+FEWER_SWEEPS = {"iterations": 8, "relax_iterations": 6}
+
+
+def pile_scene(contacts: dict | None = None) -> dict:
+    settings = {"duration": DURATION, "fps": FPS, "substeps": SUBSTEPS, "integrator": "symplectic_euler"}
+    if contacts:
+        settings["contacts"] = contacts
     return {
         "format": 1,
-        "settings": {"duration": DURATION, "fps": FPS, "substeps": SUBSTEPS, "integrator": "symplectic_euler"},
+        "settings": settings,
         "rigid_body": [
             {
                 "name": "box",
@@ -49,8 +56,8 @@ def pile_scene() -> dict:
     }
 
 
-def run_ressort() -> dict:
-    world = ressort.World.from_dict(pile_scene(), threads=1)
+def run_ressort(contacts: dict | None = None) -> dict:
+    world = ressort.World.from_dict(pile_scene(contacts), threads=1)
     lowest = math.inf
     started = time.perf_counter()
     for _ in range(world.frame_count):
@@ -121,6 +128,7 @@ def run_pybullet() -> dict | None:
 
 def bench(repeat: int = 3) -> dict:
     ours = [run_ressort() for _ in range(repeat)]
+    fewer = [run_ressort(FEWER_SWEEPS) for _ in range(repeat)]
     theirs = [r for r in (run_pybullet() for _ in range(repeat)) if r is not None]
     result = {
         "benchmark": "rigid_pile",
@@ -129,6 +137,11 @@ def bench(repeat: int = 3) -> dict:
         "rate_hz": FPS * SUBSTEPS,
         "repeat": repeat,
         "ressort": {**ours[-1], "wall_s": statistics.median(r["wall_s"] for r in ours)},
+        "ressort_fewer_sweeps": {
+            **fewer[-1],
+            "wall_s": statistics.median(r["wall_s"] for r in fewer),
+            "contacts": FEWER_SWEEPS,
+        },
     }
     if theirs:
         result["pybullet"] = {**theirs[-1], "wall_s": statistics.median(r["wall_s"] for r in theirs)}
@@ -142,12 +155,13 @@ def main(out, repeats: int) -> int:
     def line(name: str, f: dict) -> str:
         low, end = f["lowest_corner_m"] * 1e3, f["lowest_corner_at_end_m"] * 1e3
         return (
-            f"  {name:<8} {f['wall_s']:.2f} s, kinetic energy at {DURATION:g} s {f['kinetic_energy_j']:.3g} J, "
+            f"  {name:<21} {f['wall_s']:.2f} s, kinetic energy at {DURATION:g} s {f['kinetic_energy_j']:.3g} J, "
             f"lowest corner {low:.1f} mm over the run, {end:.1f} mm at the end"
         )
 
     print(f"rigid_pile: {r['boxes']} boxes, {r['frames']} frames at {r['rate_hz']} Hz, median of {r['repeat']}:")
     print(line("ressort", r["ressort"]))
+    print(line("ressort, 8 + 6 sweeps", r["ressort_fewer_sweeps"]))
     if "pybullet" in r:
         print(line("pybullet", r["pybullet"]))
         print(f"  ressort is {r['speedup']:.2f}× PyBullet's speed")

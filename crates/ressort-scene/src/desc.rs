@@ -216,6 +216,24 @@ pub struct SettingsDesc {
     pub adaptive: AdaptiveDesc,
     pub implicit: ImplicitDesc,
     pub linear_solver: LinearSolverDesc,
+    pub contacts: ContactsDesc,
+}
+
+/// `[settings.contacts]`: the rigid bodies' contact solver.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactsDesc {
+    /// Sweeps over the contacts with the push-out of overlaps, each substep.
+    pub iterations: i64,
+    /// Sweeps without it, after the positions move.
+    pub relax_iterations: i64,
+}
+
+impl Default for ContactsDesc {
+    fn default() -> Self {
+        let engine = ressort_core::rigid::solver::SolverSettings::default();
+        Self { iterations: engine.iterations as i64, relax_iterations: engine.relax_iterations as i64 }
+    }
 }
 
 impl Default for SettingsDesc {
@@ -231,6 +249,7 @@ impl Default for SettingsDesc {
             adaptive: AdaptiveDesc::default(),
             implicit: ImplicitDesc::default(),
             linear_solver: LinearSolverDesc::default(),
+            contacts: ContactsDesc::default(),
         }
     }
 }

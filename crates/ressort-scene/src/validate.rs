@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use ressort_core::IntegratorKind;
 
 use crate::desc::{
-    AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc, ExpectDesc,
+    AdaptiveDesc, ClothDesc, ContactsDesc, ClothMeshDesc, ColliderDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc, ExpectDesc,
     ForceDesc, GridDesc, ImplicitDesc, KeyframeDesc, LinearSolverDesc, ParentEventDesc, ParticlesDesc, PerItem,
     PinDesc, RampDesc, SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
 };
@@ -76,6 +76,9 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
 /// Most frames a bake may have: `round(duration × fps)` is held to `build::MAX_FRAMES`, which also caps
 /// `--frames`. Zero frames is allowed: a bake of the initial state only.
 const MAX_FRAMES: f64 = crate::build::MAX_FRAMES as f64;
+
+/// Most sweeps of the contact solver a substep may ask for.
+const MAX_CONTACT_SWEEPS: i64 = 1000;
 
 /// Most births per second an emitter (or a trail, per parent) may have.
 const MAX_RATE: f64 = 1e9;
@@ -285,6 +288,7 @@ impl Checker {
         self.adaptive(&s.adaptive);
         self.implicit(&s.implicit);
         self.linear_solver(&s.linear_solver);
+        self.contacts(&s.contacts);
     }
 
     fn adaptive(&mut self, a: &AdaptiveDesc) {
@@ -340,6 +344,18 @@ impl Checker {
                 self.error(
                     "settings.implicit.chebyshev_rho",
                     format!("{rho} is not valid; must be in [0, 1) (0 turns Chebyshev acceleration off)"),
+                );
+            }
+        }
+    }
+
+    fn contacts(&mut self, s: &ContactsDesc) {
+        const P: &str = "settings.contacts";
+        for (field, value, least) in [("iterations", s.iterations, 1), ("relax_iterations", s.relax_iterations, 0)] {
+            if !(least..=MAX_CONTACT_SWEEPS).contains(&value) {
+                self.error(
+                    format!("{P}.{field}"),
+                    format!("{value} is not valid; the number of sweeps must be in {least}..={MAX_CONTACT_SWEEPS}"),
                 );
             }
         }

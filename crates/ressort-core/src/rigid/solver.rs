@@ -63,8 +63,8 @@ pub struct SolverSettings {
 impl Default for SolverSettings {
     fn default() -> Self {
         Self {
-            iterations: 8,
-            relax_iterations: 6,
+            iterations: 16,
+            relax_iterations: 8,
             contact_hertz: 30.0,
             damping_ratio: 10.0,
             push_max_velocity: 3.0,

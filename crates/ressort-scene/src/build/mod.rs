@@ -67,7 +67,12 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     .with_particle_systems(particle_systems)
     .with_animated_pins(assembly.animated)
     .with_notes(cloth::weld_notes(scene, &meshes))
-    .with_stability_warning(warning);
+    .with_stability_warning(warning)
+    .with_contact_solver(ressort_core::rigid::solver::SolverSettings {
+        iterations: desc.settings.contacts.iterations as usize,
+        relax_iterations: desc.settings.contacts.relax_iterations as usize,
+        ..Default::default()
+    });
     Ok((world, settings))
 }
 
