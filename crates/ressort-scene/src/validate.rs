@@ -8,9 +8,9 @@ use std::collections::HashMap;
 use ressort_core::IntegratorKind;
 
 use crate::desc::{
-    AdaptiveDesc, ClothDesc, ContactsDesc, ClothMeshDesc, ColliderDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc, ExpectDesc,
-    ForceDesc, GridDesc, ImplicitDesc, KeyframeDesc, LinearSolverDesc, ParentEventDesc, ParticlesDesc, PerItem,
-    PinDesc, RampDesc, SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
+    AdaptiveDesc, ClothDesc, ClothMeshDesc, ColliderDesc, ContactsDesc, DirectionDesc, EmitterDesc, EmitterShapeDesc,
+    ExpectDesc, ForceDesc, GridDesc, ImplicitDesc, KeyframeDesc, LinearSolverDesc, ParentEventDesc, ParticlesDesc,
+    PerItem, PinDesc, RampDesc, SceneDesc, SettingsDesc, ShapeDesc, SpringNetworkDesc,
 };
 use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;

@@ -8,7 +8,7 @@
 use crate::math::{DQuat, DVec3, Real};
 
 use super::block::{decode_reals, encode_reals, Block};
-use super::combine::{add_scaled, combine, MAX_TERMS};
+use super::combine::{add_scaled, combine, max_abs_difference, MAX_TERMS};
 use super::{ElementKind, NonFiniteAt};
 
 /// Centres of mass [m], orientations, linear [kg·m/s] and angular [kg·m²/s] momenta of rigid bodies.
@@ -63,18 +63,6 @@ fn combine_part<T: bytemuck::Pod + Default>(
         *slot = reals(part(rate));
     }
     combine(reals_mut(out), reals(base), h, weights, &k[..rates.len().min(MAX_TERMS)]);
-}
-
-fn max_abs_difference(a: &[Real], b: &[Real]) -> Real {
-    let mut e: Real = 0.0;
-    for (p, q) in a.iter().zip(b) {
-        let d = (p - q).abs();
-        if !d.is_finite() {
-            return Real::INFINITY;
-        }
-        e = e.max(d);
-    }
-    e
 }
 
 const QUANTITIES: [&str; 4] = ["position", "orientation", "momentum", "angular momentum"];

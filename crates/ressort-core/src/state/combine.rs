@@ -1,4 +1,5 @@
-//! The one kernel every Runge–Kutta combination runs: `out ← base + Σ h wₜ kₜ` over flat coordinates.
+//! The kernels over flat coordinates that every block shares: the one Runge–Kutta combination
+//! `out ← base + Σ h wₜ kₜ`, `x ← x + h dx`, and the largest difference.
 
 use crate::math::Real;
 
@@ -49,4 +50,17 @@ pub fn add_scaled(x: &mut [Real], h: Real, dx: &[Real]) {
     for (x, dx) in x.iter_mut().zip(dx) {
         *x += h * *dx;
     }
+}
+
+/// `‖a − b‖∞` over flat coordinates; infinite when a difference is not finite.
+pub fn max_abs_difference(a: &[Real], b: &[Real]) -> Real {
+    let mut e: Real = 0.0;
+    for (p, q) in a.iter().zip(b) {
+        let d = (p - q).abs();
+        if !d.is_finite() {
+            return Real::INFINITY;
+        }
+        e = e.max(d);
+    }
+    e
 }

@@ -3,7 +3,7 @@
 use crate::math::{DVec3, Real};
 
 use super::block::{decode_reals, encode_reals, Block};
-use super::combine::{add_scaled, combine};
+use super::combine::{add_scaled, combine, max_abs_difference};
 use super::{flat, flat_mut, NonFiniteAt};
 
 /// Positions [m] and velocities [m/s] of point masses.
@@ -22,18 +22,6 @@ pub struct PointRates {
 
 fn first_non_finite(values: &[DVec3]) -> Option<usize> {
     values.iter().position(|v| !v.is_finite())
-}
-
-fn max_abs_difference(a: &[Real], b: &[Real]) -> Real {
-    let mut e: Real = 0.0;
-    for (p, q) in a.iter().zip(b) {
-        let d = (p - q).abs();
-        if !d.is_finite() {
-            return Real::INFINITY;
-        }
-        e = e.max(d);
-    }
-    e
 }
 
 impl Block for Points {
