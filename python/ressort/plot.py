@@ -25,6 +25,8 @@ FIELDS = {
     "steps_rejected": "steps_rejected",
     "function_evaluations": "function_evaluations",
     "cg_iterations": "cg_iterations",
+    "rigid_contacts": "rigid_contacts",
+    "max_contact_impulse": "max_contact_impulse",
 }
 
 
@@ -65,7 +67,8 @@ def _has(data: dict[str, np.ndarray], *names: str) -> bool:
 
 
 def figures(data: dict[str, np.ndarray], title: str = "") -> tuple[dict, dict[str, str]]:
-    """Figures by plot name (``energy``, ``stretch``, ``height``, ``steps``) and the plots left out, with why.
+    """Figures by plot name (``energy``, ``stretch``, ``height``, ``steps``, and ``contacts`` for scenes whose rigid
+    bodies touch) and the plots left out, with why.
     Each line's data is exactly a series of ``data`` against ``data["time"]``."""
     import matplotlib
 
@@ -106,6 +109,18 @@ def figures(data: dict[str, np.ndarray], title: str = "") -> tuple[dict, dict[st
         ax.plot(t, data["min_height"], color="tab:green", label="lowest point (y)")
         ax.legend()
         out["height"] = fig
+    if np.nan_to_num(data["rigid_contacts"]).any():
+        fig = Figure(figsize=(8, 6), dpi=100)
+        axes = fig.subplots(2, 1, sharex=True)
+        axes[0].plot(t, data["rigid_contacts"], drawstyle="steps-mid", color="tab:brown", label="contact points")
+        axes[0].set(ylabel="contact points", title="Rigid contacts" + suffix)
+        axes[1].plot(t, data["max_contact_impulse"], color="tab:gray", label="largest normal impulse")
+        axes[1].set(ylabel="impulse [N·s]", xlabel="time [s]")
+        for ax in axes:
+            ax.grid(alpha=0.3)
+            ax.legend()
+        fig.tight_layout()
+        out["contacts"] = fig
     fig = Figure(figsize=(8, 7.5), dpi=100)
     axes = fig.subplots(3, 1, sharex=True)
     axes[0].plot(t, data["steps_accepted"], drawstyle="steps-mid", label="accepted")

@@ -124,3 +124,17 @@ def test_a_bake_of_bodies_reads_back_their_poses(tmp_path):
     assert np.allclose(position, expected_position, atol=1e-6) and np.allclose(q, expected_q, atol=1e-6)
     assert np.allclose(bake.positions("crate", last), world.positions("crate"), atol=1e-5)
     assert bake.verify() == []
+
+
+def test_the_report_and_plot_count_the_contacts(tmp_path):
+    from ressort import plot
+
+    world = ressort.World.from_dict(SCENE)
+    reports = [world.step_frame() for _ in range(30)]
+    assert all(r["rigid_contacts"] >= 1 for r in reports[-10:]), "the crate rests on the ground"
+    # At rest the ground carries the crate's weight, m g h each substep, over its four corners (how it is shared
+    # between coplanar points is not determined by statics): the largest corner's share is within [¼, 1] of it.
+    weight = 1000 * 0.2**3 * 9.81 / 240
+    assert weight / 4 <= reports[-1]["max_contact_impulse"] <= weight * 1.001
+    figures, skipped = plot.figures(plot.series({"frames": reports}))
+    assert "contacts" in figures and "contacts" not in skipped

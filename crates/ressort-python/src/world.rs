@@ -34,6 +34,8 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     d.set_item("min_height", report.min_height)?;
     d.set_item("max_stretch", report.max_stretch)?;
     d.set_item("particles_alive", report.particles_alive.clone())?;
+    d.set_item("rigid_contacts", report.rigid_contacts)?;
+    d.set_item("max_contact_impulse", report.max_contact_impulse)?;
     match report.energy {
         Some(e) => {
             d.set_item("kinetic_energy", e.kinetic)?;

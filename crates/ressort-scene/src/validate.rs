@@ -43,6 +43,7 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     for (i, body) in desc.rigid_body.iter().enumerate() {
         c.rigid_body(&format!("rigid_body[{i}]"), body);
     }
+    c.rigid_body_coupling(desc);
     for (i, emitter) in desc.emitter.iter().enumerate() {
         c.emitter(&format!("emitter[{i}]"), emitter, &desc.emitter[..i]);
     }

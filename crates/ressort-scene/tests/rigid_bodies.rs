@@ -185,3 +185,19 @@ fn a_rigid_bake_stores_poses_and_resumes_byte_identical() {
     assert!(ball["triangles"]["count"].as_u64().unwrap() > 0);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn a_scene_with_points_and_bodies_is_told_that_they_do_not_meet() {
+    let text = "format = 1\n[[particles]]\nname = \"p\"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n\
+                [[rigid_body]]\nname = \"crate\"\nshape = { box = { size = [0.2, 0.2, 0.2] } }\n";
+    let scene = load_scene_str(text, "<rigid test>", SceneFormat::Toml).unwrap();
+    let warning = scene.warnings.iter().find(|w| w.path == "rigid_body[0]").expect("a warning");
+    assert!(warning.message.contains("pass through them"), "{}", warning.message);
+    let alone = load_scene_str(
+        &text.replace("[[particles]]\nname = \"p\"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n", ""),
+        "<rigid test>",
+        SceneFormat::Toml,
+    )
+    .unwrap();
+    assert!(alone.warnings.is_empty());
+}

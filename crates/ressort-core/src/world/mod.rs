@@ -70,6 +70,10 @@ pub struct FrameReport {
     pub max_stretch: Option<Real>,
     /// Living particles of each particle system.
     pub particles_alive: Vec<usize>,
+    /// The rigid bodies' contact points in the frame's last substep, and the largest normal impulse among
+    /// them [N·s].
+    pub rigid_contacts: usize,
+    pub max_contact_impulse: Real,
 }
 
 /// A point this close to its collision distance counts as resting on the collider [m].
@@ -591,6 +595,8 @@ impl World {
             min_height,
             max_stretch,
             particles_alive: self.particle_systems.iter().map(ParticleSystem::len).collect(),
+            rigid_contacts: self.rigid.last.contacts,
+            max_contact_impulse: self.rigid.last.max_impulse,
         }
     }
 

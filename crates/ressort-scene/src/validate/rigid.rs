@@ -101,6 +101,22 @@ impl Checker {
         }
     }
 
+    /// Points (particles, networks, cloths, emitters) do not meet rigid bodies yet: say so where a scene has
+    /// both, rather than let a cloth fall through a crate unannounced.
+    pub(super) fn rigid_body_coupling(&mut self, desc: &crate::desc::SceneDesc) {
+        let points = !(desc.particles.is_empty()
+            && desc.spring_network.is_empty()
+            && desc.cloth.is_empty()
+            && desc.emitter.is_empty());
+        if points && !desc.rigid_body.is_empty() {
+            self.warn(
+                "rigid_body[0]",
+                "rigid bodies collide with each other and with colliders only: particles, spring networks, cloths \
+                 and emitters pass through them (model an obstacle they must meet as a [[collider]])",
+            );
+        }
+    }
+
     /// `orientation` (a unit quaternion w, x, y, z) or `rotate_deg`, not both.
     fn orientation(&mut self, path: &str, b: &RigidBodyDesc) {
         if let Some(r) = &b.rotate_deg {
