@@ -125,6 +125,17 @@ pub struct RigidBodyDesc {
     /// A lattice of copies, named `name[k]`.
     #[serde(default)]
     pub array: Option<BodyArrayDesc>,
+    /// Keyframes the body follows (a kinematic body: moved by them, not by forces).
+    #[serde(default)]
+    pub motion: Option<BodyMotionDesc>,
+}
+
+/// `motion = { keyframes = [{ time, position, rotate_deg }, …] }`: the body's shape frame at `position`
+/// plus the keyframed offset, turned by the keyframed rotation about its own origin.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyMotionDesc {
+    pub keyframes: Vec<ColliderKeyframeDesc>,
 }
 
 /// `shape = { box = { size } }`, sphere { radius }, capsule / cylinder / cone { radius, height } (axis along

@@ -201,3 +201,70 @@ fn a_scene_with_points_and_bodies_is_told_that_they_do_not_meet() {
     .unwrap();
     assert!(alone.warnings.is_empty());
 }
+
+#[test]
+fn a_keyframed_platform_lifts_what_rests_on_it_and_a_paddle_pushes_a_crate_at_its_speed() {
+    let mut world = world_of(
+        r#"
+format = 1
+[settings]
+duration = 2.0
+fps = 60
+substeps = 4
+integrator = "symplectic_euler"
+[[rigid_body]]
+name = "platform"
+shape = { box = { size = [1.0, 0.1, 1.0] } }
+position = [0.0, 0.05, 0.0]
+motion = { keyframes = [{ time = 0.0 }, { time = 2.0, position = [0.0, 1.0, 0.0] }] }
+[[rigid_body]]
+name = "crate"
+shape = { box = { size = [0.2, 0.2, 0.2] } }
+position = [0.0, 0.2, 0.0]
+"#,
+        None,
+    );
+    for _ in 0..60 {
+        world.step_frame().expect("frame");
+    }
+    // At 1 s the platform's top is at 0.1 + 0.5 m, rising at 0.5 m/s; the crate rides on it.
+    let (position, _) = world.body_pose("crate").unwrap();
+    assert!((position.y - 0.7).abs() < 5e-3, "the crate's centre is at {} m, 0.7 m expected", position.y);
+    let (velocity, _) = world.body_velocity("crate").unwrap();
+    assert!((velocity.y - 0.5).abs() < 0.02, "the crate rises at {} m/s with the platform's 0.5", velocity.y);
+
+    let mut world = world_of(
+        r#"
+format = 1
+[settings]
+duration = 2.0
+fps = 60
+substeps = 4
+integrator = "symplectic_euler"
+[[rigid_body]]
+name = "paddle"
+shape = { box = { size = [0.1, 0.4, 0.6] } }
+position = [-0.5, 0.2, 0.0]
+motion = { keyframes = [{ time = 0.0 }, { time = 2.0, position = [2.0, 0.0, 0.0] }] }
+[[rigid_body]]
+name = "crate"
+shape = { box = { size = [0.2, 0.2, 0.2] } }
+position = [0.0, 0.1, 0.0]
+friction = 0.0
+[[collider]]
+name = "ground"
+shape = { plane = { normal = [0, 1, 0] } }
+friction = 0.0
+"#,
+        None,
+    );
+    for _ in 0..90 {
+        world.step_frame().expect("frame");
+    }
+    // The paddle (1 m/s) reached the crate at 0.35 s and has carried it since: at 1.5 s its face is at
+    // −0.5 + 1.5 + 0.05 = 1.05 m and the crate's centre 0.1 m beyond.
+    let (position, _) = world.body_pose("crate").unwrap();
+    let (velocity, _) = world.body_velocity("crate").unwrap();
+    assert!((velocity.x - 1.0).abs() < 0.02, "the crate moves at {} m/s, the paddle at 1", velocity.x);
+    assert!((position.x - 1.15).abs() < 5e-3, "the crate is at {} m, 1.15 m expected", position.x);
+}

@@ -20,6 +20,9 @@ pub enum BodyMotion {
     Dynamic,
     /// Never moves; other bodies meet it as an infinite mass.
     Fixed,
+    /// Moved along its keyframes by the World (not by forces); other bodies meet it as an infinite mass
+    /// moving at its keyframes' velocity.
+    Kinematic,
 }
 
 /// A rigid body's constants.

@@ -116,15 +116,9 @@ pub fn mix_restitution(a: Real, b: Real) -> Real {
 }
 
 /// How far a body may move relative to anything within a step of `h` (its speculative reach) [m].
-fn reach(bodies: &RigidBodies, state: &Bodies, i: usize, h: Real) -> Real {
-    let body = &bodies.bodies[i];
-    if !body.is_dynamic() {
-        return 0.0;
-    }
-    let radius = body.collision_shape.compute_local_bounding_sphere().radius();
-    let v = bodies.velocity(state, i).length();
-    let w = bodies.angular_velocity(state, i).length();
-    h * (v + w * radius)
+fn reach(bodies: &RigidBodies, velocity: (DVec3, DVec3), i: usize, h: Real) -> Real {
+    let radius = bodies.bodies[i].collision_shape.compute_local_bounding_sphere().radius();
+    h * (velocity.0.length() + velocity.1.length() * radius)
 }
 
 /// The contact finder, with the buffers it reuses from substep to substep.
@@ -137,18 +131,21 @@ pub struct ContactFinder {
 
 impl ContactFinder {
     /// Every contact point of the bodies with each other and with the colliders, at the state's poses and
-    /// the colliders' `start` poses, for a substep of `h`.
+    /// the colliders' `start` poses, for a substep of `h`; `velocities` holds every body's velocity and
+    /// angular velocity ([`RigidBodies::velocities`]).
+    #[allow(clippy::too_many_arguments)]
     pub fn find(
         &mut self,
         bodies: &RigidBodies,
         state: &Bodies,
+        velocities: &[(DVec3, DVec3)],
         colliders: &[ColliderGeometry],
         collider_poses: &[ColliderPoses],
         h: Real,
     ) -> Vec<ContactPoint> {
         let n = bodies.len();
         let poses: Vec<Pose> = (0..n).map(|i| shape_pose(bodies, state, i)).collect();
-        let reaches: Vec<Real> = (0..n).map(|i| reach(bodies, state, i, h)).collect();
+        let reaches: Vec<Real> = (0..n).map(|i| reach(bodies, velocities[i], i, h)).collect();
         let boxes: Vec<Aabb> = (0..n)
             .map(|i| {
                 bodies.bodies[i].collision_shape.compute_aabb(&poses[i]).loosened(reaches[i] + SPECULATIVE_DISTANCE)
@@ -173,7 +170,7 @@ impl ContactFinder {
                     friction: mix_friction(collider.friction, body.friction),
                     restitution: mix_restitution(collider.restitution, body.restitution),
                 };
-                self.pair(bodies, state, &context, |x| placed.velocity_at(x, h), &mut contacts);
+                self.pair(bodies, state, velocities, &context, |x| placed.velocity_at(x, h), &mut contacts);
             }
         }
         let pairs = std::mem::take(&mut self.pairs);
@@ -192,8 +189,9 @@ impl ContactFinder {
             self.pair(
                 bodies,
                 state,
+                velocities,
                 &context,
-                |x| bodies.velocity(state, a) + bodies.angular_velocity(state, a).cross(x - state.x[a]),
+                |x| velocities[a].0 + velocities[a].1.cross(x - state.x[a]),
                 &mut contacts,
             );
         }
@@ -226,6 +224,7 @@ impl ContactFinder {
         &mut self,
         bodies: &RigidBodies,
         state: &Bodies,
+        velocities: &[(DVec3, DVec3)],
         c: &PairContext<'_>,
         other_velocity: impl Fn(DVec3) -> DVec3,
         contacts: &mut Vec<ContactPoint>,
@@ -286,8 +285,8 @@ impl ContactFinder {
                 let point = &candidates[k];
                 let world_body = c.body_pose.transform_point(point.local_body);
                 let world_other = c.other_pose.transform_point(point.local_other);
-                let v_body = bodies.velocity(state, c.body)
-                    + bodies.angular_velocity(state, c.body).cross(world_body - state.x[c.body]);
+                let (v, w) = velocities[c.body];
+                let v_body = v + w.cross(world_body - state.x[c.body]);
                 let approach = normal.dot(v_body - other_velocity(world_body));
                 contacts.push(ContactPoint {
                     key: ContactKey { other: c.other, body: c.body, features: point.features },

@@ -125,6 +125,20 @@ impl RigidBodies {
         self.bodies[i].angular_velocity(state.q[i], state.l[i])
     }
 
+    /// The velocity and angular velocity of every body: a dynamic body's from its momenta, another's from
+    /// `moving` (a kinematic body's, from its keyframes; zero for a fixed one, or when `moving` is empty).
+    pub fn velocities(&self, state: &Bodies, moving: &[(DVec3, DVec3)]) -> Vec<(DVec3, DVec3)> {
+        (0..self.len())
+            .map(|i| {
+                if self.bodies[i].is_dynamic() {
+                    (self.velocity(state, i), self.angular_velocity(state, i))
+                } else {
+                    moving.get(i).copied().unwrap_or((DVec3::ZERO, DVec3::ZERO))
+                }
+            })
+            .collect()
+    }
+
     /// Total mass of the dynamic bodies [kg].
     pub fn dynamic_mass(&self) -> Real {
         self.bodies.iter().filter(|b| b.is_dynamic()).map(|b| b.mass).sum()

@@ -232,12 +232,13 @@ impl ContactSolver {
 
     /// Resolves `contacts` (found at the substep's start, when the centres of mass were at `start`) on the
     /// bodies' free motion `state` over a substep of `h`; colliders are where `collider_poses` put them at
-    /// the substep's end.
+    /// the substep's end; `moving` gives the velocities of the bodies that are not dynamic (kinematic ones).
     #[allow(clippy::too_many_arguments)]
     pub fn solve(
         &mut self,
         bodies: &RigidBodies,
         state: &mut Bodies,
+        moving: &[(DVec3, DVec3)],
         start: &[DVec3],
         contacts: &[ContactPoint],
         colliders: &[ColliderGeometry],
@@ -255,9 +256,10 @@ impl ContactSolver {
                 r * DMat3::from_diagonal(bodies.bodies[i].inertia) * r.transpose()
             })
             .collect();
+        let velocities = bodies.velocities(state, moving);
         let mut motion = Motion {
-            v: (0..n).map(|i| bodies.velocity(state, i)).collect(),
-            w: (0..n).map(|i| bodies.angular_velocity(state, i)).collect(),
+            v: velocities.iter().map(|v| v.0).collect(),
+            w: velocities.iter().map(|v| v.1).collect(),
             inv_mass: bodies.bodies.iter().map(|b| b.inverse_mass()).collect(),
             inv_inertia: (0..n)
                 .map(|i| if bodies.bodies[i].is_dynamic() { inertia[i].inverse() } else { DMat3::ZERO })

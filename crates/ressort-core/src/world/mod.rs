@@ -4,7 +4,8 @@
 //!
 //! ```text
 //! for each substep s of the frame (target time t = (frame·S + s + 1) / (fps·S), hit exactly):
-//!   prescribed motion   keyframed colliders posed over the substep; animated pins placed, moving
+//!   prescribed motion   keyframed colliders posed over the substep; animated pins and kinematic bodies
+//!                       placed, moving
 //!   contacts            resting contacts, for an integrator that keeps them in its solve; the rigid
 //!                       bodies' contacts with each other and the colliders, at the substep's start
 //!   integrate           simulation.advance_to(t): fixed scheme, one step; adaptive, its own steps;
@@ -13,7 +14,7 @@
 //!   constraints         the rigid bodies' contact impulses on their free motion (rigid::solver); cloths'
 //!                       strain limits (springs beyond max_stretch shortened), then collision again, in
 //!                       rounds until no spring is too long (at most 8)
-//!   prescribed motion   animated pins put on their keyframes at t
+//!   prescribed motion   animated pins and kinematic bodies put on their keyframes at t
 //!   particle systems    each, parents before children: emit → integrate → collide → retire
 //! report                the frame checked for a runaway (energy, non-finite values) before it is reported;
 //!                       energy, lowest point, largest spring stretch, the frame's step statistics
@@ -33,10 +34,12 @@ use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use crate::system::Energy;
 
+mod kinematic;
 mod object;
 mod rigid_contacts;
 mod strain_limit;
 
+pub use kinematic::KinematicBody;
 pub use object::{BodyTopology, ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
 pub use rigid_contacts::RigidContacts;
 
@@ -137,6 +140,8 @@ pub struct World {
     stability_warning: Option<String>,
     /// The rigid bodies' contacts.
     rigid: RigidContacts,
+    /// The rigid bodies moved along keyframes.
+    kinematic: Vec<KinematicBody>,
     frame: usize,
 }
 
@@ -186,8 +191,33 @@ impl World {
             notes: Vec::new(),
             stability_warning: None,
             rigid,
+            kinematic: Vec::new(),
             frame: 0,
         }
+    }
+
+    /// Moves rigid bodies along keyframes (their motion must be kinematic), placed at their time 0.
+    pub fn with_kinematic_bodies(mut self, bodies: Vec<KinematicBody>) -> Self {
+        self.kinematic = bodies;
+        self.place_kinematic_bodies(0.0, 0.0);
+        self
+    }
+
+    /// Puts the kinematic bodies where their keyframes say at `start`, and keeps their velocities over the
+    /// step to `end` for the contacts.
+    fn place_kinematic_bodies(&mut self, start: Real, end: Real) {
+        let (kinematic, rigid) = (&self.kinematic, &mut self.rigid);
+        if kinematic.is_empty() {
+            return;
+        }
+        self.simulation.modify_state(|state, system| {
+            let Some(bodies) = system.rigid_bodies() else { return false };
+            rigid.moving = vec![(DVec3::ZERO, DVec3::ZERO); bodies.len()];
+            for k in kinematic {
+                rigid.moving[k.body] = k.place(bodies, &mut state.bodies, start, end);
+            }
+            true
+        });
     }
 
     /// The rigid contact solver's settings.
@@ -237,10 +267,14 @@ impl World {
         Some((points, velocities))
     }
 
-    /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name`.
+    /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name` (a
+    /// kinematic body's over the last substep).
     pub fn body_velocity(&self, name: &str) -> Option<(DVec3, DVec3)> {
         let body = self.object(name)?.body()?;
         let (state, bodies) = (&self.simulation.state().bodies, self.simulation.system().rigid_bodies()?);
+        if !bodies.bodies[body].is_dynamic() {
+            return Some(self.rigid.moving.get(body).copied().unwrap_or((DVec3::ZERO, DVec3::ZERO)));
+        }
         Some((bodies.velocity(state, body), bodies.angular_velocity(state, body)))
     }
 
@@ -412,11 +446,20 @@ impl World {
         if !self.animated_pins.is_empty() {
             self.place_animated_pins(start, target);
         }
+        self.place_kinematic_bodies(start, target);
     }
 
     /// The end of the prescribed motion: integrators hold pinned points still, so animated pins are put
     /// where their keyframes say at the end of the substep (hit exactly, not reached by a velocity).
     fn prescribed_motion_end(&mut self, target: Real) {
+        if !self.kinematic.is_empty() {
+            let kinematic = &self.kinematic;
+            self.simulation.modify_state(|state, system| {
+                let Some(bodies) = system.rigid_bodies() else { return false };
+                kinematic.iter().for_each(|k| k.finish(bodies, &mut state.bodies, target));
+                true
+            });
+        }
         if self.animated_pins.is_empty() {
             return;
         }

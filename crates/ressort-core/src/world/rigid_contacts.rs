@@ -16,6 +16,8 @@ pub struct RigidContacts {
     contacts: Vec<ContactPoint>,
     /// The bodies' centres of mass when the contacts were found.
     start: Vec<DVec3>,
+    /// The velocity and angular velocity of each kinematic body over the substep (zero for the others).
+    pub moving: Vec<(DVec3, DVec3)>,
     /// The last substep's solve.
     pub last: SolveReport,
 }
@@ -38,7 +40,8 @@ impl RigidContacts {
         let Some(bodies) = simulation.system().rigid_bodies() else { return };
         let poses: Vec<ColliderPoses> = colliders.iter().map(Collider::parry_poses).collect();
         let state = &simulation.state().bodies;
-        self.contacts = self.finder.find(bodies, state, &self.colliders, &poses, h);
+        let velocities = bodies.velocities(state, &self.moving);
+        self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, h);
         self.start.clone_from(&state.x);
     }
 
@@ -49,10 +52,11 @@ impl RigidContacts {
         }
         let poses: Vec<ColliderPoses> = colliders.iter().map(Collider::parry_poses).collect();
         let (solver, contacts, geometry, start) = (&mut self.solver, &self.contacts, &self.colliders, &self.start);
+        let moving = &self.moving;
         let mut report = SolveReport::default();
         simulation.modify_state(|state, system| {
             let Some(bodies) = system.rigid_bodies() else { return false };
-            report = solver.solve(bodies, &mut state.bodies, start, contacts, geometry, &poses, h);
+            report = solver.solve(bodies, &mut state.bodies, moving, start, contacts, geometry, &poses, h);
             report.contacts > 0
         });
         self.last = report;

@@ -45,7 +45,8 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     }
     let colliders = colliders::colliders(scene)?;
     let bodies = rigid::rigid_bodies(scene, assembly.x.len())?;
-    let surroundings = surroundings_work(desc, &assembly, bodies.bodies.dynamic_mass(), &colliders);
+    let surroundings =
+        surroundings_work(desc, &assembly, (bodies.bodies.dynamic_mass(), &bodies.kinematic), &colliders);
     let system = MechanicalSystem::new(std::mem::take(&mut assembly.mass), &assembly.pins, models)
         .map_err(|e| internal(e.to_string()))?
         .with_bodies(bodies.bodies);
@@ -53,6 +54,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let threads = overrides.threads.unwrap_or(desc.settings.threads as usize);
     let state = State::new(std::mem::take(&mut assembly.x), std::mem::take(&mut assembly.v)).with_bodies(bodies.state);
     assembly.objects.extend(bodies.objects);
+    let kinematic = bodies.kinematic;
     let mut simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
         .map_err(|e| internal(e.to_string()))?;
     simulation.allow_energy_gain(surroundings);
@@ -68,6 +70,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     .with_animated_pins(assembly.animated)
     .with_notes(cloth::weld_notes(scene, &meshes))
     .with_stability_warning(warning)
+    .with_kinematic_bodies(kinematic)
     .with_contact_solver(ressort_core::rigid::solver::SolverSettings {
         iterations: desc.settings.contacts.iterations as usize,
         relax_iterations: desc.settings.contacts.relax_iterations as usize,
@@ -88,12 +91,12 @@ fn stability_warning(simulation: &Simulation, kind: IntegratorKind, dt: f64) -> 
 
 /// The energy the surroundings may give the objects: `5 m v²` (ten times `½ m v²`) for their total mass at
 /// the fastest speed the surroundings move at (winds with three times their turbulence, pins that move,
-/// colliders that move, their turning at the scene's extent, at least 1 m), and more where something drags
+/// colliders and kinematic bodies that move, their turning at the scene's extent, at least 1 m), and more where something drags
 /// them. The runaway check allows this on top of the objects' own energy scale.
 fn surroundings_work(
     desc: &SceneDesc,
     assembly: &assembly::Assembly,
-    body_mass: f64,
+    (body_mass, kinematic): (f64, &[ressort_core::KinematicBody]),
     colliders: &[ressort_core::collide::Collider],
 ) -> f64 {
     let mass: f64 = assembly.mass.iter().sum::<f64>() + body_mass;
@@ -106,11 +109,13 @@ fn surroundings_work(
     let pins = assembly.animated.iter().map(|p| p.motion.max_rate());
     let moving = colliders
         .iter()
-        .map(|c| c.motion.translation.max_rate() + c.motion.rotation_deg.max_rate().to_radians() * reach);
+        .map(|c| &c.motion)
+        .chain(kinematic.iter().map(|k| &k.motion))
+        .map(|m| m.translation.max_rate() + m.rotation_deg.max_rate().to_radians() * reach);
     let speed = winds.chain(pins).chain(moving).fold(0.0, f64::max);
     // A pin or collider that moves can also store elastic energy in what it drags (force times distance,
     // which no speed bounds): then 1000 J per kilogram more.
-    let drags = !assembly.animated.is_empty() || colliders.iter().any(|c| c.is_moving());
+    let drags = !assembly.animated.is_empty() || !kinematic.is_empty() || colliders.iter().any(|c| c.is_moving());
     5.0 * mass * speed * speed + if drags { SURROUNDINGS_WORK_PER_KG * mass } else { 0.0 }
 }
 

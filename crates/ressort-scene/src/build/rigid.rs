@@ -3,12 +3,13 @@
 //! field.
 
 use glam::{DQuat, DVec3};
+use ressort_core::collide::ColliderMotion;
 use ressort_core::math::rotation_from_degrees;
 use ressort_core::particles::Rng;
 use ressort_core::rigid::{BodyMotion, BodyShape, MassSpec, RigidBodies, RigidBody, RigidBodyError};
-use ressort_core::{Bodies, BodyTopology, Family, WorldObject};
+use ressort_core::{Bodies, BodyTopology, Family, Keyframes, KinematicBody, WorldObject};
 
-use crate::desc::{BodyShapeDesc, RigidBodyDesc};
+use crate::desc::{BodyShapeDesc, ColliderKeyframeDesc, RigidBodyDesc};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
 use crate::parse::ValidScene;
@@ -19,12 +20,13 @@ const JITTER_STREAM: u64 = 0x72_6967_6964;
 /// Density of a body that gives neither density nor mass (water's) [kg/m³].
 const DEFAULT_DENSITY: f64 = 1000.0;
 
-/// The bodies of a scene: their constants, their state, their objects.
+/// The bodies of a scene: their constants, their state, their objects, and those that follow keyframes.
 #[derive(Default)]
 pub(super) struct SceneBodies {
     pub bodies: RigidBodies,
     pub state: Bodies,
     pub objects: Vec<WorldObject>,
+    pub kinematic: Vec<KinematicBody>,
 }
 
 /// Every body of a validated scene, its objects placed after `points` points of the state.
@@ -83,7 +85,11 @@ fn shape(scene: &ValidScene, desc: &RigidBodyDesc) -> Result<BodyShape, (String,
 
 /// The body with the description's motion kind, damping and material.
 fn configured(mut body: RigidBody, desc: &RigidBodyDesc) -> RigidBody {
-    body.motion = if desc.fixed { BodyMotion::Fixed } else { BodyMotion::Dynamic };
+    body.motion = match (desc.fixed, &desc.motion) {
+        (_, Some(_)) => BodyMotion::Kinematic,
+        (true, None) => BodyMotion::Fixed,
+        (false, None) => BodyMotion::Dynamic,
+    };
     body.gravity_scale = desc.gravity_scale;
     body.linear_damping = desc.linear_damping;
     body.angular_damping = desc.angular_damping;
@@ -124,15 +130,29 @@ fn add_copies(built: &mut SceneBodies, desc: &RigidBodyDesc, body: RigidBody, po
             let angles = DVec3::new(rng.symmetric(j.angle_deg), rng.symmetric(j.angle_deg), rng.symmetric(j.angle_deg));
             q = rotation_from_degrees(angles) * q;
         }
-        let (x, q) = body.state_pose(position, q);
-        let (p, l) =
-            if body.is_dynamic() { body.momenta(q, velocity, angular_velocity) } else { (DVec3::ZERO, DVec3::ZERO) };
+        let (x, principal) = body.state_pose(position, q);
+        let (p, l) = if body.is_dynamic() {
+            body.momenta(principal, velocity, angular_velocity)
+        } else {
+            (DVec3::ZERO, DVec3::ZERO)
+        };
         let index = built.bodies.len();
+        if let Some(motion) = &desc.motion {
+            let keys = |value: fn(&ColliderKeyframeDesc) -> [f64; 3]| {
+                Keyframes::new(motion.keyframes.iter().map(|k| (k.time, DVec3::from_array(value(k)))).collect())
+            };
+            let motion = ColliderMotion {
+                translation: keys(|k| k.position),
+                rotation_deg: keys(|k| k.rotate_deg),
+                pivot: DVec3::ZERO,
+            };
+            built.kinematic.push(KinematicBody { body: index, position, orientation: q, motion });
+        }
         let name = if desc.array.is_some() { format!("{}[{k}]", desc.name) } else { desc.name.clone() };
         let topology = BodyTopology { body: index, surface: surface.clone(), triangles: triangles.clone() };
         built.objects.push(WorldObject::new(&name, Family::RigidBody(topology), points..points));
         built.state.x.push(x);
-        built.state.q.push(q);
+        built.state.q.push(principal);
         built.state.p.push(p);
         built.state.l.push(l);
         built.bodies.bodies.push(body.clone());

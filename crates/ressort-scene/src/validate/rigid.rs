@@ -57,6 +57,25 @@ impl Checker {
         self.orientation(path, b);
         self.finite3(&format!("{path}.velocity"), &b.velocity, "the velocity [m/s]");
         self.finite3(&format!("{path}.angular_velocity"), &b.angular_velocity, "the angular velocity [rad/s]");
+        if let Some(motion) = &b.motion {
+            let kpath = format!("{path}.motion.keyframes");
+            self.keyframe_list(&kpath, motion.keyframes.iter().map(|k| (k.time, &k.position)));
+            for (k, key) in motion.keyframes.iter().enumerate() {
+                self.finite3(&format!("{kpath}[{k}].rotate_deg"), &key.rotate_deg, "the rotation [°]");
+            }
+            if b.fixed {
+                self.error(
+                    format!("{path}.fixed"),
+                    "a body with keyframes (motion) follows them: it cannot be fixed too",
+                );
+            }
+            if b.velocity != [0.0; 3] || b.angular_velocity != [0.0; 3] {
+                self.error(
+                    format!("{path}.motion"),
+                    "a body with keyframes moves as they say: leave velocity and angular_velocity out",
+                );
+            }
+        }
         if b.fixed && (b.velocity != [0.0; 3] || b.angular_velocity != [0.0; 3]) {
             self.error(
                 format!("{path}.fixed"),
