@@ -268,3 +268,20 @@ friction = 0.0
     assert!((velocity.x - 1.0).abs() < 0.02, "the crate moves at {} m/s, the paddle at 1", velocity.x);
     assert!((position.x - 1.15).abs() < 5e-3, "the crate is at {} m, 1.15 m expected", position.x);
 }
+
+#[test]
+fn the_contact_sweeps_of_the_scene_are_the_solvers() {
+    let run = |text: &str| {
+        let mut world = world_of(text, None);
+        for _ in 0..30 {
+            world.step_frame().expect("frame");
+        }
+        world.state().state_hash()
+    };
+    let defaults = run(PILE);
+    let written =
+        PILE.replace("[settings]", "[settings.contacts]\niterations = 16\nrelax_iterations = 8\n\n[settings]");
+    assert_eq!(run(&written), defaults, "16 and 8 sweeps are the defaults");
+    let fewer = PILE.replace("[settings]", "[settings.contacts]\niterations = 2\nrelax_iterations = 1\n\n[settings]");
+    assert_ne!(run(&fewer), defaults, "the scene's sweeps reach the solver");
+}

@@ -222,7 +222,7 @@ impl World {
 
     /// The rigid contact solver's settings.
     pub fn with_contact_solver(mut self, settings: crate::rigid::solver::SolverSettings) -> Self {
-        self.rigid = RigidContacts::new(&self.colliders, settings);
+        self.rigid.set_solver_settings(settings);
         self
     }
 

@@ -35,6 +35,11 @@ impl RigidContacts {
         Self { colliders, solver: ContactSolver::new(settings), ..Default::default() }
     }
 
+    /// The solver's settings (what it keeps for warm starting stays).
+    pub fn set_solver_settings(&mut self, settings: SolverSettings) {
+        self.solver.settings = settings;
+    }
+
     /// The contacts at the start of a substep of `h`, colliders at their start poses.
     pub fn find(&mut self, simulation: &Simulation, colliders: &[Collider], h: Real) {
         let Some(bodies) = simulation.system().rigid_bodies() else { return };
