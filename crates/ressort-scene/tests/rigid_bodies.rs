@@ -20,16 +20,17 @@ fn world_of(text: &str, threads: Option<usize>) -> World {
     build_world(&scene, &Overrides { threads, ..Overrides::default() }).unwrap_or_else(|e| panic!("{e}")).0
 }
 
+/// A scene's first lines: 2 s at 60 fps, symplectic Euler with 4 substeps (240 Hz).
+macro_rules! header {
+    () => {
+        "format = 1\n\n[settings]\nduration = 2.0\nfps = 60\nsubsteps = 4\nintegrator = \"symplectic_euler\"\n"
+    };
+}
+
 /// 27 jittered boxes and a ball dropped on the ground, 2 s at 60 fps.
-const PILE: &str = r#"
-format = 1
-
-[settings]
-duration = 2.0
-fps = 60
-substeps = 4
-integrator = "symplectic_euler"
-
+const PILE: &str = concat!(
+    header!(),
+    r#"
 [[rigid_body]]
 name = "crate"
 shape = { box = { size = [0.2, 0.2, 0.2] } }
@@ -47,7 +48,8 @@ restitution = 0.5
 [[collider]]
 name = "ground"
 shape = { plane = { normal = [0, 1, 0] } }
-"#;
+"#
+);
 
 #[test]
 fn a_pile_comes_to_rest_on_the_ground_without_sinking_into_it() {
@@ -205,13 +207,9 @@ fn a_scene_with_points_and_bodies_is_told_that_they_do_not_meet() {
 #[test]
 fn a_keyframed_platform_lifts_what_rests_on_it_and_a_paddle_pushes_a_crate_at_its_speed() {
     let mut world = world_of(
-        r#"
-format = 1
-[settings]
-duration = 2.0
-fps = 60
-substeps = 4
-integrator = "symplectic_euler"
+        concat!(
+            header!(),
+            r#"
 [[rigid_body]]
 name = "platform"
 shape = { box = { size = [1.0, 0.1, 1.0] } }
@@ -221,7 +219,8 @@ motion = { keyframes = [{ time = 0.0 }, { time = 2.0, position = [0.0, 1.0, 0.0]
 name = "crate"
 shape = { box = { size = [0.2, 0.2, 0.2] } }
 position = [0.0, 0.2, 0.0]
-"#,
+"#
+        ),
         None,
     );
     for _ in 0..60 {
@@ -234,13 +233,9 @@ position = [0.0, 0.2, 0.0]
     assert!((velocity.y - 0.5).abs() < 0.02, "the crate rises at {} m/s with the platform's 0.5", velocity.y);
 
     let mut world = world_of(
-        r#"
-format = 1
-[settings]
-duration = 2.0
-fps = 60
-substeps = 4
-integrator = "symplectic_euler"
+        concat!(
+            header!(),
+            r#"
 [[rigid_body]]
 name = "paddle"
 shape = { box = { size = [0.1, 0.4, 0.6] } }
@@ -255,7 +250,8 @@ friction = 0.0
 name = "ground"
 shape = { plane = { normal = [0, 1, 0] } }
 friction = 0.0
-"#,
+"#
+        ),
         None,
     );
     for _ in 0..90 {
