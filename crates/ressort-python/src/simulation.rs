@@ -167,16 +167,7 @@ impl Simulation {
         }
         let mut bodies = Bodies::default();
         for r in rigid {
-            let (position, orientation) = r.body.state_pose(r.position, r.orientation);
-            let (p, l) = if r.body.is_dynamic() {
-                r.body.momenta(orientation, r.velocity, r.angular_velocity)
-            } else {
-                (DVec3::ZERO, DVec3::ZERO)
-            };
-            bodies.x.push(position);
-            bodies.q.push(orientation);
-            bodies.p.push(p);
-            bodies.l.push(l);
+            r.body.push_state(&mut bodies, (r.position, r.orientation), r.velocity, r.angular_velocity);
         }
         let system = MechanicalSystem::new(mass, &pins, models)
             .map_err(|e| parameter_error(e.to_string()))?

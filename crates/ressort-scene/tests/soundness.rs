@@ -169,7 +169,6 @@ shape = { plane = { normal = [0.0, 1.0, 0.0] } }
         let report = world.step_frame().unwrap_or_else(|e| panic!("frame {frame}: {e}"));
         largest = largest.max(report.max_stretch.unwrap());
     }
-    eprintln!("largest stretch {largest}");
     assert!(largest <= 1.2, "largest stretch {largest}");
     let draped = world.state().points.x.iter().filter(|x| x.y < 0.9).count();
     assert!(draped > 400, "the cloth falls over the table's edges: {draped} vertices below its top");

@@ -11,6 +11,7 @@ use parry3d_f64::shape::SharedShape;
 
 use super::shape::{BodyShape, ShapeError};
 use crate::math::{DQuat, DVec3, Real};
+use crate::state::Bodies;
 
 /// How a body moves.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -154,6 +155,25 @@ impl RigidBody {
         let (com, axes) = self.frame;
         let orientation = q * axes.inverse();
         (x - orientation * com, orientation)
+    }
+
+    /// Appends to `state` the body with its shape frame at `position`, `orientation`, moving at `velocity`
+    /// (of its centre of mass) and `angular_velocity` (world frame); a body that is not dynamic has no
+    /// momenta (its motion, if any, is its keyframes').
+    pub fn push_state(
+        &self,
+        state: &mut Bodies,
+        (position, orientation): (DVec3, DQuat),
+        velocity: DVec3,
+        angular_velocity: DVec3,
+    ) {
+        let (x, q) = self.state_pose(position, orientation);
+        let (p, l) =
+            if self.is_dynamic() { self.momenta(q, velocity, angular_velocity) } else { (DVec3::ZERO, DVec3::ZERO) };
+        state.x.push(x);
+        state.q.push(q);
+        state.p.push(p);
+        state.l.push(l);
     }
 
     /// The momenta `(P, L)` of the velocity `v` of the centre of mass and the angular velocity `ω` (world

@@ -128,15 +128,16 @@ impl RigidBodies {
     /// The velocity and angular velocity of every body: a dynamic body's from its momenta, another's from
     /// `moving` (a kinematic body's, from its keyframes; zero for a fixed one, or when `moving` is empty).
     pub fn velocities(&self, state: &Bodies, moving: &[(DVec3, DVec3)]) -> Vec<(DVec3, DVec3)> {
-        (0..self.len())
-            .map(|i| {
-                if self.bodies[i].is_dynamic() {
-                    (self.velocity(state, i), self.angular_velocity(state, i))
-                } else {
-                    moving.get(i).copied().unwrap_or((DVec3::ZERO, DVec3::ZERO))
-                }
-            })
-            .collect()
+        (0..self.len()).map(|i| self.velocity_of(state, moving, i)).collect()
+    }
+
+    /// Body `i`'s entry of [`RigidBodies::velocities`].
+    pub fn velocity_of(&self, state: &Bodies, moving: &[(DVec3, DVec3)], i: usize) -> (DVec3, DVec3) {
+        if self.bodies[i].is_dynamic() {
+            (self.velocity(state, i), self.angular_velocity(state, i))
+        } else {
+            moving.get(i).copied().unwrap_or((DVec3::ZERO, DVec3::ZERO))
+        }
     }
 
     /// Total mass of the dynamic bodies [kg].

@@ -34,9 +34,11 @@ impl KinematicBody {
     /// Puts the body at its pose at `start` and returns its velocity and angular velocity over the step to
     /// `end` (zero for a step of no length).
     pub fn place(&self, bodies: &RigidBodies, state: &mut Bodies, start: Real, end: Real) -> (DVec3, DVec3) {
-        let body = &bodies.bodies[self.body];
-        let (x0, q0) = body.state_pose(self.pose(start).0, self.pose(start).1);
-        let (x1, q1) = body.state_pose(self.pose(end).0, self.pose(end).1);
+        let principal = |t: Real| {
+            let (position, orientation) = self.pose(t);
+            bodies.bodies[self.body].state_pose(position, orientation)
+        };
+        let ((x0, q0), (x1, q1)) = (principal(start), principal(end));
         (state.x[self.body], state.q[self.body]) = (x0, q0);
         let h = end - start;
         if h <= 0.0 {

@@ -233,9 +233,21 @@ impl World {
 
     /// The shape-frame pose (position, orientation) of the rigid body of object `name`.
     pub fn body_pose(&self, name: &str) -> Option<(DVec3, glam::DQuat)> {
-        let body = self.object(name)?.body()?;
+        self.body_motion(self.object(name)?.body()?).map(|(pose, _)| pose)
+    }
+
+    /// The shape-frame poses of every rigid body, in the order of the objects.
+    pub fn body_poses(&self) -> Vec<(DVec3, glam::DQuat)> {
+        self.objects.iter().filter_map(|o| self.body_motion(o.body()?)).map(|(pose, _)| pose).collect()
+    }
+
+    /// Body `i`'s shape-frame pose, and the velocity of its centre of mass and its angular velocity (a
+    /// kinematic body's over the last substep).
+    #[allow(clippy::type_complexity)]
+    fn body_motion(&self, i: usize) -> Option<((DVec3, glam::DQuat), (DVec3, DVec3))> {
         let (state, bodies) = (&self.simulation.state().bodies, self.simulation.system().rigid_bodies()?);
-        Some(bodies.bodies[body].shape_pose(state.x[body], state.q[body]))
+        let pose = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
+        Some((pose, bodies.velocity_of(state, &self.rigid.moving, i)))
     }
 
     /// The surface vertices of every rigid body in the world, object by object, and their velocities (what a
@@ -258,24 +270,17 @@ impl World {
 
     fn surface_of(&self, object: &WorldObject) -> Option<(Vec<DVec3>, Vec<DVec3>)> {
         let Family::RigidBody(topology) = &object.family else { return None };
-        let (bodies, state) = (self.simulation.system().rigid_bodies()?, &self.simulation.state().bodies);
-        let i = topology.body;
-        let (position, orientation) = bodies.bodies[i].shape_pose(state.x[i], state.q[i]);
-        let (v, w) = (bodies.velocity(state, i), bodies.angular_velocity(state, i));
+        let ((position, orientation), (v, w)) = self.body_motion(topology.body)?;
+        let centre = self.simulation.state().bodies.x[topology.body];
         let points: Vec<DVec3> = topology.surface.iter().map(|&p| position + orientation * p).collect();
-        let velocities = points.iter().map(|&x| v + w.cross(x - state.x[i])).collect();
+        let velocities = points.iter().map(|&x| v + w.cross(x - centre)).collect();
         Some((points, velocities))
     }
 
     /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name` (a
     /// kinematic body's over the last substep).
     pub fn body_velocity(&self, name: &str) -> Option<(DVec3, DVec3)> {
-        let body = self.object(name)?.body()?;
-        let (state, bodies) = (&self.simulation.state().bodies, self.simulation.system().rigid_bodies()?);
-        if !bodies.bodies[body].is_dynamic() {
-            return Some(self.rigid.moving.get(body).copied().unwrap_or((DVec3::ZERO, DVec3::ZERO)));
-        }
-        Some((bodies.velocity(state, body), bodies.angular_velocity(state, body)))
+        self.body_motion(self.object(name)?.body()?).map(|(_, velocity)| velocity)
     }
 
     /// Adds notes of how the world was built.

@@ -295,13 +295,8 @@ impl Baker {
 
     /// The pose of every rigid body, in the order of the objects: position x, y, z, orientation w, x, y, z.
     fn pose_rows(&self) -> Vec<f32> {
-        let mut rows = Vec::new();
-        for o in self.world.objects() {
-            if let Some((p, q)) = o.body().and_then(|_| self.world.body_pose(&o.name)) {
-                rows.extend([p.x, p.y, p.z, q.w, q.x, q.y, q.z].map(|c| c as f32));
-            }
-        }
-        rows
+        let poses = self.world.body_poses();
+        poses.iter().flat_map(|(p, q)| [p.x, p.y, p.z, q.w, q.x, q.y, q.z].map(|c| c as f32)).collect()
     }
 
     /// Frame file(s), then the checkpoint, then the manifest (see the module documentation), queued to be

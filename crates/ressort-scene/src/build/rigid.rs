@@ -130,12 +130,6 @@ fn add_copies(built: &mut SceneBodies, desc: &RigidBodyDesc, body: RigidBody, po
             let angles = DVec3::new(rng.symmetric(j.angle_deg), rng.symmetric(j.angle_deg), rng.symmetric(j.angle_deg));
             q = rotation_from_degrees(angles) * q;
         }
-        let (x, principal) = body.state_pose(position, q);
-        let (p, l) = if body.is_dynamic() {
-            body.momenta(principal, velocity, angular_velocity)
-        } else {
-            (DVec3::ZERO, DVec3::ZERO)
-        };
         let index = built.bodies.len();
         if let Some(motion) = &desc.motion {
             let keys = |value: fn(&ColliderKeyframeDesc) -> [f64; 3]| {
@@ -151,10 +145,7 @@ fn add_copies(built: &mut SceneBodies, desc: &RigidBodyDesc, body: RigidBody, po
         let name = if desc.array.is_some() { format!("{}[{k}]", desc.name) } else { desc.name.clone() };
         let topology = BodyTopology { body: index, surface: surface.clone(), triangles: triangles.clone() };
         built.objects.push(WorldObject::new(&name, Family::RigidBody(topology), points..points));
-        built.state.x.push(x);
-        built.state.q.push(principal);
-        built.state.p.push(p);
-        built.state.l.push(l);
+        body.push_state(&mut built.state, (position, q), velocity, angular_velocity);
         built.bodies.bodies.push(body.clone());
     }
 }

@@ -119,20 +119,18 @@ impl Integrator for ImplicitEuler {
             return points::step_points(points, state, dt);
         }
         if let Some(mechanical) = system.mechanical() {
-            let mut report = StepReport { steps_accepted: 1, last_dt: dt, ..Default::default() };
-            if !mechanical.masses().is_empty() {
-                report = if self.method == ImplicitMethod::Projective {
-                    self.step_projective(mechanical, state, dt)?
-                } else {
-                    self.step_mechanical(mechanical, state, dt)?
-                };
-            }
+            // The points' solve moves the clock; without points, the clock moves alone.
+            let report = if mechanical.masses().is_empty() {
+                state.time += dt;
+                StepReport { steps_accepted: 1, last_dt: dt, ..Default::default() }
+            } else if self.method == ImplicitMethod::Projective {
+                self.step_projective(mechanical, state, dt)?
+            } else {
+                self.step_mechanical(mechanical, state, dt)?
+            };
             if let Some(rigid) = system.rigid_bodies() {
                 // The bodies move on their own between contacts: each its own backward step.
                 rigid.implicit_step(state, dt);
-                if mechanical.masses().is_empty() {
-                    state.time += dt;
-                }
             }
             return Ok(report);
         }
