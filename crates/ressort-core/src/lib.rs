@@ -14,6 +14,7 @@
 pub mod collide;
 pub mod dense;
 mod error;
+pub mod fem;
 mod force_model;
 pub mod integrate;
 mod keyframes;

@@ -81,7 +81,7 @@ fn drag() -> LinearDrag {
     LinearDrag::everywhere(0.7, WIND)
 }
 
-fn forces(system: &MechanicalSystem, state: &State) -> Vec<Real> {
+pub(crate) fn forces(system: &MechanicalSystem, state: &State) -> Vec<Real> {
     let mut f = vec![DVec3::ZERO; state.particle_count()];
     system.total_forces(state, &mut f);
     f.iter().flat_map(|v| v.to_array()).collect()
@@ -95,7 +95,7 @@ fn perturbed(state: &State, component: usize, delta: Real, velocity: bool) -> St
 }
 
 /// `max |a − b| / max |b|`, or the plain `max |a − b|` when `b` is identically zero.
-fn relative_error(a: &[Real], b: &[Real]) -> Real {
+pub(crate) fn relative_error(a: &[Real], b: &[Real]) -> Real {
     let diff = a.iter().zip(b).map(|(p, q)| (p - q).abs()).fold(0.0, Real::max);
     let scale = b.iter().map(|q| q.abs()).fold(0.0, Real::max);
     if scale == 0.0 {
@@ -106,7 +106,7 @@ fn relative_error(a: &[Real], b: &[Real]) -> Real {
 }
 
 /// `f = −∇E` with `∇E` by central differences.
-fn check_gradient(what: &str, system: &MechanicalSystem, state: &State) {
+pub(crate) fn check_gradient(what: &str, system: &MechanicalSystem, state: &State) {
     let f = forces(system, state);
     let minus_gradient: Vec<Real> = (0..f.len())
         .map(|c| {
@@ -120,7 +120,7 @@ fn check_gradient(what: &str, system: &MechanicalSystem, state: &State) {
 }
 
 /// `K = −∂f/∂x` and `D = −∂f/∂v` of the exact-mode Jacobian against central differences of the forces.
-fn check_jacobians(what: &str, system: &MechanicalSystem, state: &State) {
+pub(crate) fn check_jacobians(what: &str, system: &MechanicalSystem, state: &State) {
     let mut jac = system.new_jacobian(JacobianMode::Exact);
     system.assemble_jacobian(state, &mut jac);
     for (name, matrix, velocity) in [("K", &jac.stiffness, false), ("D", &jac.damping, true)] {

@@ -3,6 +3,7 @@
 mod cg_report;
 mod convergence;
 mod determinism;
+mod fem;
 mod free_fall;
 mod jacobians;
 mod newton;
