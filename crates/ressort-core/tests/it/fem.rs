@@ -8,7 +8,8 @@ use ressort_core::fem::linalg::symmetric_eigen;
 use ressort_core::fem::{FemSolid, HexSplit, Material, MaterialModel, TetElements, TetMesh};
 use ressort_core::math::{DMat3, DQuat, DVec3, Real};
 use ressort_core::{
-    ForceModel, IntegratorKind, IntegratorOptions, JacobianMode, Mechanical, MechanicalSystem, Simulation, State,
+    ForceModel, IntegratorKind, IntegratorOptions, JacobianMode, LinearSolverKind, Mechanical, MechanicalSystem,
+    Simulation, State,
 };
 
 use crate::jacobians::{check_gradient, check_jacobians, forces};
@@ -252,4 +253,140 @@ fn symplectic_euler_conserves_the_energy_of_an_undamped_solid() {
         }
     }
     assert!(worst < 0.01, "energy drifted by {worst:.2e} of {e0:e} J over 10 s");
+}
+
+/// The static equilibrium reached from `state` (at rest): one implicit Euler step of 10⁴ s, fully
+/// converged by Newton, minimises `½ vᵀMv / Δt² + Φ(x)`, whose inertia term is negligible at that step.
+fn static_equilibrium(system: MechanicalSystem, state: State) -> State {
+    let options = IntegratorOptions {
+        newton_iterations: 50,
+        newton_tolerance: 1e-10,
+        linear_solver: LinearSolverKind::Cholesky,
+        ..Default::default()
+    };
+    let mut sim = Simulation::new(Box::new(system), state, IntegratorKind::ImplicitEuler, &options, 1e4, 1).unwrap();
+    sim.step().expect("the static solve converges");
+    sim.state().clone()
+}
+
+/// A cantilever of length 1 m and square section `h`, fixed at x = 0, bending under its own weight: the
+/// mean vertical displacement of its free end's vertices at static equilibrium, found by one implicit
+/// Euler step so long (10⁴ s) that inertia is negligible.
+fn cantilever_tip_deflection(model: MaterialModel, cells: [usize; 3], split: HexSplit, youngs: Real) -> Real {
+    let h = 0.1;
+    let mesh = TetMesh::boxed(DVec3::new(1.0, h, h), cells, DVec3::new(0.5, 0.0, 0.0), split);
+    let pins: Vec<usize> = (0..mesh.vertices.len()).filter(|&i| mesh.vertices[i].x < 1e-9).collect();
+    let tip: Vec<usize> = (0..mesh.vertices.len()).filter(|&i| mesh.vertices[i].x > 1.0 - 1e-9).collect();
+    let n = mesh.vertices.len();
+    let solid = FemSolid::new(n, TetElements::of_mesh(&mesh), Material::from_youngs(model, youngs, 0.0).unwrap(), 0.0);
+    let system = MechanicalSystem::new(mesh.lumped_masses(DENSITY), &pins, vec![gravity(), Box::new(solid)]).unwrap();
+    let state = static_equilibrium(system, State::new(mesh.vertices.clone(), vec![DVec3::ZERO; n]));
+    let x = state.dof_positions();
+    -tip.iter().map(|&i| x[i].y - mesh.vertices[i].y).sum::<Real>() / tip.len() as Real
+}
+
+/// Euler–Bernoulli: `δ = q L⁴ / (8 E I)` with `q = ρ g h²`, `I = h⁴/12`, so `δ = 3 ρ g L⁴ / (2 E h²)`.
+fn euler_bernoulli_tip(youngs: Real) -> Real {
+    3.0 * DENSITY * G / (2.0 * youngs * 0.1 * 0.1)
+}
+
+#[test]
+fn a_cantilever_converges_to_euler_bernoulli_at_second_order() {
+    // Linear elements, ν = 0 (no Poisson stiffening at the clamped end), a load small enough (δ/L = 0.15 %)
+    // that linear and nonlinear models agree.
+    let youngs = 1e9;
+    let exact = euler_bernoulli_tip(youngs);
+    let deflections: Vec<Real> = [[20, 2, 2], [40, 4, 4], [80, 8, 8]]
+        .into_iter()
+        .map(|cells| cantilever_tip_deflection(MaterialModel::Linear, cells, HexSplit::Five, youngs))
+        .collect();
+    let errors: Vec<Real> = deflections.iter().map(|d| (exact - d) / exact).collect();
+    // Linear tets are too stiff in bending and converge from below as h²: 35 %, 12 %, 2.6 %.
+    assert!(errors[2] > 0.0 && errors[2] < 0.03, "80×8×8: δ = {:e} m, Euler–Bernoulli {exact:e} m", deflections[2]);
+    for pair in errors.windows(2) {
+        let order = (pair[0] / pair[1]).log2();
+        assert!(order > 1.5, "observed order {order:.2} (errors {errors:?})");
+    }
+    // The finest mesh with a nonlinear material gives the same answer.
+    let snh = cantilever_tip_deflection(MaterialModel::StableNeoHookean, [80, 8, 8], HexSplit::Five, youngs);
+    assert!((snh - deflections[2]).abs() < 0.005 * exact, "stable Neo-Hookean {snh:e} vs linear {:e}", deflections[2]);
+}
+
+/// `Σ V J` over the tets: the deformed volume [m³].
+fn deformed_volume(mesh: &TetMesh, x: &[DVec3]) -> Real {
+    let elements = TetElements::of_mesh(mesh);
+    (0..elements.len()).map(|t| elements.rest_volume[t] * elements.deformation_gradient(t, x).determinant()).sum()
+}
+
+#[test]
+fn a_nearly_incompressible_cube_keeps_its_volume_under_compression() {
+    // A 0.2 m cube, its bottom face held, its top face pushed down by 10 % and held there.
+    let mesh = cube(4, 0.2);
+    let squeeze = |p: DVec3| DVec3::new(p.x, p.y - 0.1 * (p.y + 0.1), p.z);
+    let x: Vec<DVec3> = mesh.vertices.iter().map(|p| squeeze(*p)).collect();
+    let held: Vec<usize> = (0..x.len()).filter(|&i| mesh.vertices[i].y.abs() > 0.1 - 1e-9).collect();
+    let volume_ratio = |poisson: Real| {
+        let solid = FemSolid::new(
+            x.len(),
+            TetElements::of_mesh(&mesh),
+            Material::from_youngs(MaterialModel::StableNeoHookean, 1e5, poisson).unwrap(),
+            0.0,
+        );
+        let system = MechanicalSystem::new(mesh.lumped_masses(DENSITY), &held, vec![Box::new(solid)]).unwrap();
+        let end = static_equilibrium(system, State::new(x.clone(), vec![DVec3::ZERO; x.len()]));
+        deformed_volume(&mesh, end.dof_positions()) / 0.008
+    };
+    let (incompressible, compressible) = (volume_ratio(0.49), volume_ratio(0.3));
+    assert!((incompressible - 1.0).abs() < 0.01, "ν = 0.49: volume ratio {incompressible}");
+    // The test can tell: at ν = 0.3 the same squeeze loses several per cent.
+    assert!(compressible < 0.98, "ν = 0.3: volume ratio {compressible}");
+}
+
+#[test]
+fn invertible_materials_recover_a_cube_turned_inside_out() {
+    // The cube squashed through itself: z mirrored to −30 % and jiggled, so most tets are inverted.
+    let mesh = cube(2, 0.2);
+    let x: Vec<DVec3> = jiggled(&mesh, 0.01, 7).into_iter().map(|p| p * DVec3::new(1.0, 1.0, -0.3)).collect();
+    let elements = TetElements::of_mesh(&mesh);
+    let inverted = (0..elements.len()).filter(|&t| elements.deformation_gradient(t, &x).determinant() < 0.0).count();
+    assert!(inverted > elements.len() / 2, "{inverted} of {} tets inverted", elements.len());
+    for model in [MaterialModel::StableNeoHookean, MaterialModel::Corotational] {
+        let system = solid_system(&mesh, model, 0.05, &[], Vec::new());
+        let options = IntegratorOptions { newton_iterations: 20, ..Default::default() };
+        let state = State::new(x.clone(), vec![DVec3::ZERO; x.len()]);
+        let mut sim =
+            Simulation::new(Box::new(system), state, IntegratorKind::ImplicitEuler, &options, 0.01, 1).unwrap();
+        for _ in 0..300 {
+            sim.step().unwrap_or_else(|e| panic!("{}: {e}", model.name()));
+        }
+        let end = sim.state().dof_positions();
+        for t in 0..elements.len() {
+            let f = elements.deformation_gradient(t, end);
+            let strain =
+                (f.transpose() * f - DMat3::IDENTITY).to_cols_array().iter().map(|v| v.abs()).fold(0.0, Real::max);
+            assert!(strain < 0.02, "{}: tet {t} still strained by {strain} (J = {})", model.name(), f.determinant());
+        }
+    }
+}
+
+#[test]
+fn soft_bodies_are_bitwise_identical_at_any_thread_count() {
+    // 6×6×6 cells, 1080 tets: above the parallel threshold of the force and Hessian passes.
+    let mesh = cube(6, 0.3);
+    let x = jiggled(&mesh, 0.005, 8);
+    let run = |kind: IntegratorKind, threads: usize| {
+        let system = solid_system(&mesh, MaterialModel::StableNeoHookean, 0.01, &[0, 1, 2], vec![gravity()]);
+        let options = IntegratorOptions { newton_iterations: 4, ..Default::default() };
+        let state = State::new(x.clone(), vec![DVec3::ZERO; x.len()]);
+        let mut sim = Simulation::new(Box::new(system), state, kind, &options, 2e-3, threads).unwrap();
+        for _ in 0..20 {
+            sim.step().expect("stable");
+        }
+        sim.state().state_hash()
+    };
+    for kind in [IntegratorKind::ImplicitEuler, IntegratorKind::Rk4] {
+        let one = run(kind, 1);
+        assert_eq!(one, run(kind, 2), "{}: 1 vs 2 threads", kind.name());
+        assert_eq!(one, run(kind, 3), "{}: 1 vs 3 threads", kind.name());
+    }
 }
