@@ -42,15 +42,15 @@ pub fn symmetric_eigen<const N: usize>(mut a: [[Real; N]; N]) -> ([Real; N], [[R
                 let t = if theta == 0.0 { 1.0 } else { t };
                 let c = 1.0 / (t * t + 1.0).sqrt();
                 let s = t * c;
-                for k in 0..N {
-                    let (akp, akr) = (a[k][p], a[k][r]);
-                    a[k][p] = c * akp - s * akr;
-                    a[k][r] = s * akp + c * akr;
+                for row in a.iter_mut() {
+                    let (akp, akr) = (row[p], row[r]);
+                    row[p] = c * akp - s * akr;
+                    row[r] = s * akp + c * akr;
                 }
+                let (row_p, row_r) = (a[p], a[r]);
                 for k in 0..N {
-                    let (apk, ark) = (a[p][k], a[r][k]);
-                    a[p][k] = c * apk - s * ark;
-                    a[r][k] = s * apk + c * ark;
+                    a[p][k] = c * row_p[k] - s * row_r[k];
+                    a[r][k] = s * row_p[k] + c * row_r[k];
                 }
                 for row in q.iter_mut() {
                     let (qp, qr) = (row[p], row[r]);

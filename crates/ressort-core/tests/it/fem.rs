@@ -84,9 +84,9 @@ fn definite_hessians_are_symmetric_positive_semidefinite_where_tangents_are_not(
         system.assemble_jacobian(state, &mut definite);
         let k = definite.stiffness.to_dense();
         let norm = k.iter().flatten().map(|v| v.abs()).fold(0.0, Real::max);
-        for r in 0..n {
-            for c in 0..n {
-                assert!((k[r][c] - k[c][r]).abs() <= 1e-12 * norm, "{}: definite K not symmetric", model.name());
+        for (r, row) in k.iter().enumerate() {
+            for (c, value) in row.iter().enumerate() {
+                assert!((value - k[c][r]).abs() <= 1e-12 * norm, "{}: definite K not symmetric", model.name());
             }
         }
         let mut rng = Rng::new(4);
