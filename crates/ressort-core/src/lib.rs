@@ -46,5 +46,5 @@ pub use state::{flat, Block, Bodies, BodyRates, ElementKind, NonFiniteAt, PointR
 pub use system::{Energy, IndependentPoints, Linear, Mechanical, System};
 pub use world::{
     AnimatedPin, BodyTopology, ClothTopology, ContactMaterial, ContactProperties, Family, FrameReport, FrameSettings,
-    KinematicBody, ObjectKind, SpringTopology, World, WorldCheckpoint, WorldObject, WorldStepError,
+    KinematicBody, ObjectKind, SoftBodyTopology, SpringTopology, World, WorldCheckpoint, WorldObject, WorldStepError,
 };

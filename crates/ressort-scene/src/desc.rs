@@ -5,8 +5,9 @@
 //! they are written (`i64` for counts and indices, `f64` for quantities) and range-checked by the
 //! validator, which reports every problem at once with its field path.
 
+use ressort_core::fem::MaterialModel;
 use ressort_core::{ImplicitMethod, IntegratorKind, LinearSolverKind};
-use serde::de::{self, IgnoredAny, SeqAccess, Visitor};
+use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 
 /// A closed set of names the engine defines (integrators, implicit methods, linear solvers): read as one of
@@ -39,6 +40,7 @@ macro_rules! engine_name {
 engine_name!(IntegratorKind);
 engine_name!(ImplicitMethod);
 engine_name!(LinearSolverKind);
+engine_name!(MaterialModel);
 
 /// Reads an [`EngineName`] by its name.
 fn engine_name<'de, D: Deserializer<'de>, T: EngineName>(deserializer: D) -> Result<T, D::Error> {
@@ -72,9 +74,130 @@ pub struct SceneDesc {
     pub emitter: Vec<EmitterDesc>,
     #[serde(default)]
     pub rigid_body: Vec<RigidBodyDesc>,
-    /// Sections of later features, rejected with "not supported yet".
     #[serde(default)]
-    pub soft_body: Option<IgnoredAny>,
+    pub soft_body: Vec<SoftBodyDesc>,
+}
+
+/// `[[soft_body]]`: a deformable solid of tetrahedral finite elements (the lecture's third level).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoftBodyDesc {
+    pub name: String,
+    pub mesh: SoftMeshDesc,
+    /// Placement of the mesh (every kind): `x ← R (scale · x) + position`, R = Rz(γ) Ry(β) Rx(α) for
+    /// rotate_deg = [α, β, γ].
+    #[serde(default)]
+    pub position: [f64; 3],
+    #[serde(default)]
+    pub rotate_deg: [f64; 3],
+    #[serde(default = "one")]
+    pub scale: f64,
+    /// A rigid initial motion: the centre of mass's velocity [m/s] and the angular velocity about it [rad/s].
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
+    /// linear | corotational | stvk | neo_hookean | stable_neo_hookean.
+    #[serde(default = "default_material", deserialize_with = "engine_name")]
+    pub material: MaterialModel,
+    /// [Pa], > 0.
+    pub youngs_modulus: f64,
+    /// In (−1, 0.5).
+    #[serde(default = "default_poisson_ratio")]
+    pub poisson_ratio: f64,
+    /// [kg/m³], > 0.
+    #[serde(default = "default_density")]
+    pub density: f64,
+    /// Rayleigh stiffness damping β [s], ≥ 0 (viscous on the Green strain rate).
+    #[serde(default)]
+    pub damping: f64,
+    /// Vertices held in place: one region or index, or a list of them (as a cloth's `pins`).
+    #[serde(default)]
+    pub fixed: FixedDesc,
+    /// Coulomb friction against colliders, ≥ 0, mixed with the collider's as `sqrt(μ_body · μ_collider)`.
+    #[serde(default = "default_friction")]
+    pub friction: f64,
+    /// Collision thickness [m], ≥ 0.
+    #[serde(default)]
+    pub thickness: f64,
+}
+
+fn default_material() -> MaterialModel {
+    MaterialModel::StableNeoHookean
+}
+
+fn default_poisson_ratio() -> f64 {
+    0.3
+}
+
+fn default_density() -> f64 {
+    1000.0
+}
+
+/// `mesh = { box = { size, cells, center, tets_per_cell } }` or `mesh = { file = "part.msh" }`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoftMeshDesc {
+    #[serde(rename = "box", default)]
+    pub boxed: Option<BoxMeshDesc>,
+    /// A tet mesh file, relative to the scene file: Gmsh `.msh` (2.2 and 4.1 ASCII), TetGen `.node` / `.ele`
+    /// (either name), Medit `.mesh`, VTK `.vtk` (legacy ASCII) or `.vtu` (ASCII or raw binary).
+    #[serde(default)]
+    pub file: Option<String>,
+}
+
+/// A box of `size` [m] centred at `center`, `cells` hexahedra along x, y, z split into `tets_per_cell`
+/// (5 or 6) tets each.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoxMeshDesc {
+    pub size: [f64; 3],
+    pub cells: [i64; 3],
+    #[serde(default)]
+    pub center: [f64; 3],
+    #[serde(default = "default_tets_per_cell")]
+    pub tets_per_cell: i64,
+}
+
+fn default_tets_per_cell() -> i64 {
+    5
+}
+
+/// `fixed`: one pin (an index or a region) or a list of them.
+#[derive(Debug, Clone, Default)]
+pub struct FixedDesc(pub Vec<PinDesc>);
+
+impl<'de> Deserialize<'de> for FixedDesc {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct FixedVisitor;
+        impl<'de> Visitor<'de> for FixedVisitor {
+            type Value = FixedDesc;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str(
+                    "a vertex index, a region { box = { min = [x, y, z], max = [x, y, z] } }, or a list of them",
+                )
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<FixedDesc, E> {
+                Ok(FixedDesc(vec![PinDesc::Index(v)]))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<FixedDesc, E> {
+                i64::try_from(v)
+                    .map(|v| FixedDesc(vec![PinDesc::Index(v)]))
+                    .map_err(|_| E::custom(format!("vertex index {v} is too large")))
+            }
+            fn visit_map<A: de::MapAccess<'de>>(self, map: A) -> Result<FixedDesc, A::Error> {
+                Ok(FixedDesc(vec![PinDesc::deserialize(de::value::MapAccessDeserializer::new(map))?]))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<FixedDesc, A::Error> {
+                let mut pins = Vec::new();
+                while let Some(pin) = seq.next_element::<PinDesc>()? {
+                    pins.push(pin);
+                }
+                Ok(FixedDesc(pins))
+            }
+        }
+        deserializer.deserialize_any(FixedVisitor)
+    }
 }
 
 /// `[[rigid_body]]`: a solid that moves as one (the lecture's second level), or a lattice of copies.
@@ -305,7 +428,8 @@ pub struct ImplicitDesc {
     #[serde(deserialize_with = "engine_name")]
     pub method: ImplicitMethod,
     /// Newton iterations (1 = the linearised step), or local–global iterations (projective); `None`: 1 for
-    /// newton, the engine's default for projective ([`ImplicitDesc::iterations_or_default`]).
+    /// newton ([`SOFT_BODY_NEWTON_ITERATIONS`] in a scene with soft bodies), the engine's default for
+    /// projective ([`ImplicitDesc::iterations_or_default`]).
     pub iterations: Option<i64>,
     /// Projective: the spectral radius of Chebyshev acceleration (0 turns it off); `None` is the default.
     pub chebyshev_rho: Option<f64>,
@@ -318,15 +442,21 @@ impl Default for ImplicitDesc {
 }
 
 impl ImplicitDesc {
-    /// The iterations a step runs: as written, or 1 (the linearised Newton step) for newton and the engine's
-    /// default local–global iterations (Chebyshev-accelerated, as in Python) for projective.
-    pub fn iterations_or_default(&self) -> i64 {
+    /// The iterations a step runs: as written, or for newton 1 (the linearised step) or, in a scene with
+    /// soft bodies, [`SOFT_BODY_NEWTON_ITERATIONS`] (the full Newton solve their large strains need), and the
+    /// engine's default local–global iterations (Chebyshev-accelerated, as in Python) for projective.
+    pub fn iterations_or_default(&self, soft_bodies: bool) -> i64 {
         self.iterations.unwrap_or(match self.method {
+            ImplicitMethod::Newton if soft_bodies => SOFT_BODY_NEWTON_ITERATIONS,
             ImplicitMethod::Newton => 1,
             ImplicitMethod::Projective => ressort_core::IntegratorOptions::default().projective_iterations as i64,
         })
     }
 }
+
+/// Newton iterations a step of implicit Euler runs by default in a scene with soft bodies (it stops earlier
+/// when the gradient has fallen by the tolerance).
+pub const SOFT_BODY_NEWTON_ITERATIONS: i64 = 10;
 
 /// `[settings.linear_solver]`: implicit_euler, method newton.
 #[derive(Debug, Clone, Deserialize)]

@@ -20,6 +20,7 @@ pub mod obj;
 mod parse;
 mod schema;
 mod spans;
+pub mod tet_mesh;
 mod validate;
 
 pub use build::{build_world, run_settings, Overrides, RunSettings, MAX_FRAMES};

@@ -16,6 +16,7 @@ use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;
 
 mod rigid;
+mod soft;
 
 /// Every problem of `desc` (Err), or the warnings of a valid scene (Ok).
 pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
@@ -53,18 +54,15 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     if let Some(expect) = &desc.expect {
         c.expect(expect, &desc.settings);
     }
-    let later = [("soft_body", desc.soft_body.is_some(), "the soft-body issue")];
-    for (section, present, issue) in later {
-        if present {
-            c.error(section, format!("not supported yet: [[{section}]] (comes with {issue})"));
-        }
+    for (i, soft) in desc.soft_body.iter().enumerate() {
+        c.soft_body(&format!("soft_body[{i}]"), soft);
     }
-    let has_later_objects = later.iter().any(|&(_, present, _)| present);
     let no_objects = desc.particles.is_empty() && desc.spring_network.is_empty() && desc.cloth.is_empty();
-    if no_objects && desc.emitter.is_empty() && desc.rigid_body.is_empty() && !has_later_objects {
+    if no_objects && desc.emitter.is_empty() && desc.rigid_body.is_empty() && desc.soft_body.is_empty() {
         c.error(
             "",
-            "the scene has no object; add a [[particles]], [[spring_network]], [[cloth]], [[rigid_body]] or [[emitter]]",
+            "the scene has no object; add a [[particles]], [[spring_network]], [[cloth]], [[soft_body]], \
+             [[rigid_body]] or [[emitter]]",
         );
     }
     if c.errors.is_empty() {
@@ -375,6 +373,7 @@ impl Checker {
             .chain(desc.cloth.iter().enumerate().map(|(i, c)| (format!("cloth[{i}]"), &c.name)))
             .chain(desc.emitter.iter().enumerate().map(|(i, e)| (format!("emitter[{i}]"), &e.name)))
             .chain(desc.rigid_body.iter().enumerate().map(|(i, b)| (format!("rigid_body[{i}]"), &b.name)))
+            .chain(desc.soft_body.iter().enumerate().map(|(i, b)| (format!("soft_body[{i}]"), &b.name)))
             .chain(desc.collider.iter().enumerate().map(|(i, c)| (format!("collider[{i}]"), &c.name)));
         let mut seen: HashMap<&str, String> = HashMap::new();
         for (path, name) in names {
@@ -388,7 +387,7 @@ impl Checker {
                     format!("{path}.name"),
                     format!(
                         "duplicate name {name:?} (already used by {first}); names must be unique across particles, \
-                         spring networks, cloths, rigid bodies, emitters and colliders"
+                         spring networks, cloths, soft bodies, rigid bodies, emitters and colliders"
                     ),
                 );
             } else {
@@ -515,7 +514,7 @@ impl Checker {
         }
         let mut pinned: HashMap<i64, usize> = HashMap::new();
         for (k, &pin) in n.pins.iter().enumerate() {
-            let ppath = format!("{path}.pins[{k}]");
+            let ppath = format!("{path}[{k}]");
             if !index_ok(pin) {
                 self.error(&ppath, format!("pin {pin} is out of range; valid: {range} ({count} points)"));
             } else if let Some(first) = pinned.get(&pin) {
@@ -557,7 +556,7 @@ impl Checker {
                 "not supported yet: self_collision (comes later); valid: false",
             );
         }
-        self.cloth_pins(path, &c.pins, grid);
+        self.pins(&format!("{path}.pins"), &c.pins, grid);
     }
 
     /// The mesh of a cloth; returns its grid with what of it is valid, if it has one.
@@ -634,13 +633,15 @@ impl Checker {
     }
 
     /// Pins of a cloth: indices in the grid's range, each once; boxes with min <= max that hold a vertex.
-    fn cloth_pins(&mut self, path: &str, pins: &[PinDesc], grid: Option<(&GridDesc, GridCheck)>) {
+    /// The pins of a cloth (`path` = `cloth[i].pins`, checked against its grid when it has a valid one) or
+    /// the fixed vertices of a soft body (no grid: their mesh is checked when it is loaded).
+    fn pins(&mut self, path: &str, pins: &[PinDesc], grid: Option<(&GridDesc, GridCheck)>) {
         let count = grid.and_then(|(g, check)| check.vertices.map(|n| (n, g.resolution)));
         // Computed for the first box pin, if the whole grid is valid.
         let mut positions: Option<Vec<[f64; 3]>> = None;
         let mut pinned: HashMap<i64, usize> = HashMap::new();
         for (k, pin) in pins.iter().enumerate() {
-            let ppath = format!("{path}.pins[{k}]");
+            let ppath = format!("{path}[{k}]");
             if let PinDesc::Moving { keyframes, .. } = pin {
                 self.keyframes(&format!("{ppath}.motion.keyframes"), keyframes);
             }
@@ -660,7 +661,10 @@ impl Checker {
                         _ => {}
                     }
                     match pinned.get(&i) {
-                        Some(first) => self.error(&ppath, format!("pin {i} is listed twice (also pins[{first}])")),
+                        Some(first) => {
+                            let field = path.rsplit('.').next().unwrap_or("pins");
+                            self.error(&ppath, format!("pin {i} is listed twice (also {field}[{first}])"))
+                        }
                         None => {
                             pinned.insert(i, k);
                         }

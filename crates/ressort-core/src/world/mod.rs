@@ -40,7 +40,9 @@ mod rigid_contacts;
 mod strain_limit;
 
 pub use kinematic::KinematicBody;
-pub use object::{BodyTopology, ClothTopology, ContactMaterial, Family, ObjectKind, SpringTopology, WorldObject};
+pub use object::{
+    BodyTopology, ClothTopology, ContactMaterial, Family, ObjectKind, SoftBodyTopology, SpringTopology, WorldObject,
+};
 pub use rigid_contacts::RigidContacts;
 
 /// The error of particle system `system` at `frame`, `substep`, naming the particle by its id.
@@ -275,6 +277,13 @@ impl World {
         let points: Vec<DVec3> = topology.surface.iter().map(|&p| position + orientation * p).collect();
         let velocities = points.iter().map(|&x| v + w.cross(x - centre)).collect();
         Some((points, velocities))
+    }
+
+    /// The von Mises stress [Pa] and volume ratio `J` of each tet of the soft body of object `name`.
+    pub fn soft_body_fields(&self, name: &str) -> Option<(Vec<Real>, Vec<Real>)> {
+        let object = self.object(name)?;
+        let Family::SoftBody(topology) = &object.family else { return None };
+        Some(topology.stress_fields(&self.simulation.state().points.x[object.points.clone()]))
     }
 
     /// The velocity of the centre of mass and the angular velocity of the rigid body of object `name` (a

@@ -6,6 +6,7 @@
 
 use std::ops::Range;
 
+use crate::fem::{Material, TetElements};
 use crate::math::{DVec3, Real};
 
 /// What an object is, by name (scene sections and bakes use these names).
@@ -21,6 +22,8 @@ pub enum ObjectKind {
     ParticleSystem,
     /// A rigid body.
     RigidBody,
+    /// A deformable solid of tetrahedral finite elements.
+    SoftBody,
 }
 
 impl ObjectKind {
@@ -32,6 +35,7 @@ impl ObjectKind {
             Self::Cloth => "cloth",
             Self::ParticleSystem => "particle_system",
             Self::RigidBody => "rigid_body",
+            Self::SoftBody => "soft_body",
         }
     }
 }
@@ -62,6 +66,24 @@ pub enum Family {
     Cloth(ClothTopology),
     /// A rigid body (it has no points of the state).
     RigidBody(BodyTopology),
+    /// A tetrahedral solid: its points are the mesh's vertices.
+    SoftBody(SoftBodyTopology),
+}
+
+/// A soft body's tets (object-local indices, with their rest shapes), its material (for the stress fields
+/// of reports and bakes) and its boundary triangles (outward, object-local) for display and export.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SoftBodyTopology {
+    pub elements: TetElements,
+    pub material: Material,
+    pub boundary: Vec<[usize; 3]>,
+}
+
+impl SoftBodyTopology {
+    /// Per tet: the von Mises stress [Pa] and the volume ratio `J` at the object's `positions`.
+    pub fn stress_fields(&self, positions: &[DVec3]) -> (Vec<Real>, Vec<Real>) {
+        self.elements.stress_fields(&self.material, positions)
+    }
 }
 
 /// A rigid body's index among the system's bodies, and its surface for display and export: vertices in the
@@ -111,23 +133,25 @@ impl WorldObject {
             Family::SpringNetwork(_) => ObjectKind::SpringNetwork,
             Family::Cloth(_) => ObjectKind::Cloth,
             Family::RigidBody(_) => ObjectKind::RigidBody,
+            Family::SoftBody(_) => ObjectKind::SoftBody,
         }
     }
 
     /// The springs of a spring network or a cloth.
     pub fn springs(&self) -> Option<&SpringTopology> {
         match &self.family {
-            Family::Particles | Family::RigidBody(_) => None,
+            Family::Particles | Family::RigidBody(_) | Family::SoftBody(_) => None,
             Family::SpringNetwork(springs) | Family::Cloth(ClothTopology { springs, .. }) => Some(springs),
         }
     }
 
-    /// The surface triangles of a cloth (object-local indices) or of a rigid body (indices of its surface
-    /// vertices); empty for other families.
+    /// The surface triangles of a cloth or the boundary of a soft body (object-local indices), or of a rigid
+    /// body (indices of its surface vertices); empty for other families.
     pub fn triangles(&self) -> &[[usize; 3]] {
         match &self.family {
             Family::Cloth(cloth) => &cloth.triangles,
             Family::RigidBody(body) => &body.triangles,
+            Family::SoftBody(soft) => &soft.boundary,
             _ => &[],
         }
     }

@@ -9,11 +9,11 @@ use ressort_core::{Family, FrameReport, ObjectKind, State, StepReport, World};
 use super::checkpoint::{checkpoint_name, decode_checkpoint, encode_checkpoint};
 use super::manifest::{
     read_manifest, AttributeFile, ColliderEntry, FrameEntry, Manifest, ObjectEntry, OverridesEntry, ParticleRows,
-    RigidBodyEntry, SceneEntry, SpringTopology, TriangleTopology,
+    RigidBodyEntry, SceneEntry, SoftBodyEntry, SpringTopology, TriangleTopology,
 };
 use super::{
     io_error, le_bytes, write_atomic, BakeError, BAKE_FORMAT_VERSION, BAKE_FORMAT_VERSION_WITHOUT_PARTICLES,
-    BAKE_FORMAT_VERSION_WITH_PARTICLES,
+    BAKE_FORMAT_VERSION_WITH_BODIES, BAKE_FORMAT_VERSION_WITH_PARTICLES,
 };
 use crate::build::{build_world, run_settings, Overrides};
 use crate::file_queue::{Batch, FileQueue};
@@ -73,7 +73,7 @@ impl Baker {
         let mut objects = Vec::new();
         // A rigid body's rows (its surface's vertices) follow the state's points.
         let mut body_rows = world.state().particle_count();
-        let mut pose_row = 0;
+        let (mut pose_row, mut field_row) = (0, 0);
         for (k, o) in world.objects().iter().enumerate() {
             let springs = match o.springs().filter(|s| !s.ends.is_empty()) {
                 None => None,
@@ -110,6 +110,22 @@ impl Baker {
                 });
                 pose_row += 1;
             }
+            let mut soft_body = None;
+            if let Family::SoftBody(topology) = &o.family {
+                let tets_file = format!("topology/{k}.tets.u32");
+                let indices: Vec<u32> = topology.elements.tets.iter().flatten().map(|&i| i as u32).collect();
+                write_atomic(&dir.join(&tets_file), &le_bytes(&indices, u32::to_le))?;
+                let material = topology.material;
+                soft_body = Some(SoftBodyEntry {
+                    tets_file,
+                    tet_count: topology.elements.len(),
+                    field_row,
+                    material: material.model.name().into(),
+                    mu: material.mu,
+                    lambda: material.lambda,
+                });
+                field_row += topology.elements.len();
+            }
             objects.push(ObjectEntry {
                 name: o.name.clone(),
                 kind: o.kind().name().into(),
@@ -119,6 +135,7 @@ impl Baker {
                 springs,
                 triangles,
                 rigid_body,
+                soft_body,
             });
         }
         let fixed_rows = body_rows;
@@ -132,12 +149,15 @@ impl Baker {
                 springs: None,
                 triangles: None,
                 rigid_body: None,
+                soft_body: None,
             });
         }
         let manifest = Manifest {
             format: "ressort-bake".into(),
-            format_version: if pose_row > 0 {
+            format_version: if field_row > 0 {
                 BAKE_FORMAT_VERSION
+            } else if pose_row > 0 {
+                BAKE_FORMAT_VERSION_WITH_BODIES
             } else if !world.particle_systems().is_empty() {
                 BAKE_FORMAT_VERSION_WITH_PARTICLES
             } else {
@@ -299,6 +319,16 @@ impl Baker {
         poses.iter().flat_map(|(p, q)| [p.x, p.y, p.z, q.w, q.x, q.y, q.z].map(|c| c as f32)).collect()
     }
 
+    /// The von Mises stress and volume ratio of every soft body's tets, in the order of the objects.
+    fn field_rows(&self) -> Vec<f32> {
+        let mut rows = Vec::new();
+        for o in self.world.objects().iter().filter(|o| matches!(o.family, Family::SoftBody(_))) {
+            let (stress, ratio) = self.world.soft_body_fields(&o.name).expect("a soft-body object has fields");
+            rows.extend(stress.iter().zip(&ratio).flat_map(|(s, j)| [*s as f32, *j as f32]));
+        }
+        rows
+    }
+
     /// Frame file(s), then the checkpoint, then the manifest (see the module documentation), queued to be
     /// written while the next frames are computed ([`FileQueue`]).
     fn write_current_frame(&mut self) -> Result<(), BakeError> {
@@ -331,6 +361,8 @@ impl Baker {
             attributes: Default::default(),
             poses: None,
             poses_sha256: None,
+            fields: None,
+            fields_sha256: None,
         };
         if self.manifest.settings.velocities {
             let name = frame_name(index, "vel");
@@ -346,6 +378,14 @@ impl Baker {
             entry.poses_sha256 = Some(sha256_hex(&bytes));
             batch.writes.push((self.dir.join(&file), bytes));
             entry.poses = Some(file);
+        }
+        let fields = self.field_rows();
+        if !fields.is_empty() {
+            let file = frame_name(index, "tets");
+            let bytes = le_bytes(&fields, |v: f32| f32::from_bits(v.to_bits().to_le()));
+            entry.fields_sha256 = Some(sha256_hex(&bytes));
+            batch.writes.push((self.dir.join(&file), bytes));
+            entry.fields = Some(file);
         }
         if !systems.is_empty() {
             let mut first = self.manifest.point_count;
@@ -408,6 +448,10 @@ fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {
         }
         && frame.attributes.values().all(|a| check(&a.file, &a.sha256))
         && match (&frame.poses, &frame.poses_sha256) {
+            (Some(f), Some(d)) => check(f, d),
+            _ => true,
+        }
+        && match (&frame.fields, &frame.fields_sha256) {
             (Some(f), Some(d)) => check(f, d),
             _ => true,
         }

@@ -37,6 +37,12 @@ pub struct FrameEntry {
     pub poses: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub poses_sha256: Option<String>,
+    /// The soft bodies' per-tet fields (float32, 2 a tet: von Mises stress [Pa], volume ratio J), one row per
+    /// tet of each soft-body object in the order of the manifest's objects.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fields: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fields_sha256: Option<String>,
 }
 
 /// Where a particle system's particles are in one frame.
@@ -93,6 +99,24 @@ pub struct ObjectEntry {
     /// Rigid bodies: the body's row in the frames' pose files and what it is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rigid_body: Option<RigidBodyEntry>,
+    /// Soft bodies: their tets, material and first row in the frames' field files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub soft_body: Option<SoftBodyEntry>,
+}
+
+/// What a soft body of the bake is: its tets (uint32 little-endian quadruples of object-local point
+/// indices, positive volume at rest), its material and Lamé parameters, and the row of its first tet in the
+/// frames' field files. Its points are the mesh's vertices; its `triangles` are the mesh's boundary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SoftBodyEntry {
+    pub tets_file: String,
+    pub tet_count: usize,
+    pub field_row: usize,
+    /// `linear`, `corotational`, `stvk`, `neo_hookean` or `stable_neo_hookean`.
+    pub material: String,
+    /// Lamé's μ and λ [Pa].
+    pub mu: f64,
+    pub lambda: f64,
 }
 
 /// What a rigid body of the bake is: its row in the pose files, its shape (in the shape's own frame, whose

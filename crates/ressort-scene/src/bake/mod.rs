@@ -34,13 +34,15 @@ mod manifest;
 pub use baker::Baker;
 pub use manifest::{
     read_manifest, AttributeFile, ColliderEntry, FrameEntry, Manifest, MotionKey, ObjectEntry, OverridesEntry,
-    ParticleRows, RigidBodyEntry, SceneEntry, SpringTopology, TriangleTopology,
+    ParticleRows, RigidBodyEntry, SceneEntry, SoftBodyEntry, SpringTopology, TriangleTopology,
 };
 
 /// The newest version of the bake directory layout this build writes and reads. A bake is written as the
 /// oldest version that holds it: 1 without particle systems or rigid bodies, 2 with particle systems (it
-/// adds the per-frame particle rows and attributes), 3 with rigid bodies (it adds the per-frame poses).
-pub const BAKE_FORMAT_VERSION: u32 = 3;
+/// adds the per-frame particle rows and attributes), 3 with rigid bodies (it adds the per-frame poses), 4 with
+/// soft bodies (it adds their tets and the per-frame stress fields).
+pub const BAKE_FORMAT_VERSION: u32 = 4;
+pub(crate) const BAKE_FORMAT_VERSION_WITH_BODIES: u32 = 3;
 pub(crate) const BAKE_FORMAT_VERSION_WITH_PARTICLES: u32 = 2;
 pub(crate) const BAKE_FORMAT_VERSION_WITHOUT_PARTICLES: u32 = 1;
 

@@ -1,5 +1,5 @@
 //! The one mechanical system the objects of a scene share: their points concatenated in scene order
-//! (particles, spring networks, cloths), their masses, pins and springs, and the world object of each.
+//! (particles, spring networks, cloths, soft bodies), their masses, pins and springs, and the world object of each.
 
 use glam::DVec3;
 use ressort_core::model::Springs;
@@ -52,6 +52,11 @@ impl Assembly {
         self.rest.extend_from_slice(rest);
         self.stiffness.extend(stiffness);
         self.damping.extend(damping);
+        self.add_pins(first, pins);
+    }
+
+    /// Pins with object-local indices from `first` (their velocities are zeroed).
+    pub(super) fn add_pins(&mut self, first: usize, pins: &[usize]) {
         for &p in pins {
             self.pins.push(first + p);
             self.v[first + p] = DVec3::ZERO;

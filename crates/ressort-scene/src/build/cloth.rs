@@ -144,8 +144,9 @@ fn add_sheet(assembly: &mut Assembly, cloth: &ClothDesc, first: usize, sheet: Sh
     assembly.objects.push(WorldObject::new(&cloth.name, Family::Cloth(topology), points).with_material(material));
 }
 
-/// The pins of a cloth that move, as animated pins of the world (`first` is the cloth's first point).
-fn add_animated_pins(assembly: &mut Assembly, first: usize, pins: &[PinDesc], positions: &[[f64; 3]]) {
+/// The pins of a cloth (or fixed vertices of a soft body) that move, as animated pins of the world (`first`
+/// is the object's first point).
+pub(super) fn add_animated_pins(assembly: &mut Assembly, first: usize, pins: &[PinDesc], positions: &[[f64; 3]]) {
     for pin in pins {
         if let PinDesc::Moving { pin, keyframes } = pin {
             let motion = keyframes_of(keyframes);
@@ -209,8 +210,9 @@ fn in_mesh_numbering(pin: &PinDesc, file_vertex: &[usize]) -> PinDesc {
     }
 }
 
-/// The vertices a cloth's pins hold: indices, and every vertex inside each box; sorted, once each.
-fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
+/// The vertices a cloth's pins (or a soft body's fixed vertices) hold: indices, and every vertex inside each
+/// box; sorted, once each.
+pub(super) fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
     let mut held: Vec<usize> = Vec::new();
     for pin in pins {
         match pin.still() {

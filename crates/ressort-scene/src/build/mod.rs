@@ -3,7 +3,7 @@
 //!
 //! One module per part of a scene: [`settings`] (run settings, overrides, integrator options),
 //! [`assembly`] (the mechanical system the objects share), [`points`] (particles and spring networks),
-//! [`cloth`] (grid and mesh cloths, pins, bending), [`forces`] (gravity, drag, wind), [`colliders`],
+//! [`cloth`] (grid and mesh cloths, pins, bending), [`soft`] (tetrahedral solids), [`forces`] (gravity, drag, wind), [`colliders`],
 //! [`rigid`] (rigid bodies) and [`particles`] (emitters become particle systems). A new model family is one
 //! more module here.
 
@@ -23,6 +23,7 @@ mod particles;
 mod points;
 mod rigid;
 mod settings;
+mod soft;
 
 pub(crate) use forces::{noise_seed, wind_turbulence};
 pub use settings::{run_settings, Overrides, RunSettings, MAX_FRAMES};
@@ -33,13 +34,16 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let desc = &scene.desc;
     let internal = |message: String| settings::override_error(&scene.file, "", message);
     let meshes = cloth::load_meshes(scene)?;
+    let soft_meshes = soft::load_meshes(scene)?;
     let mut assembly = assembly::Assembly::default();
     points::add_particles(&mut assembly, &desc.particles);
     points::add_spring_networks(&mut assembly, &desc.spring_network);
     cloth::add_cloths(&mut assembly, &desc.cloth, &meshes);
+    let solids = soft::add_soft_bodies(&mut assembly, &desc.soft_body, &soft_meshes);
 
     let mut models = forces::force_models(desc, settings.gravity, settings.seed as u64, &assembly);
     models.extend(cloth::bending_models(&assembly, &desc.cloth));
+    models.extend(solids);
     if let Some(springs) = assembly.take_springs().map_err(internal)? {
         models.push(Box::new(springs));
     }
@@ -68,7 +72,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     )
     .with_particle_systems(particle_systems)
     .with_animated_pins(assembly.animated)
-    .with_notes(cloth::weld_notes(scene, &meshes))
+    .with_notes([cloth::weld_notes(scene, &meshes), soft::mesh_notes(scene, &soft_meshes)].concat())
     .with_stability_warning(warning)
     .with_kinematic_bodies(kinematic)
     .with_contact_solver(ressort_core::rigid::solver::SolverSettings {

@@ -84,7 +84,7 @@ pub fn run_settings(scene: &ValidScene, overrides: &Overrides) -> Result<RunSett
         e_min: s.adaptive.e_min,
         base: s.adaptive.base.name().into(),
         implicit_method: s.implicit.method.name().into(),
-        iterations: s.implicit.iterations_or_default() as usize,
+        iterations: s.implicit.iterations_or_default(!scene.desc.soft_body.is_empty()) as usize,
         chebyshev_rho: s.implicit.chebyshev_rho.unwrap_or(ressort_core::DEFAULT_CHEBYSHEV_RHO),
         linear_solver: s.linear_solver.kind.name().into(),
         cg_tolerance: s.linear_solver.tolerance,

@@ -126,12 +126,13 @@ impl Checker {
         let points = !(desc.particles.is_empty()
             && desc.spring_network.is_empty()
             && desc.cloth.is_empty()
+            && desc.soft_body.is_empty()
             && desc.emitter.is_empty());
         if points && !desc.rigid_body.is_empty() {
             self.warn(
                 "rigid_body[0]",
-                "rigid bodies collide with each other and with colliders only: particles, spring networks, cloths \
-                 and emitters pass through them (model an obstacle they must meet as a [[collider]])",
+                "rigid bodies collide with each other and with colliders only: particles, spring networks, cloths, \
+                 soft bodies and emitters pass through them (model an obstacle they must meet as a [[collider]])",
             );
         }
     }

@@ -1,0 +1,149 @@
+//! `[[soft_body]]`: tetrahedral solids (lecture §1, third level) as points of the shared mechanical system
+//! with lumped masses, a rigid initial motion and fixed vertices, one FEM force model each, and their world
+//! objects (tets, material, boundary).
+
+use glam::DVec3;
+use ressort_core::fem::{FemSolid, HexSplit, Material, TetElements, TetMesh};
+use ressort_core::math::rotation_from_degrees;
+use ressort_core::{ContactMaterial, Family, ForceModel, SoftBodyTopology, WorldObject};
+
+use super::assembly::Assembly;
+use super::cloth::{add_animated_pins, pinned_vertices};
+use crate::desc::{PinDesc, SoftBodyDesc};
+use crate::error::{SceneError, SceneIssue};
+use crate::parse::ValidScene;
+use crate::tet_mesh::read_tet_mesh;
+
+/// A soft body's mesh, placed in the world and checked.
+pub(super) struct PlacedMesh {
+    pub(super) mesh: TetMesh,
+    /// Where it came from, for notes (`None`: a box).
+    file: Option<String>,
+}
+
+/// The meshes of the scene's soft bodies: generated or read, placed (`x ← R (scale · x) + position`) and
+/// checked (every tet, vertex and boundary face), and the fixed vertices checked against them.
+pub(super) fn load_meshes(scene: &ValidScene) -> Result<Vec<PlacedMesh>, SceneError> {
+    let mut meshes = Vec::new();
+    let mut issues = Vec::new();
+    let issue = |path: String, message: String| SceneIssue { path, message, line: None, column: None };
+    for (i, body) in scene.desc.soft_body.iter().enumerate() {
+        let path = format!("soft_body[{i}]");
+        let (raw, file) = match (&body.mesh.boxed, &body.mesh.file) {
+            (Some(b), _) => {
+                let split = if b.tets_per_cell == 6 { HexSplit::Six } else { HexSplit::Five };
+                let cells = b.cells.map(|c| c as usize);
+                let mesh = TetMesh::boxed(DVec3::from_array(b.size), cells, DVec3::from_array(b.center), split);
+                ((mesh.vertices, mesh.tets), None)
+            }
+            (None, Some(file)) => match read_tet_mesh(&scene.base_dir.join(file)) {
+                Ok(f) => ((f.vertices.into_iter().map(DVec3::from_array).collect(), f.tets), Some(file.clone())),
+                Err(e) => {
+                    issues.push(issue(format!("{path}.mesh.file"), e.to_string()));
+                    continue;
+                }
+            },
+            (None, None) => unreachable!("validated: a soft body has a mesh"),
+        };
+        let placement = placement(body);
+        let vertices = raw.0.into_iter().map(|x| placement(x)).collect();
+        let mesh = match TetMesh::new(vertices, raw.1) {
+            Ok(mesh) => mesh,
+            Err(e) => {
+                let source = file.as_deref().map(|f| format!("{f}: ")).unwrap_or_default();
+                issues.push(issue(format!("{path}.mesh"), format!("{source}{e}")));
+                continue;
+            }
+        };
+        let positions: Vec<[f64; 3]> = mesh.vertices.iter().map(|v| v.to_array()).collect();
+        let n = positions.len();
+        for (k, pin) in body.fixed.0.iter().enumerate() {
+            let ppath = format!("{path}.fixed[{k}]");
+            match pin.still() {
+                PinDesc::Index(p) if !(0..n as i64).contains(p) => issues.push(issue(
+                    ppath,
+                    format!("vertex {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh)", n - 1),
+                )),
+                PinDesc::Box { min, max } if pinned_vertices(std::slice::from_ref(pin), &positions).is_empty() => {
+                    let (lo, hi) = bounds(&mesh.vertices);
+                    issues.push(issue(
+                        format!("{ppath}.box"),
+                        format!(
+                            "the box min = {min:?}, max = {max:?} holds no vertex of the mesh, which lies within \
+                             min = {lo:?}, max = {hi:?} (after its placement)"
+                        ),
+                    ))
+                }
+                _ => {}
+            }
+        }
+        meshes.push(PlacedMesh { mesh, file });
+    }
+    if issues.is_empty() {
+        Ok(meshes)
+    } else {
+        Err(SceneError { file: scene.file.clone(), issues })
+    }
+}
+
+/// `x ↦ R (scale · x) + position`.
+fn placement(body: &SoftBodyDesc) -> impl Fn(DVec3) -> DVec3 {
+    let rotation = rotation_from_degrees(DVec3::from_array(body.rotate_deg));
+    let (scale, position) = (body.scale, DVec3::from_array(body.position));
+    move |x| rotation * (scale * x) + position
+}
+
+fn bounds(points: &[DVec3]) -> ([f64; 3], [f64; 3]) {
+    let lo = points.iter().fold(DVec3::INFINITY, |a, b| a.min(*b));
+    let hi = points.iter().fold(DVec3::NEG_INFINITY, |a, b| a.max(*b));
+    (lo.to_array(), hi.to_array())
+}
+
+/// Each soft body's points (lumped masses, the rigid initial motion about the centre of mass), fixed
+/// vertices (held, or moved along their keyframes) and world object; returns their FEM force models.
+pub(super) fn add_soft_bodies(
+    assembly: &mut Assembly,
+    bodies: &[SoftBodyDesc],
+    meshes: &[PlacedMesh],
+) -> Vec<Box<dyn ForceModel>> {
+    let mut models: Vec<Box<dyn ForceModel>> = Vec::new();
+    for (body, placed) in bodies.iter().zip(meshes) {
+        let mesh = &placed.mesh;
+        let mass = mesh.lumped_masses(body.density);
+        let total: f64 = mass.iter().sum();
+        let centre = mesh.vertices.iter().zip(&mass).map(|(x, m)| *x * *m).sum::<DVec3>() / total;
+        let (v, w) = (DVec3::from_array(body.velocity), DVec3::from_array(body.angular_velocity));
+        let velocities: Vec<[f64; 3]> = mesh.vertices.iter().map(|x| (v + w.cross(*x - centre)).to_array()).collect();
+        let positions: Vec<[f64; 3]> = mesh.vertices.iter().map(|x| x.to_array()).collect();
+        let first = assembly.add_points(&positions, Some(&velocities), mass);
+        let held = pinned_vertices(&body.fixed.0, &positions);
+        assembly.add_pins(first, &held);
+        add_animated_pins(assembly, first, &body.fixed.0, &positions);
+        let material = Material::from_youngs(body.material, body.youngs_modulus, body.poisson_ratio)
+            .expect("validated: Young's modulus and Poisson's ratio are in range");
+        let elements = TetElements::of_mesh(mesh);
+        let n = positions.len();
+        models.push(Box::new(FemSolid::new(first + n, elements.clone().offset(first), material, body.damping)));
+        let topology = SoftBodyTopology { elements, material, boundary: mesh.boundary() };
+        let contact = ContactMaterial { thickness: body.thickness, friction: Some(body.friction) };
+        let object = WorldObject::new(&body.name, Family::SoftBody(topology), first..first + n).with_material(contact);
+        assembly.objects.push(object);
+    }
+    models
+}
+
+/// What building did that the scene's author should know: meshes whose tets were all given inside out.
+pub(super) fn mesh_notes(scene: &ValidScene, meshes: &[PlacedMesh]) -> Vec<String> {
+    meshes
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| m.mesh.reoriented)
+        .map(|(i, m)| {
+            format!(
+                "{}: soft_body[{i}].mesh: every tet of {} has a negative volume as written; all were turned around",
+                scene.file,
+                m.file.as_deref().unwrap_or("the mesh")
+            )
+        })
+        .collect()
+}
