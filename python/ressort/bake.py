@@ -10,7 +10,7 @@ import numpy as np
 
 from ressort.errors import BakeError, ParameterError
 
-BAKE_FORMAT_VERSION = 3
+BAKE_FORMAT_VERSION = 4
 """Version 2 adds particle systems (per-frame rows and attributes), version 3 rigid bodies (per-frame poses); a bake
 is written as the oldest version that holds it."""
 
@@ -272,6 +272,43 @@ class Bake:
         values = data.reshape(-1, 7)[row].astype(np.float64)
         return values[:3], values[3:]
 
+    def tets(self, name: str) -> np.ndarray:
+        """Tets of soft body ``name`` as (tets, 4) uint32 object-local indices (positive volume at rest)."""
+        soft = self._soft_body(name)
+        return self._topology(name, {"file": soft["tets_file"], "count": soft["tet_count"]}, 4)
+
+    def stress(self, name: str, frame: int) -> np.ndarray:
+        """The von Mises stress [Pa] of each tet of soft body ``name`` at ``frame``: (tets,) float64."""
+        return self._fields(name, frame)[:, 0]
+
+    def volume_ratio(self, name: str, frame: int) -> np.ndarray:
+        """The volume ratio J = det F of each tet of soft body ``name`` at ``frame`` (1 at rest, < 0 inverted):
+        (tets,) float64."""
+        return self._fields(name, frame)[:, 1]
+
+    def _soft_body(self, name: str) -> dict:
+        soft = self._object(name).get("soft_body")
+        if not isinstance(soft, dict):
+            raise ParameterError(f"{name!r} is a {self.kind(name)}, not a soft body: it has no tets")
+        return soft
+
+    def _fields(self, name: str, frame: int) -> np.ndarray:
+        """Soft body ``name``'s rows of the frame's field file: (tets, 2) float64."""
+        soft = self._soft_body(name)
+        path = self._frame_file(frame, "fields")
+        try:
+            data = np.fromfile(path, dtype="<f4")
+        except OSError as error:
+            raise BakeError(f"{path}: field file cannot be read ({error})") from None
+        first, count = int(soft["field_row"]), int(soft["tet_count"])
+        if data.size % 2 or data.size < 2 * (first + count):
+            raise BakeError(f"{path}: truncated field file ({data.size} floats; the bake is damaged)")
+        if self.verify_reads:
+            digest = self.manifest["frames"][frame].get("fields_sha256")
+            if digest and hashlib.sha256(data.tobytes()).hexdigest() != digest:
+                raise BakeError(f"{path}: field file does not match its checksum in the manifest (the bake is damaged)")
+        return data.reshape(-1, 2)[first : first + count].astype(np.float64)
+
     def springs(self, name: str) -> np.ndarray | None:
         """Spring end points of ``name`` as (springs, 2) uint32 object-local indices, or None."""
         topology = self._object(name).get("springs")
@@ -310,7 +347,7 @@ class Bake:
         """Indices of frames whose files do not match their checksum."""
         bad = []
         for entry in self.manifest["frames"]:
-            keys = ("positions", "velocities", "poses")
+            keys = ("positions", "velocities", "poses", "fields")
             files = [(entry[key], entry[f"{key}_sha256"]) for key in keys if entry.get(key)]
             files += [(a["file"], a["sha256"]) for a in entry.get("attributes", {}).values()]
             for file, expected in files:

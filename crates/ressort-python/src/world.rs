@@ -170,6 +170,40 @@ impl World {
         })
     }
 
+    /// The soft body `name`'s tets, material and boundary.
+    fn soft_body(&self, name: &str) -> PyResult<&ressort_core::SoftBodyTopology> {
+        let object = self.object(name)?;
+        match &object.family {
+            ressort_core::Family::SoftBody(topology) => Ok(topology),
+            _ => Err(parameter_error(format!("{name:?} is a {}, not a soft body", object.kind().name()))),
+        }
+    }
+
+    /// Writes `values` into the positions (or velocities) of object `name`'s points and restarts the run there.
+    fn set_points(&mut self, name: &str, values: &Bound<'_, PyAny>, field: &str, velocity: bool) -> PyResult<()> {
+        let only = "takes the points of particles, spring networks, cloths and soft bodies";
+        if self.world.particle_system(name).is_some() {
+            return Err(parameter_error(format!("{name:?} is a particle system: set_{field} {only}")));
+        }
+        let object = self.object(name)?;
+        if object.kind() == ressort_core::ObjectKind::RigidBody {
+            return Err(parameter_error(format!("{name:?} is a rigid body: set_{field} {only}")));
+        }
+        let range = object.points.clone();
+        let values = crate::convert::points(values, field)?;
+        if values.len() != range.len() {
+            return Err(parameter_error(format!(
+                "{field}: expected {} rows (the points of {name:?}), got {}",
+                range.len(),
+                values.len()
+            )));
+        }
+        let mut state = self.world.state().clone();
+        let target = if velocity { &mut state.points.v } else { &mut state.points.x };
+        target[range].copy_from_slice(&values);
+        self.world.start_from(state).map_err(|e| parameter_error(e.to_string()))
+    }
+
     /// The pose and velocities of the rigid body `name`: ((position, orientation), (velocity, angular velocity)).
     fn body(&self, name: &str) -> PyResult<((DVec3, glam::DQuat), (DVec3, DVec3))> {
         let object = self.object(name)?;
@@ -317,6 +351,45 @@ impl World {
     /// Velocities `(n, 3)` [m/s] of the object `name`.
     fn velocities<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<f64>>> {
         Ok(points_to_numpy(py, &self.points(name)?.1))
+    }
+
+    /// Sets the positions `(n, 3)` [m] of the points of object `name` (a particle set, spring network, cloth
+    /// or soft body; `n` its point count); the run goes on from there (the blow-up checks measure from it).
+    fn set_positions(&mut self, name: &str, positions: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_points(name, positions, "positions", false)
+    }
+
+    /// Sets the velocities `(n, 3)` [m/s] of the points of object `name` (as `set_positions`).
+    fn set_velocities(&mut self, name: &str, velocities: &Bound<'_, PyAny>) -> PyResult<()> {
+        self.set_points(name, velocities, "velocities", true)
+    }
+
+    /// The tets `(t, 4)` of the soft body `name` (indices of `positions(name)`).
+    fn tets<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<u64>>> {
+        let tets: Vec<Vec<u64>> =
+            self.soft_body(name)?.elements.tets.iter().map(|t| t.iter().map(|&v| v as u64).collect()).collect();
+        PyArray2::from_vec2(py, &tets).map_err(|e| parameter_error(e.to_string()))
+    }
+
+    /// The boundary triangles `(f, 3)` of the soft body `name` (outward, indices of `positions(name)`).
+    fn boundary<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray2<u64>>> {
+        let faces: Vec<Vec<u64>> =
+            self.soft_body(name)?.boundary.iter().map(|t| t.iter().map(|&v| v as u64).collect()).collect();
+        PyArray2::from_vec2(py, &faces).map_err(|e| parameter_error(e.to_string()))
+    }
+
+    /// The von Mises stress `(t,)` [Pa] of each tet of the soft body `name`.
+    fn stress<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        self.soft_body(name)?;
+        let (stress, _) = self.world.soft_body_fields(name).unwrap_or_default();
+        Ok(numpy::PyArray1::from_vec(py, stress))
+    }
+
+    /// The volume ratio `J = det F` `(t,)` of each tet of the soft body `name` (1 at rest, < 0 inverted).
+    fn volume_ratio<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, numpy::PyArray1<f64>>> {
+        self.soft_body(name)?;
+        let (_, ratio) = self.world.soft_body_fields(name).unwrap_or_default();
+        Ok(numpy::PyArray1::from_vec(py, ratio))
     }
 
     /// Per-particle attributes of the particle system `name`: `ids` (uint64), `age` [s], `size` [m] and

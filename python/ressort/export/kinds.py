@@ -37,6 +37,7 @@ OBJECT_KINDS: dict[str, Kind] = {
     "cloth": Kind("mesh"),
     "particle_system": Kind("points", varying=True),
     "rigid_body": Kind("mesh"),  # its surface's vertices, moved with the body (the poses are in the bake too)
+    "soft_body": Kind("mesh"),  # the tet mesh's vertices and its boundary triangles (interior vertices unused)
 }
 
 # Collider kinds are exported as ``static_mesh``; colliders.MESHES builds the mesh of each kind.

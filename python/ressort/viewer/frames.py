@@ -51,6 +51,7 @@ KINDS: dict[str, Kind] = {
     "cloth": Kind("mesh"),
     "particle_system": Kind("points", attributes=True),
     "rigid_body": Kind("mesh"),
+    "soft_body": Kind("mesh"),
 }
 
 # Names a bake may give per-point attributes, mapped onto the packet's names.
