@@ -262,6 +262,42 @@ impl TetMesh {
     }
 }
 
+/// The shape of a mesh's tets: the smallest and largest dihedral angles [°] (70.5° for every angle of a
+/// regular tet) and the largest aspect ratio, longest edge over `2√6` times the inradius (1 for a regular
+/// tet, growing without bound for slivers and needles).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MeshQuality {
+    pub min_dihedral_deg: Real,
+    pub max_dihedral_deg: Real,
+    pub max_aspect_ratio: Real,
+}
+
+impl TetMesh {
+    /// The quality figures of the mesh (see [`MeshQuality`]).
+    pub fn quality(&self) -> MeshQuality {
+        let mut q = MeshQuality { min_dihedral_deg: 180.0, max_dihedral_deg: 0.0, max_aspect_ratio: 0.0 };
+        for &tet in &self.tets {
+            let x = tet.map(|v| self.vertices[v]);
+            // Outward face normals, face k opposite vertex k.
+            let normal = |f: [usize; 3]| (x[f[1]] - x[f[0]]).cross(x[f[2]] - x[f[0]]);
+            let faces = OUTWARD_FACES.map(normal);
+            let area: Real = faces.iter().map(|n| 0.5 * n.length()).sum();
+            for k in 0..4 {
+                for l in k + 1..4 {
+                    let cos = faces[k].normalize().dot(faces[l].normalize()).clamp(-1.0, 1.0);
+                    let dihedral = 180.0 - cos.acos().to_degrees();
+                    q.min_dihedral_deg = q.min_dihedral_deg.min(dihedral);
+                    q.max_dihedral_deg = q.max_dihedral_deg.max(dihedral);
+                }
+            }
+            let inradius = 3.0 * signed_volume(&self.vertices, tet).abs() / area;
+            let longest = longest_edge(&self.vertices, tet);
+            q.max_aspect_ratio = q.max_aspect_ratio.max(longest / (2.0 * 6.0_f64.sqrt() * inradius));
+        }
+        q
+    }
+}
+
 /// The central tet and four corner tets of a cube (corners `dx + 2 dy + 4 dz`), for cells of even parity;
 /// odd cells use the mirror cut so neighbouring cells' face diagonals agree.
 const FIVE_EVEN: [[usize; 4]; 5] = [[1, 2, 4, 7], [0, 1, 2, 4], [3, 1, 2, 7], [5, 1, 4, 7], [6, 2, 4, 7]];
