@@ -60,7 +60,7 @@ export class Viewer {
       if (desc.draw === 'network' && desc.springs) topology.springs = await fetchTopology(desc.index, 'springs');
       const object = createObject(desc, stage, topology);
       object.setWireframe(this.wireframe);
-      if (params.hide.includes(desc.name)) object.setVisible(false);
+      if (params.hide.includes(desc.name) || desc.hidden) object.setVisible(false);
       stage.scene.add(object.group);
       this.objects.push(object);
       if (desc.draw === 'points') {

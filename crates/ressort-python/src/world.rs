@@ -149,13 +149,16 @@ impl World {
         Ok(Self { world, frame_count: settings.frame_count, warnings, scene, source, path, overrides })
     }
 
-    /// The points of object `name`: a block of the mechanical state, a particle system's state, or a rigid
-    /// body's surface vertices.
+    /// The points of object `name`: a block of the mechanical state, a particle system's state, a rigid
+    /// body's surface vertices, or (`"<soft body>.surface"`) the fine surface a soft body carries.
     fn points(&self, name: &str) -> PyResult<PointsOf<'_>> {
         if let Some(p) = self.world.particle_system(name) {
             return Ok((Cow::Borrowed(&p.state().points.x), Cow::Borrowed(&p.state().points.v)));
         }
         if let Some((x, v)) = self.world.body_surface(name) {
+            return Ok((Cow::Owned(x), Cow::Owned(v)));
+        }
+        if let Some((x, v)) = name.strip_suffix(".surface").and_then(|body| self.world.embedded_surface(body)) {
             return Ok((Cow::Owned(x), Cow::Owned(v)));
         }
         let range = self.object(name)?.points.clone();

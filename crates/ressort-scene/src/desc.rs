@@ -134,7 +134,8 @@ fn default_density() -> f64 {
     1000.0
 }
 
-/// `mesh = { box = { size, cells, center, tets_per_cell } }` or `mesh = { file = "part.msh" }`.
+/// `mesh = { box = { size, cells, center, tets_per_cell } }`, `mesh = { file = "part.msh" }` or
+/// `mesh = { surface = "bunny.obj", resolution = 12 }`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SoftMeshDesc {
@@ -144,7 +145,17 @@ pub struct SoftMeshDesc {
     /// (either name), Medit `.mesh`, VTK `.vtk` (legacy ASCII) or `.vtu` (ASCII or raw binary).
     #[serde(default)]
     pub file: Option<String>,
+    /// A closed OBJ surface, relative to the scene file, filled with tets (isosurface stuffing) and carried
+    /// by them for display and export.
+    #[serde(default)]
+    pub surface: Option<String>,
+    /// Lattice cells along the longest side of the surface's bounding box (surface meshes).
+    #[serde(default)]
+    pub resolution: Option<i64>,
 }
+
+/// Lattice cells along the longest side of a surface's bounding box when `resolution` is not given.
+pub const DEFAULT_SURFACE_RESOLUTION: i64 = 12;
 
 /// A box of `size` [m] centred at `center`, `cells` hexahedra along x, y, z split into `tets_per_cell`
 /// (5 or 6) tets each.

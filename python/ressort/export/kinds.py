@@ -38,6 +38,7 @@ OBJECT_KINDS: dict[str, Kind] = {
     "particle_system": Kind("points", varying=True),
     "rigid_body": Kind("mesh"),  # its surface's vertices, moved with the body (the poses are in the bake too)
     "soft_body": Kind("mesh"),  # the tet mesh's vertices and its boundary triangles (interior vertices unused)
+    "soft_body_surface": Kind("mesh"),  # the fine surface a soft body carries, moved by its tets
 }
 
 # Collider kinds are exported as ``static_mesh``; colliders.MESHES builds the mesh of each kind.

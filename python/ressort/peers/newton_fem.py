@@ -31,9 +31,10 @@ Smith et al. 2018 in its simplified form without the ``log(I_C + 1)`` term,
 ``Psi = mu_nh / 2 (I_C - 3) + lam_nh / 2 (J - alpha)^2`` with ``alpha = 1 + mu_nh / lam_nh``. It reparameterises
 the Lame inputs as ``mu_nh = k_mu`` and ``lam_nh = k_lambda + k_mu``, which makes the small-strain limit match
 linear elasticity with Lame parameters ``(k_mu, k_lambda)``; so ``k_mu``/``k_lambda`` are passed as plain Lame
-parameters. The per-vertex Hessian block is ``mu_nh I + lam_nh cof(F) cof(F)^T`` (projected to SPD by
-construction). Newton's kernels run in float32. Velocities are ``(x_new - x_old) / dt`` (implicit Euler), so
-the integrator is numerically dissipative although no material damping is set.
+parameters. The 9x9 Hessian used is ``mu_nh I + lam_nh vec(cof F) vec(cof F)^T`` (SPD; the
+``s d^2J/dF^2`` term is omitted because it does not contribute to VBD's per-vertex 3x3 blocks). Newton's
+kernels run in float32. Velocities are ``(x_new - x_old) / dt`` (implicit Euler), so the integrator is
+numerically dissipative although no material damping is set.
 """
 
 from __future__ import annotations

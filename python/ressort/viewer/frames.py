@@ -52,6 +52,7 @@ KINDS: dict[str, Kind] = {
     "particle_system": Kind("points", attributes=True),
     "rigid_body": Kind("mesh"),
     "soft_body": Kind("mesh"),
+    "soft_body_surface": Kind("mesh"),
 }
 
 # Names a bake may give per-point attributes, mapped onto the packet's names.
@@ -243,6 +244,8 @@ def describe(bake: Bake) -> dict:
                 "attributes": _has_attributes(obj),
                 "color": color,
                 "size": size,
+                # A soft body that carries a fine surface is drawn by it (its tet boundary can be turned on).
+                "hidden": bool((obj.get("soft_body") or {}).get("surface")),
             }
         )
     frames_meta = manifest.get("frames", [])

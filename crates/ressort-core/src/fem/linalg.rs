@@ -68,7 +68,9 @@ pub fn symmetric_eigen<const N: usize>(mut a: [[Real; N]; N]) -> ([Real; N], [[R
 }
 
 /// The positive semi-definite projection `Q max(Λ, 0) Qᵀ` of the symmetric `a` (symmetrised first, so
-/// round-off in its assembly does not matter); `a` itself when it has no negative eigenvalue.
+/// round-off in its assembly does not matter); `a` itself when it has no negative eigenvalue. Most elements
+/// of a mesh near rest have none: a Cholesky factorisation of `a + ε I` (ε a round-off of its scale) tells
+/// so at a tenth of the eigensolve's cost, which then runs only where it is needed.
 pub fn project_positive<const N: usize>(a: &[[Real; N]; N]) -> [[Real; N]; N] {
     let mut sym = *a;
     for i in 0..N {
@@ -77,6 +79,9 @@ pub fn project_positive<const N: usize>(a: &[[Real; N]; N]) -> [[Real; N]; N] {
             sym[i][j] = mean;
             sym[j][i] = mean;
         }
+    }
+    if is_positive_semidefinite(&sym) {
+        return sym;
     }
     let (values, q) = symmetric_eigen(sym);
     if values.iter().all(|&v| v >= 0.0) {
@@ -95,6 +100,33 @@ pub fn project_positive<const N: usize>(a: &[[Real; N]; N]) -> [[Real; N]; N] {
         }
     }
     out
+}
+
+/// Whether the symmetric `a` has no eigenvalue below `−ε`, `ε = 10⁻¹⁰ · max |aᵢᵢ|`: its shifted Cholesky
+/// factorisation `a + ε I = L Lᵀ` succeeds.
+fn is_positive_semidefinite<const N: usize>(a: &[[Real; N]; N]) -> bool {
+    let scale = (0..N).map(|i| a[i][i].abs()).fold(0.0, Real::max);
+    let shift = 1e-10 * scale + Real::MIN_POSITIVE;
+    let mut l = [[0.0; N]; N];
+    for j in 0..N {
+        let mut diagonal = a[j][j] + shift;
+        for k in 0..j {
+            diagonal -= l[j][k] * l[j][k];
+        }
+        if diagonal <= 0.0 {
+            return false;
+        }
+        let pivot = diagonal.sqrt();
+        l[j][j] = pivot;
+        for i in j + 1..N {
+            let mut value = a[i][j];
+            for k in 0..j {
+                value -= l[i][k] * l[j][k];
+            }
+            l[i][j] = value / pivot;
+        }
+    }
+    true
 }
 
 /// `F = R S`, the invertible polar decomposition: `R` a proper rotation, `S = V diag(σ) Vᵀ` symmetric with

@@ -101,8 +101,11 @@ pub fn stuff(surface: &TriangleMesh, resolution: usize) -> Result<TetMesh, Stuff
     finish(position, tets)
 }
 
-/// Keeps the vertices the tets use (renumbered in order of first use), turns every tet positive and
-/// leaves out the flat ones the stencils can make where warped vertices meet.
+/// Turns every tet positive, leaves out the flat ones the stencils can make where warped vertices meet, and
+/// keeps a mesh with a manifold boundary: where the lattice is too coarse for a thin part of the surface,
+/// pieces of it may touch along an edge only; the smallest tets on such edges go until none is left, and
+/// only the largest piece (by volume) that shares faces is kept. The vertices the tets use are renumbered
+/// in order of first use.
 fn finish(position: Vec<DVec3>, tets: Vec<[usize; 4]>) -> Result<TetMesh, StuffingError> {
     if tets.is_empty() {
         return Err(StuffingError::Empty);
@@ -119,6 +122,37 @@ fn finish(position: Vec<DVec3>, tets: Vec<[usize; 4]>) -> Result<TetMesh, Stuffi
         }
         kept.push(tet);
     }
+    for _ in 0..MANIFOLD_ROUNDS {
+        kept = largest_piece(&position, kept);
+        let bad = non_manifold_edges(&kept);
+        if bad.is_empty() {
+            break;
+        }
+        // On each bad edge, the smallest of its tets goes.
+        let mut drop = vec![false; kept.len()];
+        let mut smallest: HashMap<[usize; 2], (Real, usize)> = HashMap::new();
+        for (t, tet) in kept.iter().enumerate() {
+            for a in 0..4 {
+                for b in a + 1..4 {
+                    let edge = [tet[a].min(tet[b]), tet[a].max(tet[b])];
+                    if bad.contains(&edge) {
+                        let volume = signed_volume(&position, *tet);
+                        let entry = smallest.entry(edge).or_insert((volume, t));
+                        if volume < entry.0 {
+                            *entry = (volume, t);
+                        }
+                    }
+                }
+            }
+        }
+        for (_, t) in smallest.into_values() {
+            drop[t] = true;
+        }
+        kept = kept.into_iter().zip(drop).filter(|(_, d)| !d).map(|(t, _)| t).collect();
+    }
+    if kept.is_empty() {
+        return Err(StuffingError::Empty);
+    }
     let mut renumber = vec![usize::MAX; position.len()];
     let mut vertices = Vec::new();
     for tet in &mut kept {
@@ -131,6 +165,72 @@ fn finish(position: Vec<DVec3>, tets: Vec<[usize; 4]>) -> Result<TetMesh, Stuffi
         }
     }
     TetMesh::new(vertices, kept).map_err(StuffingError::Mesh)
+}
+
+/// Rounds of removing tets on non-manifold boundary edges before giving up (the mesh check then names the
+/// edge left).
+const MANIFOLD_ROUNDS: usize = 20;
+
+/// The boundary edges (sorted ends) that lie on other than two boundary faces.
+fn non_manifold_edges(tets: &[[usize; 4]]) -> std::collections::HashSet<[usize; 2]> {
+    let mut faces: HashMap<[usize; 3], ([usize; 3], usize)> = HashMap::new();
+    for tet in tets {
+        for f in crate::fem::mesh::OUTWARD_FACES {
+            let face = f.map(|k| tet[k]);
+            let mut key = face;
+            key.sort_unstable();
+            faces.entry(key).or_insert((face, 0)).1 += 1;
+        }
+    }
+    let mut edges: HashMap<[usize; 2], usize> = HashMap::new();
+    for (face, count) in faces.values() {
+        if *count == 1 {
+            for e in 0..3 {
+                let (a, b) = (face[e], face[(e + 1) % 3]);
+                *edges.entry([a.min(b), a.max(b)]).or_default() += 1;
+            }
+        }
+    }
+    edges.into_iter().filter(|(_, c)| *c != 2).map(|(e, _)| e).collect()
+}
+
+/// The tets of the face-connected piece of largest volume, in their order.
+fn largest_piece(position: &[DVec3], tets: Vec<[usize; 4]>) -> Vec<[usize; 4]> {
+    let mut by_face: HashMap<[usize; 3], Vec<usize>> = HashMap::new();
+    for (t, tet) in tets.iter().enumerate() {
+        for f in crate::fem::mesh::OUTWARD_FACES {
+            let mut key = f.map(|k| tet[k]);
+            key.sort_unstable();
+            by_face.entry(key).or_default().push(t);
+        }
+    }
+    let mut piece = vec![usize::MAX; tets.len()];
+    let mut volumes = Vec::new();
+    for start in 0..tets.len() {
+        if piece[start] != usize::MAX {
+            continue;
+        }
+        let id = volumes.len();
+        let mut volume = 0.0;
+        let mut stack = vec![start];
+        piece[start] = id;
+        while let Some(t) = stack.pop() {
+            volume += signed_volume(position, tets[t]);
+            for f in crate::fem::mesh::OUTWARD_FACES {
+                let mut key = f.map(|k| tets[t][k]);
+                key.sort_unstable();
+                for &u in &by_face[&key] {
+                    if piece[u] == usize::MAX {
+                        piece[u] = id;
+                        stack.push(u);
+                    }
+                }
+            }
+        }
+        volumes.push(volume);
+    }
+    let best = (0..volumes.len()).max_by(|&a, &b| volumes[a].total_cmp(&volumes[b]).then(b.cmp(&a))).unwrap_or(0);
+    tets.into_iter().zip(piece).filter(|(_, p)| *p == best).map(|(t, _)| t).collect()
 }
 
 /// A vertex's side of the surface.

@@ -41,7 +41,8 @@ mod strain_limit;
 
 pub use kinematic::KinematicBody;
 pub use object::{
-    BodyTopology, ClothTopology, ContactMaterial, Family, ObjectKind, SoftBodyTopology, SpringTopology, WorldObject,
+    BodyTopology, ClothTopology, ContactMaterial, EmbeddedSurface, Family, ObjectKind, SoftBodyTopology,
+    SpringTopology, WorldObject,
 };
 pub use rigid_contacts::RigidContacts;
 
@@ -277,6 +278,29 @@ impl World {
         let points: Vec<DVec3> = topology.surface.iter().map(|&p| position + orientation * p).collect();
         let velocities = points.iter().map(|&x| v + w.cross(x - centre)).collect();
         Some((points, velocities))
+    }
+
+    /// The vertices and velocities of every soft body's embedded surface, in the order of the objects.
+    pub fn embedded_surfaces(&self) -> (Vec<DVec3>, Vec<DVec3>) {
+        let (mut points, mut velocities) = (Vec::new(), Vec::new());
+        for object in &self.objects {
+            if let Some((x, v)) = self.embedded_surface_of(object) {
+                points.extend(x);
+                velocities.extend(v);
+            }
+        }
+        (points, velocities)
+    }
+
+    /// The embedded surface of the soft body of object `name`: its vertices and their velocities.
+    pub fn embedded_surface(&self, name: &str) -> Option<(Vec<DVec3>, Vec<DVec3>)> {
+        self.embedded_surface_of(self.object(name)?)
+    }
+
+    fn embedded_surface_of(&self, object: &WorldObject) -> Option<(Vec<DVec3>, Vec<DVec3>)> {
+        let Family::SoftBody(topology) = &object.family else { return None };
+        let state = self.simulation.state();
+        topology.embedded_points(&state.points.x[object.points.clone()], &state.points.v[object.points.clone()])
     }
 
     /// The von Mises stress [Pa] and volume ratio `J` of each tet of the soft body of object `name`.

@@ -6,7 +6,7 @@
 
 use std::ops::Range;
 
-use crate::fem::{Material, TetElements};
+use crate::fem::{Embedding, Material, TetElements};
 use crate::math::{DVec3, Real};
 
 /// What an object is, by name (scene sections and bakes use these names).
@@ -71,15 +71,31 @@ pub enum Family {
 }
 
 /// A soft body's tets (object-local indices, with their rest shapes), its material (for the stress fields
-/// of reports and bakes) and its boundary triangles (outward, object-local) for display and export.
+/// of reports and bakes), its boundary triangles (outward, object-local) for display and export, and the
+/// fine surface it carries when it was made from one.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SoftBodyTopology {
     pub elements: TetElements,
     pub material: Material,
     pub boundary: Vec<[usize; 3]>,
+    pub embedded: Option<EmbeddedSurface>,
+}
+
+/// A surface mesh moved by the tets it is embedded in: its vertices' weights and its triangles.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EmbeddedSurface {
+    pub embedding: Embedding,
+    pub triangles: Vec<[usize; 3]>,
 }
 
 impl SoftBodyTopology {
+    /// The embedded surface's vertices and velocities when the object's points are at `x` with velocities `v`.
+    pub fn embedded_points(&self, x: &[DVec3], v: &[DVec3]) -> Option<(Vec<DVec3>, Vec<DVec3>)> {
+        let surface = self.embedded.as_ref()?;
+        let tets = &self.elements.tets;
+        Some((surface.embedding.positions(tets, x), surface.embedding.positions(tets, v)))
+    }
+
     /// Per tet: the von Mises stress [Pa] and the volume ratio `J` at the object's `positions`.
     pub fn stress_fields(&self, positions: &[DVec3]) -> (Vec<Real>, Vec<Real>) {
         self.elements.stress_fields(&self.material, positions)

@@ -116,6 +116,7 @@ impl Baker {
                 let indices: Vec<u32> = topology.elements.tets.iter().flatten().map(|&i| i as u32).collect();
                 write_atomic(&dir.join(&tets_file), &le_bytes(&indices, u32::to_le))?;
                 let material = topology.material;
+                let surface = topology.embedded.as_ref().map(|_| format!("{}.surface", o.name));
                 soft_body = Some(SoftBodyEntry {
                     tets_file,
                     tet_count: topology.elements.len(),
@@ -123,6 +124,7 @@ impl Baker {
                     material: material.model.name().into(),
                     mu: material.mu,
                     lambda: material.lambda,
+                    surface,
                 });
                 field_row += topology.elements.len();
             }
@@ -137,6 +139,28 @@ impl Baker {
                 rigid_body,
                 soft_body,
             });
+        }
+        // The fine surfaces soft bodies carry: objects of their own, their rows after the rigid bodies'.
+        for (k, o) in world.objects().iter().enumerate() {
+            let Family::SoftBody(ressort_core::SoftBodyTopology { embedded: Some(surface), .. }) = &o.family else {
+                continue;
+            };
+            let file = format!("topology/{k}.surface.triangles.u32");
+            let indices: Vec<u32> = surface.triangles.iter().flatten().map(|&i| i as u32).collect();
+            write_atomic(&dir.join(&file), &le_bytes(&indices, u32::to_le))?;
+            let point_count = surface.embedding.tet.len();
+            objects.push(ObjectEntry {
+                name: format!("{}.surface", o.name),
+                kind: SOFT_BODY_SURFACE.into(),
+                first_point: body_rows,
+                point_count,
+                max_particles: None,
+                springs: None,
+                triangles: Some(TriangleTopology { file, count: surface.triangles.len() }),
+                rigid_body: None,
+                soft_body: None,
+            });
+            body_rows += point_count;
         }
         let fixed_rows = body_rows;
         for p in world.particle_systems() {
@@ -337,16 +361,18 @@ impl Baker {
         let state = self.world.state();
         let systems = self.world.particle_systems();
         let surfaces = self.world.body_surfaces();
-        let rows = |pick: fn(&State) -> &Vec<glam::DVec3>, bodies: &[glam::DVec3]| -> Vec<u8> {
+        let embedded = self.world.embedded_surfaces();
+        let rows = |pick: fn(&State) -> &Vec<glam::DVec3>, bodies: &[glam::DVec3], carried: &[glam::DVec3]| {
             let mut bytes = f32_bytes(pick(state));
             bytes.extend(f32_bytes(bodies));
+            bytes.extend(f32_bytes(carried));
             for p in systems {
                 bytes.extend(f32_bytes(pick(p.state())));
             }
             bytes
         };
         let positions = frame_name(index, "pos");
-        let bytes = rows(|s| &s.points.x, &surfaces.0);
+        let bytes = rows(|s| &s.points.x, &surfaces.0, &embedded.0);
         let positions_sha256 = sha256_hex(&bytes);
         batch.writes.push((self.dir.join(&positions), bytes));
         let mut entry = FrameEntry {
@@ -366,7 +392,7 @@ impl Baker {
         };
         if self.manifest.settings.velocities {
             let name = frame_name(index, "vel");
-            let bytes = rows(|s| &s.points.v, &surfaces.1);
+            let bytes = rows(|s| &s.points.v, &surfaces.1, &embedded.1);
             entry.velocities_sha256 = Some(sha256_hex(&bytes));
             batch.writes.push((self.dir.join(&name), bytes));
             entry.velocities = Some(name);
@@ -426,6 +452,9 @@ impl Baker {
         self.queue.push(batch)
     }
 }
+
+/// The kind of the object holding a soft body's embedded surface.
+const SOFT_BODY_SURFACE: &str = "soft_body_surface";
 
 /// The first entry of `dir` that a bake does not write, if any (`--force` deletes only bakes, including
 /// one killed before its first manifest).

@@ -117,6 +117,9 @@ pub struct SoftBodyEntry {
     /// Lamé's μ and λ [Pa].
     pub mu: f64,
     pub lambda: f64,
+    /// The object holding the fine surface the tets carry (kind `soft_body_surface`), when it has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface: Option<String>,
 }
 
 /// What a rigid body of the bake is: its row in the pose files, its shape (in the shape's own frame, whose

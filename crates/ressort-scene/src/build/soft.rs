@@ -3,22 +3,28 @@
 //! objects (tets, material, boundary).
 
 use glam::DVec3;
-use ressort_core::fem::{FemSolid, HexSplit, Material, TetElements, TetMesh};
+use ressort_core::collide::TriangleMesh;
+use ressort_core::fem::{stuff, Embedding, FemSolid, HexSplit, Material, TetElements, TetMesh};
 use ressort_core::math::rotation_from_degrees;
-use ressort_core::{ContactMaterial, Family, ForceModel, SoftBodyTopology, WorldObject};
+use ressort_core::{ContactMaterial, EmbeddedSurface, Family, ForceModel, SoftBodyTopology, WorldObject};
 
 use super::assembly::Assembly;
 use super::cloth::{add_animated_pins, pinned_vertices};
-use crate::desc::{PinDesc, SoftBodyDesc};
+use crate::desc::{PinDesc, SoftBodyDesc, DEFAULT_SURFACE_RESOLUTION};
 use crate::error::{SceneError, SceneIssue};
+use crate::obj::read_obj;
 use crate::parse::ValidScene;
 use crate::tet_mesh::read_tet_mesh;
 
-/// A soft body's mesh, placed in the world and checked.
+/// A soft body's mesh, placed in the world and checked, and the surface it was filled from.
 pub(super) struct PlacedMesh {
     pub(super) mesh: TetMesh,
     /// Where it came from, for notes (`None`: a box).
     file: Option<String>,
+    /// A surface mesh's own triangles, carried by the tets.
+    embedded: Option<EmbeddedSurface>,
+    /// The lattice resolution of a surface mesh.
+    resolution: Option<usize>,
 }
 
 /// The meshes of the scene's soft bodies: generated or read, placed (`x ← R (scale · x) + position`) and
@@ -29,6 +35,19 @@ pub(super) fn load_meshes(scene: &ValidScene) -> Result<Vec<PlacedMesh>, SceneEr
     let issue = |path: String, message: String| SceneIssue { path, message, line: None, column: None };
     for (i, body) in scene.desc.soft_body.iter().enumerate() {
         let path = format!("soft_body[{i}]");
+        let placement = placement(body);
+        if let Some(surface) = &body.mesh.surface {
+            let resolution = body.mesh.resolution.unwrap_or(DEFAULT_SURFACE_RESOLUTION) as usize;
+            match filled_surface(scene, surface, resolution, &placement) {
+                Ok((mesh, embedded)) => {
+                    check_fixed(&path, body, &mesh, &mut issues);
+                    let (file, resolution) = (Some(surface.clone()), Some(resolution));
+                    meshes.push(PlacedMesh { mesh, file, embedded: Some(embedded), resolution });
+                }
+                Err(message) => issues.push(issue(format!("{path}.mesh.surface"), message)),
+            }
+            continue;
+        }
         let (raw, file) = match (&body.mesh.boxed, &body.mesh.file) {
             (Some(b), _) => {
                 let split = if b.tets_per_cell == 6 { HexSplit::Six } else { HexSplit::Five };
@@ -45,8 +64,7 @@ pub(super) fn load_meshes(scene: &ValidScene) -> Result<Vec<PlacedMesh>, SceneEr
             },
             (None, None) => unreachable!("validated: a soft body has a mesh"),
         };
-        let placement = placement(body);
-        let vertices = raw.0.into_iter().map(|x| placement(x)).collect();
+        let vertices = raw.0.into_iter().map(&placement).collect();
         let mesh = match TetMesh::new(vertices, raw.1) {
             Ok(mesh) => mesh,
             Err(e) => {
@@ -55,34 +73,56 @@ pub(super) fn load_meshes(scene: &ValidScene) -> Result<Vec<PlacedMesh>, SceneEr
                 continue;
             }
         };
-        let positions: Vec<[f64; 3]> = mesh.vertices.iter().map(|v| v.to_array()).collect();
-        let n = positions.len();
-        for (k, pin) in body.fixed.0.iter().enumerate() {
-            let ppath = format!("{path}.fixed[{k}]");
-            match pin.still() {
-                PinDesc::Index(p) if !(0..n as i64).contains(p) => issues.push(issue(
-                    ppath,
-                    format!("vertex {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh)", n - 1),
-                )),
-                PinDesc::Box { min, max } if pinned_vertices(std::slice::from_ref(pin), &positions).is_empty() => {
-                    let (lo, hi) = bounds(&mesh.vertices);
-                    issues.push(issue(
-                        format!("{ppath}.box"),
-                        format!(
-                            "the box min = {min:?}, max = {max:?} holds no vertex of the mesh, which lies within \
-                             min = {lo:?}, max = {hi:?} (after its placement)"
-                        ),
-                    ))
-                }
-                _ => {}
-            }
-        }
-        meshes.push(PlacedMesh { mesh, file });
+        check_fixed(&path, body, &mesh, &mut issues);
+        meshes.push(PlacedMesh { mesh, file, embedded: None, resolution: None });
     }
     if issues.is_empty() {
         Ok(meshes)
     } else {
         Err(SceneError { file: scene.file.clone(), issues })
+    }
+}
+
+/// The closed OBJ surface `file` placed, filled with tets at `resolution`, and embedded in them.
+fn filled_surface(
+    scene: &ValidScene,
+    file: &str,
+    resolution: usize,
+    placement: &impl Fn(DVec3) -> DVec3,
+) -> Result<(TetMesh, EmbeddedSurface), String> {
+    let obj = read_obj(&scene.base_dir.join(file)).map_err(|e| e.to_string())?;
+    let vertices: Vec<DVec3> = obj.vertices.iter().map(|v| placement(DVec3::from_array(*v))).collect();
+    let triangles: Vec<[u32; 3]> = obj.triangles.iter().map(|t| t.map(|v| v as u32)).collect();
+    let surface = TriangleMesh::new(vertices.clone(), triangles).map_err(|e| format!("{file}: {e}"))?;
+    let mesh = stuff(&surface, resolution).map_err(|e| format!("{file}: {e}"))?;
+    let embedding = Embedding::new(&mesh, &vertices);
+    Ok((mesh, EmbeddedSurface { embedding, triangles: obj.triangles }))
+}
+
+/// The fixed vertices of `body` checked against its mesh: indices in range, boxes that hold a vertex.
+fn check_fixed(path: &str, body: &SoftBodyDesc, mesh: &TetMesh, issues: &mut Vec<SceneIssue>) {
+    let issue = |path: String, message: String| SceneIssue { path, message, line: None, column: None };
+    let positions: Vec<[f64; 3]> = mesh.vertices.iter().map(|v| v.to_array()).collect();
+    let n = positions.len();
+    for (k, pin) in body.fixed.0.iter().enumerate() {
+        let ppath = format!("{path}.fixed[{k}]");
+        match pin.still() {
+            PinDesc::Index(p) if !(0..n as i64).contains(p) => issues.push(issue(
+                ppath,
+                format!("vertex {p} is out of range; valid: 0 to {} (the {n} vertices of the mesh)", n - 1),
+            )),
+            PinDesc::Box { min, max } if pinned_vertices(std::slice::from_ref(pin), &positions).is_empty() => {
+                let (lo, hi) = bounds(&mesh.vertices);
+                issues.push(issue(
+                    format!("{ppath}.box"),
+                    format!(
+                        "the box min = {min:?}, max = {max:?} holds no vertex of the mesh, which lies within \
+                             min = {lo:?}, max = {hi:?} (after its placement)"
+                    ),
+                ))
+            }
+            _ => {}
+        }
     }
 }
 
@@ -124,7 +164,8 @@ pub(super) fn add_soft_bodies(
         let elements = TetElements::of_mesh(mesh);
         let n = positions.len();
         models.push(Box::new(FemSolid::new(first + n, elements.clone().offset(first), material, body.damping)));
-        let topology = SoftBodyTopology { elements, material, boundary: mesh.boundary() };
+        let embedded = placed.embedded.clone();
+        let topology = SoftBodyTopology { elements, material, boundary: mesh.boundary(), embedded };
         let contact = ContactMaterial { thickness: body.thickness, friction: Some(body.friction) };
         let object = WorldObject::new(&body.name, Family::SoftBody(topology), first..first + n).with_material(contact);
         assembly.objects.push(object);
@@ -132,18 +173,32 @@ pub(super) fn add_soft_bodies(
     models
 }
 
-/// What building did that the scene's author should know: meshes whose tets were all given inside out.
+/// What building did that the scene's author should know: each mesh's size and quality (the dihedral
+/// angles and aspect ratio of its tets), how a surface was filled, and meshes whose tets were all given
+/// inside out.
 pub(super) fn mesh_notes(scene: &ValidScene, meshes: &[PlacedMesh]) -> Vec<String> {
-    meshes
-        .iter()
-        .enumerate()
-        .filter(|(_, m)| m.mesh.reoriented)
-        .map(|(i, m)| {
-            format!(
-                "{}: soft_body[{i}].mesh: every tet of {} has a negative volume as written; all were turned around",
-                scene.file,
-                m.file.as_deref().unwrap_or("the mesh")
-            )
-        })
-        .collect()
+    let mut notes = Vec::new();
+    for (i, m) in meshes.iter().enumerate() {
+        let source = m.file.as_deref().unwrap_or("the box");
+        let q = m.mesh.quality();
+        let filled = m.resolution.map(|r| format!(" (filled at resolution {r})")).unwrap_or_default();
+        notes.push(format!(
+            "{}: soft_body[{i}].mesh: {source}{filled}: {} tets, {} vertices; dihedral angles {:.1}° to {:.1}°, \
+             aspect ratio at most {:.2}",
+            scene.file,
+            m.mesh.tets.len(),
+            m.mesh.vertices.len(),
+            q.min_dihedral_deg,
+            q.max_dihedral_deg,
+            q.max_aspect_ratio
+        ));
+        if m.mesh.reoriented {
+            notes.push(format!(
+                "{}: soft_body[{i}].mesh: every tet of {source} has a negative volume as written; all were turned \
+                 around",
+                scene.file
+            ));
+        }
+    }
+    notes
 }

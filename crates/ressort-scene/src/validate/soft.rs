@@ -11,14 +11,21 @@ pub(super) const MAX_BOX_CELLS: i64 = 2_000_000;
 impl Checker {
     pub(super) fn soft_body(&mut self, path: &str, b: &SoftBodyDesc) {
         let mesh = format!("{path}.mesh");
-        match (&b.mesh.boxed, &b.mesh.file) {
-            (Some(_), Some(_)) => self.error(&mesh, "give one of box or file, not both"),
+        let kinds = [b.mesh.boxed.is_some(), b.mesh.file.is_some(), b.mesh.surface.is_some()];
+        if kinds.iter().filter(|k| **k).count() > 1 {
+            self.error(&mesh, "give one of box, file or surface");
+            return;
+        }
+        if b.mesh.resolution.is_some() && b.mesh.surface.is_none() {
+            self.error(format!("{mesh}.resolution"), "applies to a surface mesh only (mesh = { surface = \"…\" })");
+        }
+        match (&b.mesh.boxed, b.mesh.file.as_ref().or(b.mesh.surface.as_ref())) {
             (None, None) => self.error(
                 &mesh,
-                "needs box = { size = [x, y, z], cells = [nx, ny, nz] } or file = \"part.msh\" (.msh, .node/.ele, \
-                 .mesh, .vtk, .vtu)",
+                "needs box = { size = [x, y, z], cells = [nx, ny, nz] }, file = \"part.msh\" (.msh, .node/.ele, \
+                 .mesh, .vtk, .vtu) or surface = \"shape.obj\" (a closed OBJ surface to fill with tets)",
             ),
-            (Some(boxed), None) => {
+            (Some(boxed), _) => {
                 let bpath = format!("{mesh}.box");
                 for (k, &edge) in boxed.size.iter().enumerate() {
                     self.quantity(&format!("{bpath}.size[{k}]"), edge, Rule::Positive, "an edge length [m]");
@@ -43,9 +50,19 @@ impl Checker {
                 }
             }
             (None, Some(file)) => {
+                let field = if b.mesh.file.is_some() { "file" } else { "surface" };
                 if file.trim().is_empty() {
-                    self.error(format!("{mesh}.file"), "is empty; give a tet mesh file, relative to the scene");
+                    self.error(format!("{mesh}.{field}"), "is empty; give a file, relative to the scene");
                 }
+            }
+        }
+        if let Some(r) = b.mesh.resolution {
+            let max = ressort_core::fem::stuffing::MAX_RESOLUTION as i64;
+            if !(1..=max).contains(&r) {
+                self.error(
+                    format!("{mesh}.resolution"),
+                    format!("{r} is not valid; the lattice has 1 to {max} cells along the surface's longest side"),
+                );
             }
         }
         self.finite3(&format!("{path}.position"), &b.position, "the position [m]");
