@@ -23,7 +23,8 @@
 use crate::fem::linalg::{
     axial, cofactor, cofactor_differential, cross_matrix, double_dot, linear_map_matrix, signed_polar, SignedPolar,
 };
-use crate::math::{DMat3, DVec3, Real};
+use crate::fem::linalg::symmetric_eigen;
+use crate::math::{outer, DMat3, DVec3, Real};
 
 /// A constitutive model, by the scene format's names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -262,6 +263,117 @@ impl MaterialPoint {
     /// `∂P/∂F` as a 9×9 matrix on column-major `vec F` (see [`linear_map_matrix`]).
     pub fn tangent(&self) -> [[Real; 9]; 9] {
         linear_map_matrix(|df| self.stress_differential(df))
+    }
+
+    /// The positive semi-definite part of [`MaterialPoint::tangent`]: its eigenvalues clamped at zero.
+    ///
+    /// An isotropic energy is a function `Ψ̂(σ)` of the signed singular values of `F = U Σ Vᵀ`, and its
+    /// tangent's eigenvectors are known in closed form (Teran, Sifakis, Irving & Fedkiw 2005, §4): three in
+    /// the scaling directions `U diag(qₖ) Vᵀ` with `qₖ, λₖ` the eigenpairs of the 3×3 Hessian `∂²Ψ̂/∂σ²`,
+    /// and for each pair `i < j` the twist `U (Eᵢⱼ − Eⱼᵢ) Vᵀ / √2` with `(ψᵢ + ψⱼ)/(σᵢ + σⱼ)` and the flip
+    /// `U (Eᵢⱼ + Eⱼᵢ) Vᵀ / √2` with `(ψᵢ − ψⱼ)/(σᵢ − σⱼ)` (`ψ = ∂Ψ̂/∂σ`; its limit `ψᵢᵢ − ψᵢⱼ` for equal σ).
+    /// Clamping these nine eigenvalues costs a 3×3 eigensolve. The linear model's tangent is positive
+    /// semi-definite as it is.
+    pub fn definite_tangent(&self) -> [[Real; 9]; 9] {
+        let Some(polar) = self.principal_frame() else { return self.tangent() };
+        let (sigma, v) = (polar.sigma, polar.v);
+        let u = polar.rotation * v;
+        let (gradient, hessian) = self.principal_derivatives(sigma);
+        let (values, q) = symmetric_eigen([hessian.x_axis.to_array(), hessian.y_axis.to_array(), hessian.z_axis.to_array()]);
+        let mut out = [[0.0; 9]; 9];
+        let mut add = |value: Real, direction: DMat3| {
+            if value <= 0.0 {
+                return;
+            }
+            let d = direction.to_cols_array();
+            for r in 0..9 {
+                let scaled = value * d[r];
+                for c in 0..9 {
+                    out[r][c] += scaled * d[c];
+                }
+            }
+        };
+        for k in 0..3 {
+            let diagonal = DVec3::new(q[0][k], q[1][k], q[2][k]);
+            add(values[k], u * DMat3::from_diagonal(diagonal) * v.transpose());
+        }
+        let (s, g) = (sigma.to_array(), gradient.to_array());
+        let h = hessian.to_cols_array_2d();
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            let mut e_ij = [[0.0; 3]; 3];
+            e_ij[j][i] = std::f64::consts::FRAC_1_SQRT_2; // column j, row i: entry (i, j)
+            let e_ij = DMat3::from_cols_array_2d(&e_ij);
+            let twist = e_ij - e_ij.transpose();
+            let flip = e_ij + e_ij.transpose();
+            let sum = s[i] + s[j];
+            let twist_value = if sum.abs() > 1e-10 { (g[i] + g[j]) / sum } else { h[i][i] + h[i][j] };
+            let difference = s[i] - s[j];
+            let flip_value = if difference.abs() > 1e-6 * (s[i].abs() + s[j].abs()).max(1e-12) {
+                (g[i] - g[j]) / difference
+            } else {
+                h[i][i] - h[i][j]
+            };
+            add(twist_value, u * twist * v.transpose());
+            add(flip_value, u * flip * v.transpose());
+        }
+        out
+    }
+
+    /// The signed polar decomposition of `F` for the isotropic models (`None` for the linear one).
+    fn principal_frame(&self) -> Option<SignedPolar> {
+        match self.cache {
+            Cache::Linear => None,
+            Cache::Polar(polar) => Some(polar),
+            _ => Some(signed_polar(self.f)),
+        }
+    }
+
+    /// `∂Ψ̂/∂σ` and `∂²Ψ̂/∂σ²` of the model written in the signed singular values `σ` of `F`.
+    fn principal_derivatives(&self, s: DVec3) -> (DVec3, DMat3) {
+        let Material { mu, lambda, .. } = self.material;
+        let ones = DMat3::from_cols(DVec3::ONE, DVec3::ONE, DVec3::ONE);
+        // J = σ₁σ₂σ₃ with ∂J/∂σ = (σ₂σ₃, σ₁σ₃, σ₁σ₂) and ∂²J/∂σᵢ∂σⱼ = σₖ (i ≠ j ≠ k), 0 on the diagonal.
+        let j = s.x * s.y * s.z;
+        let dj = DVec3::new(s.y * s.z, s.x * s.z, s.x * s.y);
+        let ddj = DMat3::from_cols(DVec3::new(0.0, s.z, s.y), DVec3::new(s.z, 0.0, s.x), DVec3::new(s.y, s.x, 0.0));
+        match self.material.model {
+            MaterialModel::Linear => unreachable!("the linear model needs no projection"),
+            // Ψ̂ = μ Σ (σᵢ − 1)² + ½ λ (Σσᵢ − 3)².
+            MaterialModel::Corotational => {
+                let volume = s.x + s.y + s.z - 3.0;
+                (2.0 * mu * (s - DVec3::ONE) + DVec3::splat(lambda * volume), DMat3::IDENTITY * (2.0 * mu) + ones * lambda)
+            }
+            // Ψ̂ = μ Σ eᵢ² + ½ λ (Σeᵢ)², eᵢ = ½ (σᵢ² − 1).
+            MaterialModel::Stvk => {
+                let e = 0.5 * (s * s - DVec3::ONE);
+                let trace = e.x + e.y + e.z;
+                let de = 2.0 * mu * e + DVec3::splat(lambda * trace); // ∂Ψ̂/∂eᵢ
+                let gradient = de * s;
+                let hessian = DMat3::from_diagonal(de + 2.0 * mu * s * s) + lambda * outer(s, s);
+                (gradient, hessian)
+            }
+            // Ψ̂ = ½ μ (Σσᵢ² − 3) − μ log J + ½ λ log² J.
+            MaterialModel::NeoHookean => {
+                let log_j = j.ln();
+                let inverse = DVec3::ONE / s;
+                let gradient = mu * s + (lambda * log_j - mu) * inverse;
+                let hessian = DMat3::from_diagonal(DVec3::splat(mu) - (lambda * log_j - mu) * inverse * inverse)
+                    + lambda * outer(inverse, inverse);
+                (gradient, hessian)
+            }
+            // Ψ̂ = ½ μ' (I_C − 3) + ½ λ' (J − α)² − ½ μ' log(I_C + 1), I_C = Σσᵢ².
+            MaterialModel::StableNeoHookean => {
+                let (mu, lambda, alpha) = self.material.stable_parameters();
+                let ic = s.length_squared();
+                let soft = mu * (1.0 - 1.0 / (ic + 1.0));
+                let gradient = soft * s + lambda * (j - alpha) * dj;
+                let hessian = DMat3::IDENTITY * soft
+                    + outer(s, s) * (2.0 * mu / (ic + 1.0).powi(2))
+                    + outer(dj, dj) * lambda
+                    + ddj * (lambda * (j - alpha));
+                (gradient, hessian)
+            }
+        }
     }
 }
 

@@ -15,7 +15,8 @@
 //! (so a spinning solid is not slowed). `D = ∂²ψ/∂v²` is symmetric positive semi-definite; the exact `K`
 //! includes `−∂f_d/∂x`, which the definite mode leaves out (as the springs drop theirs).
 //!
-//! The definite mode projects `∂P/∂F` (9×9, per element) onto its positive semi-definite part, so every
+//! The definite mode projects `∂P/∂F` (9×9, per element) onto its positive semi-definite part, in closed
+//! form from the principal stretches ([`crate::fem::material::MaterialPoint::definite_tangent`]), so every
 //! element Hessian `V Gᵀ (∂P/∂F)⁺ G` is positive semi-definite (Teran et al. 2005).
 
 use std::sync::Mutex;
@@ -23,7 +24,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use ressort_sparse::BlockPattern;
 
-use crate::fem::linalg::{double_dot, linear_map_matrix, project_positive};
+use crate::fem::linalg::{double_dot, linear_map_matrix};
 use crate::fem::material::Material;
 use crate::fem::mesh::TetMesh;
 use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
@@ -188,10 +189,10 @@ impl FemSolid {
     fn element_jacobian(&self, t: usize, state: &State, mode: JacobianMode) -> ElementJacobian {
         let f = self.elements.deformation_gradient(t, &state.points.x);
         let point = self.material.at(f);
-        let mut tangent = point.tangent();
-        if mode == JacobianMode::Definite && self.material.needs_projection() {
-            tangent = project_positive(&tangent);
-        }
+        let mut tangent = match mode {
+            JacobianMode::Exact => point.tangent(),
+            JacobianMode::Definite => point.definite_tangent(),
+        };
         let (mu, lambda, beta) = (self.material.mu, self.material.lambda, self.damping);
         let mut damping_tangent = [[0.0; 9]; 9];
         if beta > 0.0 {

@@ -390,3 +390,34 @@ fn soft_bodies_are_bitwise_identical_at_any_thread_count() {
         assert_eq!(one, run(kind, 3), "{}: 1 vs 3 threads", kind.name());
     }
 }
+
+#[test]
+fn the_closed_form_definite_tangent_is_the_eigenvalue_clamped_tangent() {
+    let mut rng = Rng::new(9);
+    for model in MaterialModel::ALL {
+        for trial in 0..40 {
+            let invertible = matches!(model, MaterialModel::Corotational | MaterialModel::StableNeoHookean);
+            // Random stretches (some inverted for the invertible models) between two random rotations.
+            let mut stretch = DVec3::new(rng.uniform(0.3, 1.8), rng.uniform(0.3, 1.8), rng.uniform(0.3, 1.8));
+            if trial % 5 == 1 {
+                stretch.y = stretch.x; // repeated singular values
+            }
+            if invertible && trial % 3 == 0 {
+                // Inverted, away from σ₂ + σ₃ = 0, where the polar decomposition has no derivative.
+                stretch.z = -0.3 * stretch.x.min(stretch.y);
+            }
+            let turn = |rng: &mut Rng| DMat3::from_quat(DQuat::from_axis_angle(rng.vec3(-1.0, 1.0).normalize(), rng.uniform(0.0, 3.0)));
+            let f = turn(&mut rng) * DMat3::from_diagonal(stretch) * turn(&mut rng);
+            let point = material(model).at(f);
+            let closed = point.definite_tangent();
+            let clamped = ressort_core::fem::linalg::project_positive(&point.tangent());
+            let scale = clamped.iter().flatten().map(|v| v.abs()).fold(0.0, Real::max);
+            for r in 0..9 {
+                for c in 0..9 {
+                    let diff = (closed[r][c] - clamped[r][c]).abs();
+                    assert!(diff <= 1e-7 * scale + 1e-9 * YOUNGS, "{} trial {trial} (σ = {stretch}): entry ({r},{c}) {} vs {}", model.name(), closed[r][c], clamped[r][c]);
+                }
+            }
+        }
+    }
+}
