@@ -20,6 +20,7 @@ FIELDS = {
     "potential_energy": "potential",
     "energy": "total",
     "max_stretch": "max_stretch",
+    "min_volume_ratio": "min_volume_ratio",
     "min_height": "min_height",
     "steps_accepted": "steps_accepted",
     "steps_rejected": "steps_rejected",
@@ -104,6 +105,15 @@ def figures(data: dict[str, np.ndarray], title: str = "") -> tuple[dict, dict[st
         out["stretch"] = fig
     else:
         skipped["stretch"] = "the scene has no springs"
+    if _has(data, "min_volume_ratio"):
+        fig, ax = over_time("J", "Smallest tet volume ratio")
+        ax.plot(t, data["min_volume_ratio"], color="tab:olive", label="smallest tet volume / rest volume")
+        ax.axhline(1.0, color="0.5", linewidth=0.8, linestyle="--")
+        ax.axhline(0.0, color="tab:red", linewidth=0.8, linestyle=":")
+        ax.legend()
+        out["volume"] = fig
+    else:
+        skipped["volume"] = "the scene has no soft bodies"
     if _has(data, "min_height"):
         fig, ax = over_time("y [m]", "Lowest point")
         ax.plot(t, data["min_height"], color="tab:green", label="lowest point (y)")

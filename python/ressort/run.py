@@ -69,6 +69,12 @@ def check_expectations(expect: dict, frames: list[dict], frames_complete: int) -
         stretches = [f["max_stretch"] for f in frames if f["max_stretch"] is not None]
         if stretches and max(stretches) > expect["max_stretch"]:
             failures.append(f"a spring stretched to {max(stretches):.6g}× its rest length > {expect['max_stretch']}")
+    if "min_volume_ratio" in expect:
+        ratios = [f["min_volume_ratio"] for f in frames if f.get("min_volume_ratio") is not None]
+        if ratios and min(ratios) < expect["min_volume_ratio"]:
+            failures.append(
+                f"a tet's volume ratio fell to {min(ratios):.6g} < min_volume_ratio = {expect['min_volume_ratio']}"
+            )
     energies = [f["energy"] for f in frames if f["energy"] is not None]
     if "energy_max" in expect and energies and max(energies) > expect["energy_max"]:
         failures.append(f"energy reached {max(energies):.6g} J > energy_max = {expect['energy_max']}")

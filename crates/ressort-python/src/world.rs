@@ -33,6 +33,7 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     d.set_item("cg_iterations", report.steps.cg_iterations)?;
     d.set_item("min_height", report.min_height)?;
     d.set_item("max_stretch", report.max_stretch)?;
+    d.set_item("min_volume_ratio", report.min_volume_ratio)?;
     d.set_item("particles_alive", report.particles_alive.clone())?;
     d.set_item("rigid_contacts", report.rigid_contacts)?;
     d.set_item("max_contact_impulse", report.max_contact_impulse)?;
@@ -70,7 +71,7 @@ pub fn check_scene(path: &str) -> (bool, Vec<String>, Vec<String>) {
 }
 
 /// The `[expect]` block of a valid scene as the engine read it (`frames`, `min_height`, `max_stretch`,
-/// `energy_min`, `energy_max`, each only when given), empty without one.
+/// `min_volume_ratio`, `energy_min`, `energy_max`, each only when given), empty without one.
 #[pyfunction]
 pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
     let scene = load(path)?;
@@ -82,6 +83,7 @@ pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyD
         for (key, value) in [
             ("min_height", e.min_height),
             ("max_stretch", e.max_stretch),
+            ("min_volume_ratio", e.min_volume_ratio),
             ("energy_min", e.energy_min),
             ("energy_max", e.energy_max),
         ] {

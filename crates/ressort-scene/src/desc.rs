@@ -902,6 +902,8 @@ pub struct ExpectDesc {
     pub min_height: Option<f64>,
     /// Longest spring / rest length at any frame.
     pub max_stretch: Option<f64>,
+    /// No soft body's tet below this volume ratio `J` at any frame (0: none inverted).
+    pub min_volume_ratio: Option<f64>,
     /// Total energy stays within these bounds at every frame [J].
     pub energy_min: Option<f64>,
     pub energy_max: Option<f64>,

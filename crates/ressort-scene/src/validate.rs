@@ -514,7 +514,7 @@ impl Checker {
         }
         let mut pinned: HashMap<i64, usize> = HashMap::new();
         for (k, &pin) in n.pins.iter().enumerate() {
-            let ppath = format!("{path}[{k}]");
+            let ppath = format!("{path}.pins[{k}]");
             if !index_ok(pin) {
                 self.error(&ppath, format!("pin {pin} is out of range; valid: {range} ({count} points)"));
             } else if let Some(first) = pinned.get(&pin) {
@@ -1177,6 +1177,9 @@ impl Checker {
         }
         if let Some(stretch) = e.max_stretch {
             self.quantity("expect.max_stretch", stretch, Rule::Positive, "the largest stretch ratio");
+        }
+        if let Some(ratio) = e.min_volume_ratio {
+            self.quantity("expect.min_volume_ratio", ratio, Rule::Finite, "the smallest tet volume ratio");
         }
         let lo = e.energy_min.map(|v| self.quantity("expect.energy_min", v, Rule::Finite, "the energy bound [J]"));
         let hi = e.energy_max.map(|v| self.quantity("expect.energy_max", v, Rule::Finite, "the energy bound [J]"));

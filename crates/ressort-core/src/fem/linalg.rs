@@ -109,20 +109,14 @@ fn is_positive_semidefinite<const N: usize>(a: &[[Real; N]; N]) -> bool {
     let shift = 1e-10 * scale + Real::MIN_POSITIVE;
     let mut l = [[0.0; N]; N];
     for j in 0..N {
-        let mut diagonal = a[j][j] + shift;
-        for k in 0..j {
-            diagonal -= l[j][k] * l[j][k];
-        }
+        let diagonal = a[j][j] + shift - l[j][..j].iter().map(|v| v * v).sum::<Real>();
         if diagonal <= 0.0 {
             return false;
         }
         let pivot = diagonal.sqrt();
         l[j][j] = pivot;
         for i in j + 1..N {
-            let mut value = a[i][j];
-            for k in 0..j {
-                value -= l[i][k] * l[j][k];
-            }
+            let value = a[i][j] - l[i][..j].iter().zip(&l[j][..j]).map(|(p, q)| p * q).sum::<Real>();
             l[i][j] = value / pivot;
         }
     }

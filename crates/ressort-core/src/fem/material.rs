@@ -20,10 +20,10 @@
 //! infinite there), and `stvk` softens under strong compression; `linear` is not rotation invariant (a
 //! rotated element feels a spurious force).
 
+use crate::fem::linalg::symmetric_eigen;
 use crate::fem::linalg::{
     axial, cofactor, cofactor_differential, cross_matrix, double_dot, linear_map_matrix, signed_polar, SignedPolar,
 };
-use crate::fem::linalg::symmetric_eigen;
 use crate::math::{outer, DMat3, DVec3, Real};
 
 /// A constitutive model, by the scene format's names.
@@ -50,11 +50,6 @@ impl MaterialModel {
             Self::NeoHookean => "neo_hookean",
             Self::StableNeoHookean => "stable_neo_hookean",
         }
-    }
-
-    /// Whether the tangent `∂P/∂F` is positive semi-definite everywhere (no projection needed).
-    fn tangent_always_definite(self) -> bool {
-        matches!(self, Self::Linear)
     }
 }
 
@@ -107,11 +102,6 @@ impl Material {
     /// The P-wave modulus `λ + 2μ` [Pa]: the speed of sound is `√((λ + 2μ)/ρ)`.
     pub fn p_wave_modulus(&self) -> Real {
         self.lambda + 2.0 * self.mu
-    }
-
-    /// Whether [`MaterialPoint::tangent`] needs a projection to be positive semi-definite.
-    pub fn needs_projection(&self) -> bool {
-        !self.model.tangent_always_definite()
     }
 
     /// The model evaluated at `f`, with what its energy, stress and differential share computed once.
@@ -279,7 +269,8 @@ impl MaterialPoint {
         let (sigma, v) = (polar.sigma, polar.v);
         let u = polar.rotation * v;
         let (gradient, hessian) = self.principal_derivatives(sigma);
-        let (values, q) = symmetric_eigen([hessian.x_axis.to_array(), hessian.y_axis.to_array(), hessian.z_axis.to_array()]);
+        let (values, q) =
+            symmetric_eigen([hessian.x_axis.to_array(), hessian.y_axis.to_array(), hessian.z_axis.to_array()]);
         let mut out = [[0.0; 9]; 9];
         let mut add = |value: Real, direction: DMat3| {
             if value <= 0.0 {
@@ -341,7 +332,10 @@ impl MaterialPoint {
             // Ψ̂ = μ Σ (σᵢ − 1)² + ½ λ (Σσᵢ − 3)².
             MaterialModel::Corotational => {
                 let volume = s.x + s.y + s.z - 3.0;
-                (2.0 * mu * (s - DVec3::ONE) + DVec3::splat(lambda * volume), DMat3::IDENTITY * (2.0 * mu) + ones * lambda)
+                (
+                    2.0 * mu * (s - DVec3::ONE) + DVec3::splat(lambda * volume),
+                    DMat3::IDENTITY * (2.0 * mu) + ones * lambda,
+                )
             }
             // Ψ̂ = μ Σ eᵢ² + ½ λ (Σeᵢ)², eᵢ = ½ (σᵢ² − 1).
             MaterialModel::Stvk => {

@@ -80,6 +80,8 @@ pub struct FrameReport {
     /// them [N·s].
     pub rigid_contacts: usize,
     pub max_contact_impulse: Real,
+    /// The smallest volume ratio `J` of any soft body's tet (negative: inverted), when there are soft bodies.
+    pub min_volume_ratio: Option<Real>,
 }
 
 /// A point this close to its collision distance counts as resting on the collider [m].
@@ -668,6 +670,17 @@ impl World {
                 max_stretch = Some(max_stretch.map_or(ratio, |m| m.max(ratio)));
             }
         }
+        let min_volume_ratio = self
+            .objects
+            .iter()
+            .filter_map(|o| match &o.family {
+                Family::SoftBody(soft) => {
+                    let (_, ratio) = soft.stress_fields(&state.points.x[o.points.clone()]);
+                    Some(ratio.into_iter().fold(Real::INFINITY, Real::min))
+                }
+                _ => None,
+            })
+            .reduce(Real::min);
         FrameReport {
             frame: self.frame,
             time: state.time,
@@ -678,6 +691,7 @@ impl World {
             particles_alive: self.particle_systems.iter().map(ParticleSystem::len).collect(),
             rigid_contacts: self.rigid.last.contacts,
             max_contact_impulse: self.rigid.last.max_impulse,
+            min_volume_ratio,
         }
     }
 

@@ -406,7 +406,9 @@ fn the_closed_form_definite_tangent_is_the_eigenvalue_clamped_tangent() {
                 // Inverted, away from σ₂ + σ₃ = 0, where the polar decomposition has no derivative.
                 stretch.z = -0.3 * stretch.x.min(stretch.y);
             }
-            let turn = |rng: &mut Rng| DMat3::from_quat(DQuat::from_axis_angle(rng.vec3(-1.0, 1.0).normalize(), rng.uniform(0.0, 3.0)));
+            let turn = |rng: &mut Rng| {
+                DMat3::from_quat(DQuat::from_axis_angle(rng.vec3(-1.0, 1.0).normalize(), rng.uniform(0.0, 3.0)))
+            };
             let f = turn(&mut rng) * DMat3::from_diagonal(stretch) * turn(&mut rng);
             let point = material(model).at(f);
             let closed = point.definite_tangent();
@@ -415,7 +417,13 @@ fn the_closed_form_definite_tangent_is_the_eigenvalue_clamped_tangent() {
             for r in 0..9 {
                 for c in 0..9 {
                     let diff = (closed[r][c] - clamped[r][c]).abs();
-                    assert!(diff <= 1e-7 * scale + 1e-9 * YOUNGS, "{} trial {trial} (σ = {stretch}): entry ({r},{c}) {} vs {}", model.name(), closed[r][c], clamped[r][c]);
+                    assert!(
+                        diff <= 1e-7 * scale + 1e-9 * YOUNGS,
+                        "{} trial {trial} (σ = {stretch}): entry ({r},{c}) {} vs {}",
+                        model.name(),
+                        closed[r][c],
+                        clamped[r][c]
+                    );
                 }
             }
         }
