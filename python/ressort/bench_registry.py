@@ -36,7 +36,9 @@ BENCHMARKS: dict[str, Benchmark] = {
     "particles-fountain": Benchmark("20,000 births/s, ≈ 40,000 alive, against numpy", "bench_particles"),
     "export-usd": Benchmark("128² cloth, 121 frames to USD (target < 3 s)", "bench_export"),
     "rigid-pile": Benchmark("512 boxes dropped on the ground, 4 s at 240 Hz, against PyBullet", "bench_rigid"),
-    "fem-beam": Benchmark("a 1600-tet rubber cantilever, 2 s, against a converged reference and Newton's VBD", "bench_fem"),
+    "fem-beam": Benchmark(
+        "a 1600-tet rubber cantilever, 2 s, against a converged reference and Newton's VBD", "bench_fem"
+    ),
     "viewer-cloth": Benchmark("the viewer playing a 128² cloth in headless Chromium: frame times", "bench_viewer"),
 }
 

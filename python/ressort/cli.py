@@ -11,17 +11,24 @@ from ressort import _ressort, bench_registry
 
 
 def _study(args: argparse.Namespace) -> int:
-    from ressort.study import integrators
-
     out = Path(args.output)
-    result = integrators.run(out)
+    if args.topic == "fem":
+        from ressort.study import fem
+
+        result = fem.run(out)
+    else:
+        from ressort.study import integrators
+
+        result = integrators.run(out)
     figures = sorted(p.name for p in out.glob("*.png"))
-    print(f"integrator study written to {out}/ ({len(figures)} figures, study.json)")
+    print(f"{args.topic} study written to {out}/ ({len(figures)} figures, study.json)")
     for name in figures:
         print(f"  {out / name}")
     slopes = result.get("convergence", {}).get("slopes", {})
     if slopes:
         print("  measured orders: " + ", ".join(f"{k} {v:.2f}" for k, v in slopes.items()))
+    for label, run in result.get("convergence", {}).get("runs", {}).items():
+        print(f"  {label}: δ / δ_Euler–Bernoulli {run['deflection_ratio'][-1]:.4f}, order {run['orders'][-1]:.2f}")
     return 0
 
 
@@ -155,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     study = commands.add_parser("study", help="reproduce the lecture's studies as plots and figures")
-    study.add_argument("topic", choices=["integrators"], help="which study")
+    study.add_argument("topic", choices=["integrators", "fem"], help="which study")
     study.add_argument("-o", "--output", default="out/study", help="output folder (default: out/study)")
     study.set_defaults(run=_study)
 

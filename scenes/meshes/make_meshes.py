@@ -67,20 +67,21 @@ def icosphere(levels: int) -> tuple[np.ndarray, np.ndarray]:
         (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5),
         (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1),
     ]  # fmt: skip
+
+    def midpoint(a: int, b: int, middle: dict[tuple[int, int], int]) -> int:
+        key = (min(a, b), max(a, b))
+        if key not in middle:
+            m = vertices[a] + vertices[b]
+            vertices.append(m / np.linalg.norm(m))
+            middle[key] = len(vertices) - 1
+        return middle[key]
+
     for _ in range(levels):
         middle: dict[tuple[int, int], int] = {}
 
-        def midpoint(a: int, b: int) -> int:
-            key = (min(a, b), max(a, b))
-            if key not in middle:
-                m = vertices[a] + vertices[b]
-                vertices.append(m / np.linalg.norm(m))
-                middle[key] = len(vertices) - 1
-            return middle[key]
-
         split = []
         for a, b, c in faces:
-            ab, bc, ca = midpoint(a, b), midpoint(b, c), midpoint(c, a)
+            ab, bc, ca = midpoint(a, b, middle), midpoint(b, c, middle), midpoint(c, a, middle)
             split += [(a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca)]
         faces = split
     return np.array(vertices), np.array(faces)

@@ -13,7 +13,7 @@ pub struct ObjMesh {
     pub faces: Vec<Vec<usize>>,
 }
 
-/// `file:line: message`.
+/// `file:line: message` of a mesh file (OBJ here, tet meshes in [`crate::tet_mesh`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ObjError {
     pub file: String,

@@ -1,5 +1,6 @@
-//! Golden frame hashes: every scene of `scenes/`, with its own settings and under each of the seven
-//! integrators, frame by frame, against the table in `tests/golden/frame_hashes.txt`.
+//! Golden frame hashes: every scene of `scenes/`, with its own settings (every frame) and under each of the
+//! seven integrators (its first [`OTHER_INTEGRATOR_FRAMES`] frames, or fewer once [`OTHER_INTEGRATOR_STEPS`]
+//! steps are taken), frame by frame, against the table in `tests/golden/frame_hashes.txt`.
 //!
 //! A frame's hash covers the exact f64 state of every simulation of the world (the mechanical one and each
 //! particle system's, with the particles' ids) and the frame's step statistics, so any change of result, to
@@ -57,6 +58,16 @@ fn frame_hash(world: &World, report: &FrameReport) -> u64 {
     h.0
 }
 
+/// Frames of a scene run under an integrator other than its own: enough for any change of result to show
+/// (the scene's own configuration runs every frame).
+const OTHER_INTEGRATOR_FRAMES: usize = 30;
+
+/// A run under another integrator also stops after the frame in which its steps (accepted and rejected)
+/// pass this many: a bound on the stiff scenes under the adaptive explicit schemes, which take steps of
+/// microseconds (a soft body under step doubling: minutes a second of simulation). Step counts are the same
+/// on every machine, so where a run stops is too.
+const OTHER_INTEGRATOR_STEPS: u64 = 20_000;
+
 /// The table's lines for one scene under one configuration (`default` or an integrator's name).
 fn run(path: &Path, integrator: Option<IntegratorKind>) -> String {
     let name = path.file_name().unwrap().to_string_lossy().into_owned();
@@ -73,9 +84,19 @@ fn run(path: &Path, integrator: Option<IntegratorKind>) -> String {
             return out;
         }
     };
-    for frame in 1..=settings.frame_count {
+    let frames =
+        if integrator.is_some() { settings.frame_count.min(OTHER_INTEGRATOR_FRAMES) } else { settings.frame_count };
+    let mut steps = 0;
+    for frame in 1..=frames {
         match world.step_frame() {
-            Ok(report) => writeln!(out, "{name} {label} {frame} {:016x}", frame_hash(&world, &report)).unwrap(),
+            Ok(report) => {
+                writeln!(out, "{name} {label} {frame} {:016x}", frame_hash(&world, &report)).unwrap();
+                steps += report.steps.steps_accepted + report.steps.steps_rejected;
+                if integrator.is_some() && steps > OTHER_INTEGRATOR_STEPS {
+                    writeln!(out, "{name} {label} stopped after {steps} steps").unwrap();
+                    break;
+                }
+            }
             Err(e) => {
                 let message = e.to_string().replace('\n', " | ");
                 writeln!(out, "{name} {label} {frame} failed: {message}").unwrap();

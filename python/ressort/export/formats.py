@@ -50,6 +50,16 @@ FORMATS: dict[str, Format] = {
         package=None,
         summary="Wavefront OBJ, one file per frame with every object as an 'o' group, vertex normals",
     ),
+    "vtu": Format(
+        "vtu",
+        (".vtu",),
+        sequence=True,
+        one_object=True,
+        module="ressort.export.vtu",
+        package="meshio",
+        summary="VTK unstructured grid (ParaView), one file per object and frame: a soft body's tets with their "
+        "von Mises stress and volume ratio, other objects' triangles, lines or points",
+    ),
     "ply": Format(
         "ply",
         (".ply",),
@@ -63,7 +73,7 @@ FORMATS: dict[str, Format] = {
 
 # --format values: the formats, and USD's two encodings by name.
 ENCODINGS = {"usda": ("usd", "usda"), "usdc": ("usd", "usdc")}
-CHOICES = ("usd", "usda", "usdc", "abc", "obj", "ply")
+CHOICES = ("usd", "usda", "usdc", "abc", "obj", "ply", "vtu")
 
 
 def by_extension(suffix: str) -> Format | None:

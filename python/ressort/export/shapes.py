@@ -79,6 +79,8 @@ class Shape:
     segments: np.ndarray | None = None  # (S, 2) uint32 (network)
     varying: bool = False  # point count and attributes change per frame
     collider: bool = False
+    tets: np.ndarray | None = None  # (T, 4) uint32 (soft bodies), for the formats that store volumes
+    cell_fields: Callable[[int], dict[str, np.ndarray]] | None = None  # frame → per-tet fields (soft bodies)
 
     @property
     def static(self) -> bool:
@@ -119,6 +121,13 @@ def _object_reader(bake: BakeLike, name: str, geometry: str, faces: np.ndarray |
             attributes["velocity"] = np.ascontiguousarray(bake.velocities(name, frame), dtype=np.float32)
         normals = vertex_normals(points, faces) if geometry == "mesh" and faces is not None else None
         return Sample(points, normals, attributes)
+
+    return read
+
+
+def _tet_fields(bake: BakeLike, name: str) -> Callable[[int], dict[str, np.ndarray]]:
+    def read(frame: int) -> dict[str, np.ndarray]:
+        return {"von_mises": bake.stress(name, frame), "volume_ratio": bake.volume_ratio(name, frame)}
 
     return read
 
@@ -174,6 +183,8 @@ def build_shapes(
                 faces=None if faces is None else np.ascontiguousarray(faces, dtype=np.uint32),
                 segments=None if segments is None else np.ascontiguousarray(segments, dtype=np.uint32),
                 varying=kind.varying,
+                tets=np.ascontiguousarray(bake.tets(name), dtype=np.uint32) if kind_name == "soft_body" else None,
+                cell_fields=_tet_fields(bake, name) if kind_name == "soft_body" else None,
             )
         )
     for collider in bake.colliders:

@@ -258,12 +258,18 @@ impl World {
     /// The surface vertices of every rigid body in the world, object by object, and their velocities (what a
     /// bake stores of the bodies beside their poses, so every reader of meshes shows them).
     pub fn body_surfaces(&self) -> (Vec<DVec3>, Vec<DVec3>) {
+        self.every_surface(|object| self.surface_of(object))
+    }
+
+    /// The points and velocities `surface` gives each object, concatenated in the order of the objects.
+    fn every_surface(
+        &self,
+        surface: impl Fn(&WorldObject) -> Option<(Vec<DVec3>, Vec<DVec3>)>,
+    ) -> (Vec<DVec3>, Vec<DVec3>) {
         let (mut points, mut velocities) = (Vec::new(), Vec::new());
-        for object in &self.objects {
-            if let Some((x, v)) = self.surface_of(object) {
-                points.extend(x);
-                velocities.extend(v);
-            }
+        for (x, v) in self.objects.iter().filter_map(surface) {
+            points.extend(x);
+            velocities.extend(v);
         }
         (points, velocities)
     }
@@ -284,14 +290,7 @@ impl World {
 
     /// The vertices and velocities of every soft body's embedded surface, in the order of the objects.
     pub fn embedded_surfaces(&self) -> (Vec<DVec3>, Vec<DVec3>) {
-        let (mut points, mut velocities) = (Vec::new(), Vec::new());
-        for object in &self.objects {
-            if let Some((x, v)) = self.embedded_surface_of(object) {
-                points.extend(x);
-                velocities.extend(v);
-            }
-        }
-        (points, velocities)
+        self.every_surface(|object| self.embedded_surface_of(object))
     }
 
     /// The embedded surface of the soft body of object `name`: its vertices and their velocities.

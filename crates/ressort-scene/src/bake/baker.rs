@@ -397,22 +397,19 @@ impl Baker {
             batch.writes.push((self.dir.join(&name), bytes));
             entry.velocities = Some(name);
         }
-        let poses = self.pose_rows();
-        if !poses.is_empty() {
-            let file = frame_name(index, "poses");
-            let bytes = le_bytes(&poses, |v: f32| f32::from_bits(v.to_bits().to_le()));
-            entry.poses_sha256 = Some(sha256_hex(&bytes));
+        // Per-frame float32 rows of the bodies (poses) and soft bodies (fields), when there are any.
+        let mut rows_file = |key: &str, values: Vec<f32>| -> (Option<String>, Option<String>) {
+            if values.is_empty() {
+                return (None, None);
+            }
+            let file = frame_name(index, key);
+            let bytes = le_bytes(&values, |v: f32| f32::from_bits(v.to_bits().to_le()));
+            let digest = sha256_hex(&bytes);
             batch.writes.push((self.dir.join(&file), bytes));
-            entry.poses = Some(file);
-        }
-        let fields = self.field_rows();
-        if !fields.is_empty() {
-            let file = frame_name(index, "tets");
-            let bytes = le_bytes(&fields, |v: f32| f32::from_bits(v.to_bits().to_le()));
-            entry.fields_sha256 = Some(sha256_hex(&bytes));
-            batch.writes.push((self.dir.join(&file), bytes));
-            entry.fields = Some(file);
-        }
+            (Some(file), Some(digest))
+        };
+        (entry.poses, entry.poses_sha256) = rows_file("poses", self.pose_rows());
+        (entry.fields, entry.fields_sha256) = rows_file("tets", self.field_rows());
         if !systems.is_empty() {
             let mut first = self.manifest.point_count;
             let (mut ids, mut age, mut size, mut color) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -471,17 +468,15 @@ fn first_foreign_entry(dir: &Path) -> Option<String> {
 fn frame_is_intact(dir: &Path, frame: &FrameEntry) -> bool {
     let check = |file: &str, digest: &str| fs::read(dir.join(file)).is_ok_and(|b| sha256_hex(&b) == digest);
     check(&frame.positions, &frame.positions_sha256)
-        && match (&frame.velocities, &frame.velocities_sha256) {
-            (Some(f), Some(d)) => check(f, d),
-            _ => true,
-        }
         && frame.attributes.values().all(|a| check(&a.file, &a.sha256))
-        && match (&frame.poses, &frame.poses_sha256) {
+        && [
+            (&frame.velocities, &frame.velocities_sha256),
+            (&frame.poses, &frame.poses_sha256),
+            (&frame.fields, &frame.fields_sha256),
+        ]
+        .iter()
+        .all(|pair| match pair {
             (Some(f), Some(d)) => check(f, d),
             _ => true,
-        }
-        && match (&frame.fields, &frame.fields_sha256) {
-            (Some(f), Some(d)) => check(f, d),
-            _ => true,
-        }
+        })
 }

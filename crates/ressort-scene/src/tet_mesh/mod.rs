@@ -18,24 +18,8 @@ pub struct TetFile {
     pub tets: Vec<[usize; 4]>,
 }
 
-/// `file:line: message`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TetFileError {
-    pub file: String,
-    pub line: Option<usize>,
-    pub message: String,
-}
-
-impl std::fmt::Display for TetFileError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.line {
-            Some(line) => write!(f, "{}:{line}: {}", self.file, self.message),
-            None => write!(f, "{}: {}", self.file, self.message),
-        }
-    }
-}
-
-impl std::error::Error for TetFileError {}
+/// `file:line: message`, as the OBJ reader's.
+pub use crate::obj::ObjError as TetFileError;
 
 /// A parse error: the 1-based line (when there is one) and what is wrong.
 pub(crate) type ParseError = (Option<usize>, String);
