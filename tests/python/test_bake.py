@@ -152,15 +152,15 @@ def test_open_bake_of_another_format(chain_copy):
 
 def test_open_bake_refuses_a_newer_format_version(chain_copy):
     manifest = read_manifest(chain_copy)
-    manifest["format_version"] = 4
+    manifest["format_version"] = 5
     (chain_copy / "manifest.json").write_text(json.dumps(manifest))
     with pytest.raises(ressort.BakeError) as info:
         ressort.open_bake(chain_copy)
     message = str(info.value)
-    assert "version 4" in message and "reads version 3" in message and "\n" not in message
+    assert "version 5" in message and "reads version 4" in message and "\n" not in message
     # the engine refuses to resume it too, saying why
     result = run_cli("run", "--resume", chain_copy)
-    assert result.returncode == 1 and "version 4" in result.stderr and "reads versions 1 to 3" in result.stderr
+    assert result.returncode == 1 and "version 5" in result.stderr and "reads versions 1 to 4" in result.stderr
 
 
 def test_a_truncated_frame_file_is_a_bake_error_naming_the_file(chain_copy):

@@ -452,7 +452,16 @@ def test_bench_output_may_be_a_folder_and_a_path_that_cannot_be_written_is_refus
 def test_bench_offers_every_registered_benchmark_with_its_description_and_runner():
     from ressort.bench_registry import BENCHMARKS
 
-    names = ["rk45-chain", "bake-cost", "cloth-hang", "particles-fountain", "export-usd", "rigid-pile", "viewer-cloth"]
+    names = [
+        "rk45-chain",
+        "bake-cost",
+        "cloth-hang",
+        "particles-fountain",
+        "export-usd",
+        "rigid-pile",
+        "fem-beam",
+        "viewer-cloth",
+    ]
     assert list(BENCHMARKS) == names
     shown = run_cli("bench", "--help", timeout=20)
     assert shown.returncode == 0

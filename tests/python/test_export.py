@@ -825,7 +825,7 @@ def test_an_output_inside_the_bake_is_refused(mixed, capsys):
 @pytest.mark.parametrize(
     ("to", "extra", "message"),
     [
-        ("x.fbx", [], "unknown extension '.fbx'; formats by extension: .usd, .usdc, .usda, .abc, .obj, .ply"),
+        ("x.fbx", [], "unknown extension '.fbx'; formats by extension: .usd, .usdc, .usda, .abc, .obj, .ply, .vtu"),
         ("folder", [], "a folder (no extension) needs --format obj or --format ply"),
         ("folder", ["--format", "usd"], "usd writes every frame into one file, not a folder"),
         ("x.obj", [], "one obj file holds one frame, and --frames selects 10 (0..9)"),

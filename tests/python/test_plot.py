@@ -107,7 +107,7 @@ def test_the_plotted_lines_are_the_report(net_bake, tmp_path):
         np.testing.assert_array_equal(result.series[name], report_column(net_bake, key))
     assert len(time) == 11 and time[-1] == pytest.approx(0.25)
     figures, skipped = plot.figures(result.series)
-    assert skipped == {}
+    assert skipped == {"volume": "the scene has no soft bodies"}
 
     def lines(fig, axis=0):
         return {line.get_label(): (line.get_xdata(), line.get_ydata()) for line in fig.axes[axis].get_lines()}

@@ -34,6 +34,11 @@ def with_absolute_meshes(scene: dict, folder: Path) -> dict:
         mesh = shape.get("mesh") or shape.get("convex")
         if mesh and "file" in mesh:
             mesh["file"] = str(folder / mesh["file"])
+    for body in scene.get("soft_body", []):
+        mesh = body.get("mesh", {})
+        for key in ("file", "surface"):
+            if key in mesh:
+                mesh[key] = str(folder / mesh[key])
     return scene
 
 

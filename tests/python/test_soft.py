@@ -73,11 +73,11 @@ def test_a_bake_holds_tets_stress_and_volume_and_the_viewer_and_exporters_see_th
     np.testing.assert_allclose(bake.volume_ratio("jelly", 0), 1.0, atol=1e-6)
     last = bake.frame_count - 1
     assert np.all(bake.volume_ratio("jelly", last) > 0.5) and bake.stress("jelly", last).max() > 0
-    with pytest.raises(ressort.ParameterError, match="not a soft body"):
+    with pytest.raises(ressort.ParameterError, match="no object named 'ground'"):
         bake.tets("ground")
     view = describe(bake)
     assert view["objects"][0]["draw"] == "mesh" and not view["objects"][0]["hidden"]
-    files = export(str(out), tmp_path / "jelly.obj", frames="2").files
+    files = export(str(out), tmp_path / "jelly.obj", frames="2", objects="jelly").files
     assert files and (tmp_path / "jelly.obj").read_text().count("\nf ") == len(world.boundary("jelly"))
 
 
@@ -108,11 +108,11 @@ def test_set_positions_and_velocities_restart_the_run_from_them():
     assert moved[0] == pytest.approx(1.0 / 60, rel=1e-6)  # the whole body drifts at 1 m/s for a frame
     with pytest.raises(ressort.ParameterError, match=r"expected 45 rows \(the points of \"jelly\"\), got 2"):
         world.set_positions("jelly", np.zeros((2, 3)))
-    with pytest.raises(ressort.ParameterError, match=r"velocities\[0\] = \[nan"):
+    with pytest.raises(ressort.ParameterError, match=r"velocities\[0\] = \[NaN, NaN, NaN\] is not finite"):
         world.set_velocities("jelly", np.full((45, 3), np.nan))
     with pytest.raises(ressort.ParameterError, match="no object named"):
         world.set_positions("nothing", x)
-    with pytest.raises(ressort.ParameterError, match="not a soft body"):
+    with pytest.raises(ressort.ParameterError, match='no object named "ground"'):
         world.tets("ground")
 
 
@@ -131,7 +131,7 @@ def test_vtu_export_holds_the_tets_and_their_fields_for_paraview(tmp_path):
     world.bake(out)
     bake = ressort.open_bake(out)
     folder = tmp_path / "vtu"
-    result = export(str(out), str(folder) + "/", format="vtu", objects="jelly", frames="0:3")
+    result = export(str(out), str(folder) + "/", format="vtu", objects="jelly", frames="0:2")
     assert len(result.files) == 3
     last = sorted(folder.iterdir())[-1]
     grid = meshio.read(last)

@@ -50,6 +50,15 @@ FORMATS: dict[str, Format] = {
         package=None,
         summary="Wavefront OBJ, one file per frame with every object as an 'o' group, vertex normals",
     ),
+    "ply": Format(
+        "ply",
+        (".ply",),
+        sequence=True,
+        one_object=True,
+        module="ressort.export.ply",
+        package=None,
+        summary="binary little-endian PLY, one file per object and frame, with normals and point attributes",
+    ),
     "vtu": Format(
         "vtu",
         (".vtu",),
@@ -59,15 +68,6 @@ FORMATS: dict[str, Format] = {
         package="meshio",
         summary="VTK unstructured grid (ParaView), one file per object and frame: a soft body's tets with their "
         "von Mises stress and volume ratio, other objects' triangles, lines or points",
-    ),
-    "ply": Format(
-        "ply",
-        (".ply",),
-        sequence=True,
-        one_object=True,
-        module="ressort.export.ply",
-        package=None,
-        summary="binary little-endian PLY, one file per object and frame, with normals and point attributes",
     ),
 }
 
