@@ -195,6 +195,16 @@ pub fn linear_map_matrix(map: impl Fn(DMat3) -> DMat3) -> [[Real; 9]; 9] {
     matrix
 }
 
+/// `tr M`.
+pub fn trace(m: DMat3) -> Real {
+    m.x_axis.x + m.y_axis.y + m.z_axis.z
+}
+
+/// `½ (M + Mᵀ)`.
+pub fn symmetric(m: DMat3) -> DMat3 {
+    (m + m.transpose()) * 0.5
+}
+
 /// `A : B`, the Frobenius inner product.
 pub fn double_dot(a: DMat3, b: DMat3) -> Real {
     a.x_axis.dot(b.x_axis) + a.y_axis.dot(b.y_axis) + a.z_axis.dot(b.z_axis)

@@ -20,10 +20,10 @@
 //! infinite there), and `stvk` softens under strong compression; `linear` is not rotation invariant (a
 //! rotated element feels a spurious force).
 
-use crate::fem::linalg::symmetric_eigen;
 use crate::fem::linalg::{
     axial, cofactor, cofactor_differential, cross_matrix, double_dot, linear_map_matrix, signed_polar, SignedPolar,
 };
+use crate::fem::linalg::{symmetric, symmetric_eigen, trace};
 use crate::math::{outer, DMat3, DVec3, Real};
 
 /// A constitutive model, by the scene format's names.
@@ -369,14 +369,6 @@ impl MaterialPoint {
             }
         }
     }
-}
-
-fn trace(m: DMat3) -> Real {
-    m.x_axis.x + m.y_axis.y + m.z_axis.z
-}
-
-fn symmetric(m: DMat3) -> DMat3 {
-    (m + m.transpose()) * 0.5
 }
 
 /// `ε = ½ (F + Fᵀ) − I`.

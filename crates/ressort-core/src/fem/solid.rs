@@ -24,7 +24,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use ressort_sparse::BlockPattern;
 
-use crate::fem::linalg::{double_dot, linear_map_matrix};
+use crate::fem::linalg::{double_dot, linear_map_matrix, symmetric, trace};
 use crate::fem::material::Material;
 use crate::fem::mesh::TetMesh;
 use crate::force_model::{ForceContext, ForceJacobian, ForceModel, JacobianMode};
@@ -68,7 +68,7 @@ impl TetElements {
         self.tets.is_empty()
     }
 
-    /// `F` of tet `t` at positions `x` (indexed like the tets).
+    /// `F` of tet `t` at positions `x` (indexed like the tets); at velocities, `Ḟ`.
     pub fn deformation_gradient(&self, t: usize, x: &[DVec3]) -> DMat3 {
         shape_matrix(x, self.tets[t]) * self.rest_inverse[t]
     }
@@ -100,8 +100,8 @@ fn shape_matrix(x: &[DVec3], [a, b, c, d]: [usize; 4]) -> DMat3 {
 
 /// `√(3/2 s:s)` with `s` the deviatoric part of `σ`.
 fn von_mises(sigma: DMat3) -> Real {
-    let sym = (sigma + sigma.transpose()) * 0.5;
-    let mean = (sym.x_axis.x + sym.y_axis.y + sym.z_axis.z) / 3.0;
+    let sym = symmetric(sigma);
+    let mean = trace(sym) / 3.0;
     let deviator = sym - DMat3::IDENTITY * mean;
     (1.5 * double_dot(deviator, deviator)).sqrt()
 }
@@ -163,11 +163,6 @@ impl FemSolid {
         &self.material
     }
 
-    /// `Ḟ` of tet `t`.
-    fn velocity_gradient(&self, t: usize, v: &[DVec3]) -> DMat3 {
-        shape_matrix(v, self.elements.tets[t]) * self.elements.rest_inverse[t]
-    }
-
     /// `β (2μ Ė + λ tr Ė I)`, the viscous second Piola–Kirchhoff stress, at `F` and `Ḟ`.
     fn viscous_stress(&self, f: DMat3, f_dot: DMat3) -> DMat3 {
         let e_dot = symmetric(f.transpose() * f_dot);
@@ -179,7 +174,7 @@ impl FemSolid {
         let f = self.elements.deformation_gradient(t, &state.points.x);
         let mut p = self.material.at(f).stress();
         if self.damping > 0.0 {
-            p += f * self.viscous_stress(f, self.velocity_gradient(t, &state.points.v));
+            p += f * self.viscous_stress(f, self.elements.deformation_gradient(t, &state.points.v));
         }
         let volume = self.elements.rest_volume[t];
         self.elements.gradients(t).map(|b| -volume * (p * b))
@@ -204,7 +199,7 @@ impl FemSolid {
             damping_tangent = linear_map_matrix(d_rate);
             if mode == JacobianMode::Exact {
                 // ∂P_d/∂F [dF] = dF S_d + β F (2μ sym(dFᵀ Ḟ) + λ (dF:Ḟ) I).
-                let f_dot = self.velocity_gradient(t, &state.points.v);
+                let f_dot = self.elements.deformation_gradient(t, &state.points.v);
                 let s_d = self.viscous_stress(f, f_dot);
                 let viscous = linear_map_matrix(|df: DMat3| {
                     let d_e = symmetric(df.transpose() * f_dot);
@@ -236,7 +231,7 @@ impl FemSolid {
 
     fn element_dissipation(&self, t: usize, state: &State) -> Real {
         let f = self.elements.deformation_gradient(t, &state.points.x);
-        let e_dot = symmetric(f.transpose() * self.velocity_gradient(t, &state.points.v));
+        let e_dot = symmetric(f.transpose() * self.elements.deformation_gradient(t, &state.points.v));
         let (mu, lambda) = (self.material.mu, self.material.lambda);
         let density = mu * double_dot(e_dot, e_dot) + 0.5 * lambda * trace(e_dot).powi(2);
         self.elements.rest_volume[t] * self.damping * density
@@ -279,14 +274,6 @@ fn element_blocks(tangent: &[[Real; 9]; 9], gradients: &[DVec3; 4], volume: Real
             )
         })
     })
-}
-
-fn trace(m: DMat3) -> Real {
-    m.x_axis.x + m.y_axis.y + m.z_axis.z
-}
-
-fn symmetric(m: DMat3) -> DMat3 {
-    (m + m.transpose()) * 0.5
 }
 
 impl ForceModel for FemSolid {
