@@ -39,6 +39,8 @@ use parry3d_f64::math::Pose;
 
 use super::contact::{shape_pose, ColliderGeometry, ColliderPoses, ContactPoint, Other};
 use super::dynamics::RigidBodies;
+use super::joint::perpendicular;
+use super::joint_rows::{JointRow, JointSet};
 use super::rotation::cayley;
 use crate::math::{DMat3, DVec3, Real};
 use crate::state::{normalize_orientations, Bodies};
@@ -74,25 +76,65 @@ impl Default for SolverSettings {
 }
 
 /// The velocity of each body during the solve, and its inverse mass and world inverse inertia.
-struct Motion {
-    v: Vec<DVec3>,
-    w: Vec<DVec3>,
-    inv_mass: Vec<Real>,
-    inv_inertia: Vec<DMat3>,
+pub(super) struct Motion {
+    pub v: Vec<DVec3>,
+    pub w: Vec<DVec3>,
+    pub inv_mass: Vec<Real>,
+    pub inv_inertia: Vec<DMat3>,
 }
 
-/// One direction of a contact's constraint (its normal or a tangent), its Jacobian precomputed: for a unit
-/// impulse along `d` at arm `r`, the body's velocity changes by `d/m` and its angular velocity by
-/// `I⁻¹ (r × d)`; the relative velocity along `d` is `d·(v_b − v_a) + (r_b × d)·ω_b − (r_a × d)·ω_a`.
+impl Motion {
+    /// The relative velocity along `axis` of `body` against `other` (none: the world, at rest).
+    pub fn speed(&self, axis: &Axis, body: usize, other: Option<usize>) -> Real {
+        let mut speed = axis.d.dot(self.v[body]) + axis.arm_body.dot(self.w[body]);
+        if let Some(o) = other {
+            speed -= axis.d.dot(self.v[o]) + axis.arm_other.dot(self.w[o]);
+        }
+        speed
+    }
+
+    /// An impulse `λ` along `axis` on `body`, and `−λ` on `other`.
+    pub fn push(&mut self, axis: &Axis, body: usize, other: Option<usize>, impulse: Real) {
+        self.v[body] += (self.inv_mass[body] * impulse) * axis.d;
+        self.w[body] += impulse * axis.turn_body;
+        if let Some(o) = other {
+            self.v[o] -= (self.inv_mass[o] * impulse) * axis.d;
+            self.w[o] -= impulse * axis.turn_other;
+        }
+    }
+}
+
+/// One direction of a constraint (a contact's normal or a tangent, a joint's axis), its Jacobian
+/// precomputed: for a unit impulse along `d` at arm `r`, the body's velocity changes by `d/m` and its
+/// angular velocity by `I⁻¹ (r × d)`; the relative velocity along `d` is
+/// `d·(v_b − v_a) + (r_b × d)·ω_b − (r_a × d)·ω_a`. An angular direction has `d = 0` and the axis itself
+/// for both arms.
 #[derive(Clone, Copy, Default)]
-struct Axis {
-    d: DVec3,
-    arm_body: DVec3,
-    arm_other: DVec3,
-    turn_body: DVec3,
-    turn_other: DVec3,
+pub(super) struct Axis {
+    pub d: DVec3,
+    pub arm_body: DVec3,
+    pub arm_other: DVec3,
+    pub turn_body: DVec3,
+    pub turn_other: DVec3,
     /// `1 / (1/m_b + 1/m_a + (r_b × d)·I_b⁻¹(r_b × d) + (r_a × d)·I_a⁻¹(r_a × d))`.
-    mass: Real,
+    pub mass: Real,
+}
+
+impl Axis {
+    /// The direction `d` with the angular parts `arm_body`, `arm_other` (`r × d` for a push at arm `r`),
+    /// between `body` and `other`, and its effective mass.
+    pub fn new(d: DVec3, arm_body: DVec3, arm_other: DVec3, body: usize, other: Option<usize>, m: &Motion) -> Self {
+        // `d` is a unit vector or zero (an angular direction).
+        let linear = if d == DVec3::ZERO { 0.0 } else { 1.0 };
+        let turn_body = m.inv_inertia[body] * arm_body;
+        let mut k = linear * m.inv_mass[body] + arm_body.dot(turn_body);
+        let mut turn_other = DVec3::ZERO;
+        if let Some(o) = other {
+            turn_other = m.inv_inertia[o] * arm_other;
+            k += linear * m.inv_mass[o] + arm_other.dot(turn_other);
+        }
+        Self { d, arm_body, arm_other, turn_body, turn_other, mass: if k > 0.0 { 1.0 / k } else { 0.0 } }
+    }
 }
 
 /// One contact point, ready to solve.
@@ -119,24 +161,12 @@ impl Row {
     /// The relative velocity along axis `k` (0: the normal).
     fn speed(&self, m: &Motion, k: usize) -> Real {
         let a = &self.axes[k];
-        let b = self.body;
-        let mut speed = a.d.dot(m.v[b] - self.surface_velocity) + a.arm_body.dot(m.w[b]);
-        if let Some(o) = self.other {
-            speed -= a.d.dot(m.v[o]) + a.arm_other.dot(m.w[o]);
-        }
-        speed
+        m.speed(a, self.body, self.other) - a.d.dot(self.surface_velocity)
     }
 
     /// An impulse `λ` along axis `k` on the body, and `−λ` on the other side.
     fn push(&self, m: &mut Motion, k: usize, impulse: Real) {
-        let a = &self.axes[k];
-        let b = self.body;
-        m.v[b] += (m.inv_mass[b] * impulse) * a.d;
-        m.w[b] += impulse * a.turn_body;
-        if let Some(o) = self.other {
-            m.v[o] -= (m.inv_mass[o] * impulse) * a.d;
-            m.w[o] -= impulse * a.turn_other;
-        }
+        m.push(&self.axes[k], self.body, self.other, impulse);
     }
 
     /// Sets the lever arms from each centre of mass to the point where the impulses act, and each axis'
@@ -144,15 +174,7 @@ impl Row {
     fn set_arms(&mut self, r_body: DVec3, r_other: DVec3, m: &Motion) {
         for axis in &mut self.axes {
             let d = axis.d;
-            axis.arm_body = r_body.cross(d);
-            axis.turn_body = m.inv_inertia[self.body] * axis.arm_body;
-            let mut k = m.inv_mass[self.body] + axis.arm_body.dot(axis.turn_body);
-            if let Some(o) = self.other {
-                axis.arm_other = r_other.cross(d);
-                axis.turn_other = m.inv_inertia[o] * axis.arm_other;
-                k += m.inv_mass[o] + axis.arm_other.dot(axis.turn_other);
-            }
-            axis.mass = if k > 0.0 { 1.0 / k } else { 0.0 };
+            *axis = Axis::new(d, r_body.cross(d), r_other.cross(d), self.body, self.other, m);
         }
     }
 }
@@ -162,12 +184,6 @@ impl Row {
 struct Softness {
     rate: Real,
     push_max: Real,
-}
-
-/// Any unit vector perpendicular to unit `n`, chosen the same way every time.
-fn perpendicular(n: DVec3) -> DVec3 {
-    let axis = if n.x.abs() < 0.577 { DVec3::X } else { DVec3::Y };
-    n.cross(axis).normalize()
 }
 
 /// A normal impulse kept for warm starting, and where it acted on the body (in the body's shape frame).
@@ -186,12 +202,14 @@ struct KeptImpulse {
 /// start when the clip of two faces names a corner by the other face's vertex from one substep to the next.
 const WARM_MATCH_DISTANCE: Real = 0.01;
 
-/// The solver and the impulses it keeps for warm starting.
+/// The solver, the joints, and the impulses it keeps for warm starting.
 #[derive(Clone, Debug, Default)]
 pub struct ContactSolver {
     pub settings: SolverSettings,
     /// Last substep's impulses, per pair (the other side, the body).
     warm: BTreeMap<(Other, usize), Vec<KeptImpulse>>,
+    /// The joints, solved in the same sweeps (before the contacts).
+    pub joints: JointSet,
 }
 
 /// What the solver reports of one substep.
@@ -204,7 +222,7 @@ pub struct SolveReport {
 
 impl ContactSolver {
     pub fn new(settings: SolverSettings) -> Self {
-        Self { settings, warm: BTreeMap::new() }
+        Self { settings, warm: BTreeMap::new(), joints: JointSet::default() }
     }
 
     /// Last substep's normal impulse for each of `contacts`: each takes the nearest unused kept impulse of
@@ -230,7 +248,7 @@ impl ContactSolver {
             .collect()
     }
 
-    /// Resolves `contacts` (found at the substep's start, when the centres of mass were at `start`) on the
+    /// Resolves `contacts` (found at the substep's start, when the bodies were at `start`) and the joints on the
     /// bodies' free motion `state` over a substep of `h`; colliders are where `collider_poses` put them at
     /// the substep's end; `moving` gives the velocities of the bodies that are not dynamic (kinematic ones).
     #[allow(clippy::too_many_arguments)]
@@ -239,13 +257,14 @@ impl ContactSolver {
         bodies: &RigidBodies,
         state: &mut Bodies,
         moving: &[(DVec3, DVec3)],
-        start: &[DVec3],
+        start: &Bodies,
         contacts: &[ContactPoint],
         colliders: &[ColliderGeometry],
         collider_poses: &[ColliderPoses],
         h: Real,
     ) -> SolveReport {
-        if contacts.is_empty() {
+        self.joints.newly_broken.clear();
+        if contacts.is_empty() && !self.joints.any_active() {
             self.warm.clear();
             return SolveReport::default();
         }
@@ -271,13 +290,18 @@ impl ContactSolver {
         let mut rows: Vec<Row> = contacts
             .iter()
             .zip(warm)
-            .map(|(c, warm)| row(c, warm, start, &poses, colliders, collider_poses, &motion, h))
+            .map(|(c, warm)| row(c, warm, &start.x, &poses, colliders, collider_poses, &motion, h))
             .collect();
+        let mut joint_rows: Vec<JointRow> = self.joints.rows(start, state, &motion, h);
+        JointSet::warm_start(&joint_rows, &mut motion);
         for row in &rows {
             row.push(&mut motion, 0, row.normal_impulse);
         }
         let soft = self.softness(h);
         for _ in 0..self.settings.iterations {
+            for row in &mut joint_rows {
+                row.solve(&mut motion);
+            }
             for row in &mut rows {
                 solve_row(row, &mut motion, h, Some(soft));
             }
@@ -294,7 +318,11 @@ impl ContactSolver {
             row.separation = row.axes[0].d.dot(point_body - point_other);
             row.set_arms(anchor - state.x[row.body], row.other.map_or(DVec3::ZERO, |a| anchor - state.x[a]), &motion);
         }
+        self.joints.relax_rows(&mut joint_rows, state, &motion, h);
         for _ in 0..self.settings.relax_iterations {
+            for row in joint_rows.iter_mut().filter(|r| r.relaxes()) {
+                row.solve(&mut motion);
+            }
             for row in &mut rows {
                 solve_row(row, &mut motion, h, None);
             }
@@ -306,6 +334,7 @@ impl ContactSolver {
             state.p[i] = bodies.bodies[i].mass * motion.v[i];
             state.l[i] = inertia[i] * motion.w[i];
         }
+        self.joints.finish(&joint_rows, h);
         self.warm.clear();
         let mut report = SolveReport { contacts: rows.len(), max_impulse: 0.0 };
         for (row, c) in rows.iter().zip(contacts) {
@@ -472,7 +501,8 @@ fn restitute(row: &mut Row, m: &mut Motion, threshold: Real) {
 
 /// The warm-start impulses as checkpoint words, and back.
 impl ContactSolver {
-    /// Every kept impulse: its pair (by bits), then each point's place and impulses.
+    /// Every kept impulse: its pair (by bits), then each point's place and impulses; then the joints' (when
+    /// there are joints).
     pub fn checkpoint(&self) -> Vec<Real> {
         let mut words = vec![Real::from_bits(self.warm.len() as u64)];
         for (&(other, body), kept) in &self.warm {
@@ -485,13 +515,16 @@ impl ContactSolver {
                 words.extend([k.local.x, k.local.y, k.local.z, k.normal]);
             }
         }
+        if !self.joints.joints.is_empty() {
+            words.extend(self.joints.checkpoint());
+        }
         words
     }
 
     /// Reads what [`ContactSolver::checkpoint`] wrote; `None` when the words are inconsistent.
     pub fn restore(&mut self, words: &[Real]) -> Option<()> {
-        let mut words = words.iter();
-        let mut next = || words.next().copied();
+        let mut words = words.iter().copied();
+        let mut next = || words.next();
         let pairs = next()?.to_bits();
         let mut warm = BTreeMap::new();
         for _ in 0..pairs {
@@ -509,7 +542,10 @@ impl ContactSolver {
             }
             warm.insert((other, body as usize), kept);
         }
-        if next().is_some() {
+        if !self.joints.joints.is_empty() {
+            self.joints.restore(&mut words)?;
+        }
+        if words.next().is_some() {
             return None;
         }
         self.warm = warm;

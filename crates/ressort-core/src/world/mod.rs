@@ -30,6 +30,7 @@ use crate::integrate::{Contact, StepReport};
 use crate::keyframes::Keyframes;
 use crate::math::{lowest_height, DVec3, Real};
 use crate::particles::{ParticleSystem, ParticleSystemCheckpoint};
+use crate::rigid::{Joint, JointError, JointSet, JointSpec, RigidBodies};
 use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use crate::system::Energy;
@@ -82,6 +83,8 @@ pub struct FrameReport {
     pub max_contact_impulse: Real,
     /// The smallest volume ratio `J` of any soft body's tet (negative: inverted), when there are soft bodies.
     pub min_volume_ratio: Option<Real>,
+    /// The joints that broke during the frame, in the order they broke.
+    pub broken_joints: Vec<String>,
 }
 
 /// A point this close to its collision distance counts as resting on the collider [m].
@@ -147,6 +150,9 @@ pub struct World {
     rigid: RigidContacts,
     /// The rigid bodies moved along keyframes.
     kinematic: Vec<KinematicBody>,
+    /// The joints' names, in the solver's order, and those broken during the current frame.
+    joint_names: Vec<String>,
+    broken_joints: Vec<String>,
     frame: usize,
 }
 
@@ -197,8 +203,36 @@ impl World {
             stability_warning: None,
             rigid,
             kinematic: Vec::new(),
+            joint_names: Vec::new(),
+            broken_joints: Vec::new(),
             frame: 0,
         }
+    }
+
+    /// Joins the rigid bodies with `joints` (each named), their anchors and axes where the bodies are now;
+    /// the index of the first joint that cannot be made, and why, otherwise.
+    pub fn with_joints(mut self, joints: Vec<(String, JointSpec)>) -> Result<Self, (usize, JointError)> {
+        let empty = RigidBodies::default();
+        let bodies = self.simulation.system().rigid_bodies().unwrap_or(&empty);
+        let state = &self.simulation.state().bodies;
+        let mut made = Vec::with_capacity(joints.len());
+        for (j, (name, spec)) in joints.into_iter().enumerate() {
+            made.push(Joint::new(spec, bodies, state).map_err(|e| (j, e))?);
+            self.joint_names.push(name);
+        }
+        self.rigid.set_joints(JointSet::new(made));
+        Ok(self)
+    }
+
+    /// The joints' names, in the order they were given.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// Whether joint `name` has broken; `None` when there is no such joint.
+    pub fn joint_broken(&self, name: &str) -> Option<bool> {
+        let j = self.joint_names.iter().position(|n| n == name)?;
+        Some(self.rigid.joints().is_broken(j))
     }
 
     /// Moves rigid bodies along keyframes (their motion must be kinematic), placed at their time 0.
@@ -427,6 +461,7 @@ impl World {
     /// Advances one frame (see the module documentation for the phases).
     pub fn step_frame(&mut self) -> Result<FrameReport, WorldStepError> {
         let frame = self.frame + 1;
+        self.broken_joints.clear();
         // Each frame starts afresh from its state, so a run resumed at a frame boundary continues exactly
         // like an uninterrupted one.
         self.simulation.invalidate_derived();
@@ -462,6 +497,8 @@ impl World {
             steps.merge(&self.integrate(target).map_err(|error| self.step_error(frame, substep, error))?);
             self.project_collisions(step_start.as_deref(), h);
             self.rigid.solve(&mut self.simulation, &self.colliders, h);
+            let broken = &self.rigid.joints().newly_broken;
+            self.broken_joints.extend(broken.iter().map(|&j| self.joint_names[j].clone()));
             // A collision pushes points out one by one and stretches the springs that cross an edge; the
             // strain limit pulls them back, which can push a point in again: a few rounds of both.
             for _ in 0..CONSTRAINT_ROUNDS {
@@ -691,6 +728,7 @@ impl World {
             rigid_contacts: self.rigid.last.contacts,
             max_contact_impulse: self.rigid.last.max_impulse,
             min_volume_ratio,
+            broken_joints: self.broken_joints.clone(),
         }
     }
 

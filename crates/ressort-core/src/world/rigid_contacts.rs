@@ -1,11 +1,14 @@
 //! The World's rigid-body contacts: found in the *contacts* phase (at the substep's start, before the free
-//! motion), resolved in the *constraints* phase (after it), against each other and every collider.
+//! motion), resolved in the *constraints* phase (after it), against each other and every collider, with
+//! the joints in the same solve.
 
 use crate::collide::Collider;
 use crate::math::{DVec3, Real};
 use crate::rigid::contact::{ColliderGeometry, ColliderPoses, ContactFinder, ContactPoint};
 use crate::rigid::solver::{ContactSolver, SolveReport, SolverSettings};
+use crate::rigid::JointSet;
 use crate::simulation::Simulation;
+use crate::state::Bodies;
 
 /// The contact finder, the solver and the contacts of the current substep.
 #[derive(Default)]
@@ -14,8 +17,8 @@ pub struct RigidContacts {
     finder: ContactFinder,
     solver: ContactSolver,
     contacts: Vec<ContactPoint>,
-    /// The bodies' centres of mass when the contacts were found.
-    start: Vec<DVec3>,
+    /// The bodies' poses when the contacts were found.
+    start: Bodies,
     /// The velocity and angular velocity of each kinematic body over the substep (zero for the others).
     pub moving: Vec<(DVec3, DVec3)>,
     /// The last substep's solve.
@@ -47,7 +50,8 @@ impl RigidContacts {
         let state = &simulation.state().bodies;
         let velocities = bodies.velocities(state, &self.moving);
         self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, h);
-        self.start.clone_from(&state.x);
+        self.start.x.clone_from(&state.x);
+        self.start.q.clone_from(&state.q);
     }
 
     /// The contact impulses on the free motion of the substep.
@@ -62,9 +66,19 @@ impl RigidContacts {
         simulation.modify_state(|state, system| {
             let Some(bodies) = system.rigid_bodies() else { return false };
             report = solver.solve(bodies, &mut state.bodies, moving, start, contacts, geometry, &poses, h);
-            report.contacts > 0
+            report.contacts > 0 || solver.joints.any_active() || !solver.joints.newly_broken.is_empty()
         });
         self.last = report;
+    }
+
+    /// The joints the solver keeps with the contacts.
+    pub fn set_joints(&mut self, joints: JointSet) {
+        self.solver.joints = joints;
+    }
+
+    /// The joints, whether each is broken, and those that broke in the last substep.
+    pub fn joints(&self) -> &JointSet {
+        &self.solver.joints
     }
 
     /// The contacts of the current substep.

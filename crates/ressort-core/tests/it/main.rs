@@ -11,6 +11,7 @@ mod particles;
 mod projective;
 mod rigid_contact;
 mod rigid_free;
+mod rigid_joints;
 mod rk45;
 mod soundness;
 mod spring_energy;

@@ -16,31 +16,31 @@ use crate::support::gravity;
 const G: Real = 9.81;
 
 /// A body placed with its shape frame at `position`, orientation `q`, moving at `v`.
-struct Placed {
-    body: RigidBody,
-    position: DVec3,
-    q: DQuat,
-    v: DVec3,
-    omega: DVec3,
+pub(crate) struct Placed {
+    pub body: RigidBody,
+    pub position: DVec3,
+    pub q: DQuat,
+    pub v: DVec3,
+    pub omega: DVec3,
 }
 
-fn placed(body: RigidBody, position: DVec3) -> Placed {
+pub(crate) fn placed(body: RigidBody, position: DVec3) -> Placed {
     Placed { body, position, q: DQuat::IDENTITY, v: DVec3::ZERO, omega: DVec3::ZERO }
 }
 
-fn body(shape: BodyShape, friction: Real, restitution: Real) -> RigidBody {
+pub(crate) fn body(shape: BodyShape, friction: Real, restitution: Real) -> RigidBody {
     let mut b = RigidBody::new(shape, MassSpec::Density(1000.0)).expect("valid shape");
     b.friction = friction;
     b.restitution = restitution;
     b
 }
 
-fn cube(side: Real, friction: Real) -> RigidBody {
+pub(crate) fn cube(side: Real, friction: Real) -> RigidBody {
     body(BodyShape::Box { half_extents: DVec3::splat(side / 2.0) }, friction, 0.0)
 }
 
 /// A world of `bodies` and `colliders` at `fps` × `substeps`, stepped by `kind`, under gravity or not.
-fn world(bodies: Vec<Placed>, colliders: Vec<Collider>, kind: IntegratorKind, with_gravity: bool) -> World {
+pub(crate) fn world(bodies: Vec<Placed>, colliders: Vec<Collider>, kind: IntegratorKind, with_gravity: bool) -> World {
     let (fps, substeps) = (60.0, 4);
     let mut state = Bodies::default();
     for p in &bodies {
@@ -66,21 +66,21 @@ fn world(bodies: Vec<Placed>, colliders: Vec<Collider>, kind: IntegratorKind, wi
     World::new(simulation, objects, colliders, FrameSettings { fps, substeps })
 }
 
-fn ground(friction: Real, restitution: Real) -> Collider {
+pub(crate) fn ground(friction: Real, restitution: Real) -> Collider {
     Collider::plane("ground", DVec3::Y, 0.0, friction, restitution)
 }
 
-fn frames(world: &mut World, count: usize) {
+pub(crate) fn frames(world: &mut World, count: usize) {
     for _ in 0..count {
         world.step_frame().expect("frame");
     }
 }
 
-fn position(world: &World, i: usize) -> DVec3 {
+pub(crate) fn position(world: &World, i: usize) -> DVec3 {
     world.body_pose(&format!("body{i}")).expect("body").0
 }
 
-fn velocity(world: &World, i: usize) -> DVec3 {
+pub(crate) fn velocity(world: &World, i: usize) -> DVec3 {
     world.body_velocity(&format!("body{i}")).expect("body").0
 }
 
