@@ -75,6 +75,12 @@ def check_expectations(expect: dict, frames: list[dict], frames_complete: int) -
             failures.append(
                 f"a tet's volume ratio fell to {min(ratios):.6g} < min_volume_ratio = {expect['min_volume_ratio']}"
             )
+    if "max_joint_error" in expect:
+        errors = [f["max_joint_error"] for f in frames if f.get("max_joint_error") is not None]
+        if errors and max(errors) > expect["max_joint_error"]:
+            failures.append(
+                f"a joint's anchors came {max(errors):.6g} m apart > max_joint_error = {expect['max_joint_error']}"
+            )
     energies = [f["energy"] for f in frames if f["energy"] is not None]
     if "energy_max" in expect and energies and max(energies) > expect["energy_max"]:
         failures.append(f"energy reached {max(energies):.6g} J > energy_max = {expect['energy_max']}")
@@ -124,6 +130,8 @@ def bake(
         while not writer.complete:
             report = writer.step()
             series.append(report)
+            for joint in report.get("broken_joints") or []:
+                print(f"\nframe {report['frame']}: joint {joint!r} broke", file=sys.stderr)
             progress.update(report["frame"], report["time"], int(writer.totals()["steps_accepted"]))
     except KeyboardInterrupt:
         writer.finish("interrupted")

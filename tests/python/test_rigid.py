@@ -138,3 +138,42 @@ def test_the_report_and_plot_count_the_contacts(tmp_path):
     assert weight / 4 <= reports[-1]["max_contact_impulse"] <= weight * 1.001
     figures, skipped = plot.figures(plot.series({"frames": reports}))
     assert "contacts" in figures and "contacts" not in skipped
+
+
+ROPE = {
+    "format": 1,
+    "settings": {"duration": 1.0, "fps": 60, "substeps": 8, "integrator": "symplectic_euler"},
+    "rigid_body": [{"name": "ball", "shape": {"sphere": {"radius": 0.05}}, "position": [1.0, 2.0, 0.0]}],
+    "joint": [
+        {
+            "name": "rope",
+            "kind": "distance",
+            "bodies": ["world", "ball"],
+            "anchors": [[0.0, 2.0, 0.0], [1.0, 2.0, 0.0]],
+            # the tension of a rope let go horizontal reaches 3 m g: this one breaks at 2 m g, at 48.2°
+            "break_force": 2.0 * 1000 * 4 / 3 * np.pi * 0.05**3 * 9.81,
+        }
+    ],
+}
+
+
+def test_world_reports_its_joints_their_error_and_when_they_break():
+    world = ressort.World.from_dict(ROPE)
+    assert world.joints == ["rope"] and world.joint_broken("rope") is False
+    reports = [world.step_frame() for _ in range(40)]
+    broke = [r["frame"] for r in reports if r["broken_joints"]]
+    assert len(broke) == 1 and reports[broke[0] - 1]["broken_joints"] == ["rope"]
+    before = [r["max_joint_error"] for r in reports[: broke[0] - 1]]
+    assert max(before) < 1e-3, "held, the rope stays 1 m long"
+    assert reports[-1]["max_joint_error"] is None, "no joint holds any more"
+    assert world.joint_broken("rope") is True
+    position, _ = world.pose("ball")
+    assert np.linalg.norm(position - [0.0, 2.0, 0.0]) > 1.05, "broken, the rope lets the ball fly"
+    with pytest.raises(ressort.ParameterError, match=r"no joint named .hook.; joints: rope"):
+        world.joint_broken("hook")
+
+
+def test_a_scene_with_a_joint_to_a_missing_body_is_refused_with_the_field():
+    scene = {**ROPE, "joint": [{**ROPE["joint"][0], "bodies": ["world", "bal"]}]}
+    with pytest.raises(ressort.SceneError, match=r'joint\[0\]\.bodies\[1\]: no rigid body named "bal"'):
+        ressort.World.from_dict(scene)

@@ -37,6 +37,8 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     d.set_item("particles_alive", report.particles_alive.clone())?;
     d.set_item("rigid_contacts", report.rigid_contacts)?;
     d.set_item("max_contact_impulse", report.max_contact_impulse)?;
+    d.set_item("broken_joints", report.broken_joints.clone())?;
+    d.set_item("max_joint_error", report.max_joint_error)?;
     match report.energy {
         Some(e) => {
             d.set_item("kinetic_energy", e.kinetic)?;
@@ -71,7 +73,7 @@ pub fn check_scene(path: &str) -> (bool, Vec<String>, Vec<String>) {
 }
 
 /// The `[expect]` block of a valid scene as the engine read it (`frames`, `min_height`, `max_stretch`,
-/// `min_volume_ratio`, `energy_min`, `energy_max`, each only when given), empty without one.
+/// `min_volume_ratio`, `max_joint_error`, `energy_min`, `energy_max`, each only when given), empty without one.
 #[pyfunction]
 pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyDict>> {
     let scene = load(path)?;
@@ -84,6 +86,7 @@ pub fn scene_expect<'py>(py: Python<'py>, path: &str) -> PyResult<Bound<'py, PyD
             ("min_height", e.min_height),
             ("max_stretch", e.max_stretch),
             ("min_volume_ratio", e.min_volume_ratio),
+            ("max_joint_error", e.max_joint_error),
             ("energy_min", e.energy_min),
             ("energy_max", e.energy_max),
         ] {
@@ -312,6 +315,21 @@ impl World {
     fn objects(&self) -> Vec<String> {
         let fixed = self.world.objects().iter().map(|o| o.name.clone());
         fixed.chain(self.world.particle_systems().iter().map(|p| p.name.clone())).collect()
+    }
+
+    /// Joint names, in the scene's order.
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.world.joint_names().to_vec()
+    }
+
+    /// Whether joint `name` has broken (its force went over its `break_force`).
+    fn joint_broken(&self, name: &str) -> PyResult<bool> {
+        self.world.joint_broken(name).ok_or_else(|| {
+            let names = self.world.joint_names().join(", ");
+            let valid = if names.is_empty() { "none".to_string() } else { names };
+            parameter_error(format!("no joint named {name:?}; joints: {valid}"))
+        })
     }
 
     /// Warnings of the scene's validation.

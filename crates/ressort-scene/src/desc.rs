@@ -6,6 +6,7 @@
 //! validator, which reports every problem at once with its field path.
 
 use ressort_core::fem::MaterialModel;
+use ressort_core::rigid::JointKind;
 use ressort_core::{ImplicitMethod, IntegratorKind, LinearSolverKind};
 use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer};
@@ -41,6 +42,7 @@ engine_name!(IntegratorKind);
 engine_name!(ImplicitMethod);
 engine_name!(LinearSolverKind);
 engine_name!(MaterialModel);
+engine_name!(JointKind);
 
 /// Reads an [`EngineName`] by its name.
 fn engine_name<'de, D: Deserializer<'de>, T: EngineName>(deserializer: D) -> Result<T, D::Error> {
@@ -76,6 +78,65 @@ pub struct SceneDesc {
     pub rigid_body: Vec<RigidBodyDesc>,
     #[serde(default)]
     pub soft_body: Vec<SoftBodyDesc>,
+    #[serde(default)]
+    pub joint: Vec<JointDesc>,
+}
+
+/// `[[joint]]`: two rigid bodies (or a body and the world) held together. Anchors and axes are given in the
+/// world at time 0; each body carries them from there.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointDesc {
+    pub name: String,
+    /// ball | hinge | prismatic | fixed | distance.
+    #[serde(deserialize_with = "engine_name")]
+    pub kind: JointKind,
+    /// Two rigid body names (a lattice copy as `name[k]`), or one and "world".
+    pub bodies: Vec<String>,
+    /// The shared point [m] (ball, hinge, prismatic, fixed).
+    #[serde(default)]
+    pub anchor: Option<[f64; 3]>,
+    /// The point on each side [m] (distance).
+    #[serde(default)]
+    pub anchors: Option<[[f64; 3]; 2]>,
+    /// The hinge's or prismatic's axis (hinge, prismatic).
+    #[serde(default)]
+    pub axis: Option<[f64; 3]>,
+    /// The hinge's angles [rad], the prismatic's travel [m], the distance joint's length range [m].
+    #[serde(default)]
+    pub limits: Option<[f64; 2]>,
+    /// The hinge's motor.
+    #[serde(default)]
+    pub motor: Option<MotorDesc>,
+    /// The distance joint's rest length [m] (the anchors' distance at time 0 when not given).
+    #[serde(default)]
+    pub length: Option<f64>,
+    /// The distance joint's spring.
+    #[serde(default)]
+    pub spring: Option<SpringDesc>,
+    /// [N], > 0: the joint breaks when the force it carries exceeds this.
+    #[serde(default)]
+    pub break_force: Option<f64>,
+    /// Whether the two bodies still collide with each other (false: they pass through each other).
+    #[serde(default)]
+    pub collide: bool,
+}
+
+/// `motor = { velocity, max_torque }`: the hinge driven to `velocity` [rad/s] with at most `max_torque` [N·m].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MotorDesc {
+    pub velocity: f64,
+    pub max_torque: f64,
+}
+
+/// `spring = { stiffness, damping }`: [N/m] and [N·s/m].
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpringDesc {
+    pub stiffness: f64,
+    #[serde(default)]
+    pub damping: f64,
 }
 
 /// `[[soft_body]]`: a deformable solid of tetrahedral finite elements (the lecture's third level).
@@ -904,6 +965,8 @@ pub struct ExpectDesc {
     pub max_stretch: Option<f64>,
     /// No soft body's tet below this volume ratio `J` at any frame (0: none inverted).
     pub min_volume_ratio: Option<f64>,
+    /// No joint's anchors farther apart than this at any frame [m].
+    pub max_joint_error: Option<f64>,
     /// Total energy stays within these bounds at every frame [J].
     pub energy_min: Option<f64>,
     pub energy_max: Option<f64>,

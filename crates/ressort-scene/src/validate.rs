@@ -15,6 +15,8 @@ use crate::desc::{
 use crate::error::SceneIssue;
 use crate::grid::grid_vertex_positions;
 
+mod joint;
+pub(crate) use joint::WORLD;
 mod rigid;
 mod soft;
 
@@ -45,6 +47,7 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
         c.rigid_body(&format!("rigid_body[{i}]"), body);
     }
     c.rigid_body_coupling(desc);
+    c.joints(desc);
     for (i, emitter) in desc.emitter.iter().enumerate() {
         c.emitter(&format!("emitter[{i}]"), emitter, &desc.emitter[..i]);
     }
@@ -1180,6 +1183,9 @@ impl Checker {
         }
         if let Some(ratio) = e.min_volume_ratio {
             self.quantity("expect.min_volume_ratio", ratio, Rule::Finite, "the smallest tet volume ratio");
+        }
+        if let Some(error) = e.max_joint_error {
+            self.quantity("expect.max_joint_error", error, Rule::NonNegative, "the largest joint error [m]");
         }
         let lo = e.energy_min.map(|v| self.quantity("expect.energy_min", v, Rule::Finite, "the energy bound [J]"));
         let hi = e.energy_max.map(|v| self.quantity("expect.energy_max", v, Rule::Finite, "the energy bound [J]"));

@@ -127,6 +127,8 @@ pub struct ContactFinder {
     manifolds: Vec<ContactManifold<(), ()>>,
     /// The pairs of bodies whose boxes overlap, ascending.
     pairs: Vec<(usize, usize)>,
+    /// Pairs of bodies that never collide (joined by a joint), lower index first.
+    pub ignored: std::collections::BTreeSet<(usize, usize)>,
 }
 
 impl ContactFinder {
@@ -210,7 +212,7 @@ impl ContactFinder {
                     break;
                 }
                 let dynamic = bodies.bodies[i].is_dynamic() || bodies.bodies[j].is_dynamic();
-                if dynamic && boxes[i].intersects(&boxes[j]) {
+                if dynamic && boxes[i].intersects(&boxes[j]) && !self.ignored.contains(&(i.min(j), i.max(j))) {
                     self.pairs.push((i.min(j), i.max(j)));
                 }
             }

@@ -56,6 +56,8 @@ pub enum JointKind {
 }
 
 impl JointKind {
+    pub const ALL: [JointKind; 5] = [Self::Ball, Self::Hinge, Self::Prismatic, Self::Fixed, Self::Distance];
+
     pub fn name(self) -> &'static str {
         match self {
             Self::Ball => "ball",
@@ -104,6 +106,9 @@ pub struct JointSpec {
     pub spring: Option<Spring>,
     /// The force [N] above which the joint breaks.
     pub break_force: Option<Real>,
+    /// Whether the two bodies still collide with each other (they do not by default: a joint usually holds
+    /// two shapes that touch or overlap where they meet, as an elbow's bones do).
+    pub collide: bool,
 }
 
 impl JointSpec {
@@ -119,6 +124,7 @@ impl JointSpec {
             length: None,
             spring: None,
             break_force: None,
+            collide: false,
         }
     }
 }

@@ -1,5 +1,10 @@
 //! The joints' rows in the constraint solver: what each kind of joint asks of the velocities (the table in
-//! [`super::joint`]), their warm-start impulses from one substep to the next, and which joints broke.
+//! [`super::joint`]), and which joints broke.
+//!
+//! The rows start from no impulse each substep. Warm-started with last substep's impulses, the rows of a
+//! chain folded on itself, jammed against a contact between two of its links, grew their impulses from one
+//! substep to the next and fed the chain energy (an 8-link chain went from 155 J to 200 J at 16 substeps a
+//! frame); started cold they hold it within 0.2 % and its joints closer.
 
 use crate::math::{DVec3, Real};
 use crate::state::Bodies;
@@ -193,12 +198,11 @@ impl JointRow {
     }
 }
 
-/// The joints, their impulses of the last substep (warm starting) and whether each is broken.
+/// The joints and whether each is broken.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct JointSet {
     pub joints: Vec<Joint>,
     slots: Vec<Vec<Slot>>,
-    impulses: Vec<Vec<Real>>,
     broken: Vec<bool>,
     /// The joints that broke in the last substep.
     pub newly_broken: Vec<usize>,
@@ -207,9 +211,8 @@ pub struct JointSet {
 impl JointSet {
     pub fn new(joints: Vec<Joint>) -> Self {
         let slots: Vec<Vec<Slot>> = joints.iter().map(slots).collect();
-        let impulses = slots.iter().map(|s| vec![0.0; s.len()]).collect();
         let broken = vec![false; joints.len()];
-        Self { joints, slots, impulses, broken, newly_broken: Vec::new() }
+        Self { joints, slots, broken, newly_broken: Vec::new() }
     }
 
     /// Whether any joint still acts.
@@ -223,25 +226,16 @@ impl JointSet {
     }
 
     /// Every unbroken joint's rows for the substep from `start` to the free motion `state` (its velocities
-    /// in `m`, before any impulse; `h` the substep), each starting from last substep's impulse.
+    /// in `m`, before any impulse; `h` the substep).
     pub(super) fn rows(&self, start: &Bodies, state: &Bodies, m: &Motion, h: Real) -> Vec<JointRow> {
         let mut rows = Vec::new();
         for (j, joint) in self.joints.iter().enumerate().filter(|(j, _)| !self.broken[*j]) {
             let frames = [joint.frames(start), joint.frames(state)];
             for (s, &slot) in self.slots[j].iter().enumerate() {
-                let mut row = self.row(j, s, slot, &frames, m, h);
-                row.impulse = row.impulse.clamp(row.lower, row.upper);
-                rows.push(row);
+                rows.push(self.row(j, s, slot, &frames, m, h));
             }
         }
         rows
-    }
-
-    /// Applies the rows' starting impulses to `m`.
-    pub(super) fn warm_start(rows: &[JointRow], m: &mut Motion) {
-        for row in rows {
-            m.push(&row.axis, row.body, row.other, row.impulse);
-        }
     }
 
     /// The row of slot `s` of joint `j`, its directions at frames `f[0]` and its error at `f[1]`, aimed for
@@ -264,7 +258,7 @@ impl JointSet {
             mass: axis.mass,
             lower: Real::NEG_INFINITY,
             upper: Real::INFINITY,
-            impulse: self.impulses[j][s],
+            impulse: 0.0,
             relax: true,
         };
         let free_speed = m.speed(&axis, body, other);
@@ -320,32 +314,50 @@ impl JointSet {
         }
     }
 
-    /// Keeps the rows' impulses for the next substep's warm start and breaks each joint whose linear
-    /// impulse exceeds `h F_break`; the joints broken now are in [`JointSet::newly_broken`].
+    /// Breaks each joint whose linear impulse over the substep of `h` exceeds `h F_break`; the joints broken
+    /// now are in [`JointSet::newly_broken`].
     pub(super) fn finish(&mut self, rows: &[JointRow], h: Real) {
         self.newly_broken.clear();
         let mut linear = vec![DVec3::ZERO; self.joints.len()];
         for row in rows {
-            self.impulses[row.joint][row.slot] = row.impulse;
             linear[row.joint] += row.impulse * row.axis.d;
         }
         for (j, joint) in self.joints.iter().enumerate() {
             let limit = joint.spec.break_force.filter(|_| !self.broken[j]);
             if limit.is_some_and(|f| linear[j].length() > h * f) {
                 self.broken[j] = true;
-                self.impulses[j].fill(0.0);
                 self.newly_broken.push(j);
             }
         }
     }
 
-    /// Each joint's broken flag and impulses, as checkpoint words.
+    /// The largest violation of any unbroken joint's linear constraints at `state` [m]: how far apart its
+    /// anchors are (off its line, off its length, beyond its limits); `None` without joints.
+    pub fn largest_error(&self, state: &Bodies) -> Option<Real> {
+        let mut largest = None;
+        for (j, joint) in self.joints.iter().enumerate().filter(|(j, _)| !self.broken[*j]) {
+            let f = joint.frames(state);
+            let mut error: Real = 0.0;
+            for &slot in &self.slots[j] {
+                let m = measure(joint, slot, &f, &f);
+                if m.d == DVec3::ZERO {
+                    continue;
+                }
+                error = error.max(match m.rule {
+                    Rule::Equality => m.error.abs(),
+                    Rule::Limit => (-m.error).max(0.0),
+                    Rule::Motor { .. } | Rule::Spring { .. } => 0.0,
+                });
+            }
+            largest = Some(largest.map_or(error, |l: Real| l.max(error)));
+        }
+        largest
+    }
+
+    /// Each joint's broken flag, as checkpoint words.
     pub fn checkpoint(&self) -> Vec<Real> {
         let mut words = vec![Real::from_bits(self.joints.len() as u64)];
-        for (broken, impulses) in self.broken.iter().zip(&self.impulses) {
-            words.push(Real::from_bits(u64::from(*broken)));
-            words.extend(impulses);
-        }
+        words.extend(self.broken.iter().map(|&b| Real::from_bits(u64::from(b))));
         words
     }
 
@@ -354,18 +366,15 @@ impl JointSet {
         if words.next()?.to_bits() != self.joints.len() as u64 {
             return None;
         }
-        let (mut broken, mut impulses) = (self.broken.clone(), self.impulses.clone());
-        for (flag, kept) in broken.iter_mut().zip(&mut impulses) {
+        let mut broken = self.broken.clone();
+        for flag in &mut broken {
             *flag = match words.next()?.to_bits() {
                 0 => false,
                 1 => true,
                 _ => return None,
             };
-            for k in kept.iter_mut() {
-                *k = words.next()?;
-            }
         }
-        (self.broken, self.impulses) = (broken, impulses);
+        self.broken = broken;
         Some(())
     }
 }

@@ -293,7 +293,6 @@ impl ContactSolver {
             .map(|(c, warm)| row(c, warm, &start.x, &poses, colliders, collider_poses, &motion, h))
             .collect();
         let mut joint_rows: Vec<JointRow> = self.joints.rows(start, state, &motion, h);
-        JointSet::warm_start(&joint_rows, &mut motion);
         for row in &rows {
             row.push(&mut motion, 0, row.normal_impulse);
         }
@@ -501,8 +500,8 @@ fn restitute(row: &mut Row, m: &mut Motion, threshold: Real) {
 
 /// The warm-start impulses as checkpoint words, and back.
 impl ContactSolver {
-    /// Every kept impulse: its pair (by bits), then each point's place and impulses; then the joints' (when
-    /// there are joints).
+    /// Every kept impulse: its pair (by bits), then each point's place and impulses; then which joints are
+    /// broken (when there are joints).
     pub fn checkpoint(&self) -> Vec<Real> {
         let mut words = vec![Real::from_bits(self.warm.len() as u64)];
         for (&(other, body), kept) in &self.warm {

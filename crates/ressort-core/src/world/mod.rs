@@ -11,13 +11,15 @@
 //!   integrate           simulation.advance_to(t): fixed scheme, one step; adaptive, its own steps;
 //!                       non-finite values and runaway energy caught inside → WorldStepError
 //!   collision           colliders push points out, with restitution and friction
-//!   constraints         the rigid bodies' contact impulses on their free motion (rigid::solver); cloths'
-//!                       strain limits (springs beyond max_stretch shortened), then collision again, in
-//!                       rounds until no spring is too long (at most 8)
+//!   constraints         the rigid bodies' contact and joint impulses on their free motion (rigid::solver,
+//!                       joints breaking above their force); cloths' strain limits (springs beyond
+//!                       max_stretch shortened), then collision again, in rounds until no spring is too
+//!                       long (at most 8)
 //!   prescribed motion   animated pins and kinematic bodies put on their keyframes at t
 //!   particle systems    each, parents before children: emit → integrate → collide → retire
 //! report                the frame checked for a runaway (energy, non-finite values) before it is reported;
-//!                       energy, lowest point, largest spring stretch, the frame's step statistics
+//!                       energy, lowest point, largest spring stretch, largest joint error, the joints
+//!                       that broke, the frame's step statistics
 //! ```
 //! No phase asks which integrator runs: an integrator states what it needs through its own interface
 //! ([`crate::Integrator::uses_contacts`], [`crate::Integrator::is_kick_drift`]). Particle systems have
@@ -85,6 +87,9 @@ pub struct FrameReport {
     pub min_volume_ratio: Option<Real>,
     /// The joints that broke during the frame, in the order they broke.
     pub broken_joints: Vec<String>,
+    /// The largest violation of a joint's linear constraints at the frame's end [m], when there are joints
+    /// (see [`JointSet::largest_error`]).
+    pub max_joint_error: Option<Real>,
 }
 
 /// A point this close to its collision distance counts as resting on the collider [m].
@@ -566,7 +571,8 @@ impl World {
     }
 
     /// Phase *constraints*, between the free motion of the integrator and the collision projection: the
-    /// strain limits of cloths (see [`strain_limit`]); rigid contacts and joints will act here too.
+    /// strain limits of cloths (see [`strain_limit`]); the rigid bodies' contacts and joints act just before
+    /// it ([`RigidContacts::solve`]).
     fn constraints(&mut self) -> bool {
         let limited: Vec<(&SpringTopology, usize, Real)> = self
             .objects
@@ -729,6 +735,7 @@ impl World {
             max_contact_impulse: self.rigid.last.max_impulse,
             min_volume_ratio,
             broken_joints: self.broken_joints.clone(),
+            max_joint_error: self.rigid.joints().largest_error(&state.bodies),
         }
     }
 

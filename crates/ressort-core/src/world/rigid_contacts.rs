@@ -73,6 +73,12 @@ impl RigidContacts {
 
     /// The joints the solver keeps with the contacts.
     pub fn set_joints(&mut self, joints: JointSet) {
+        self.finder.ignored = joints
+            .joints
+            .iter()
+            .filter(|j| !j.spec.collide)
+            .filter_map(|j| j.other.map(|o| (o.min(j.body), o.max(j.body))))
+            .collect();
         self.solver.joints = joints;
     }
 

@@ -94,18 +94,13 @@ fn chain_drift(w: &World, links: usize, link: Real, top: DVec3) -> Real {
     worst
 }
 
-/// A chain of `links` rods on ball joints, hung from `top`, held out sideways (horizontal) to fall.
-fn chain(links: usize, link: Real, top: DVec3, kind: IntegratorKind) -> World {
-    let rods: Vec<Placed> = (0..links)
-        .map(|i| {
-            let angle = std::f64::consts::FRAC_PI_2;
-            let pivot = top + DVec3::new(link * i as Real, 0.0, 0.0);
-            hanging_rod(link, 0.04, pivot, angle)
-        })
-        .collect();
+/// A chain of `links` rods on ball joints, hung from `top`, held out straight at `angle` from hanging down.
+fn chain(links: usize, link: Real, top: DVec3, angle: Real, kind: IntegratorKind) -> World {
+    let along = DVec3::new(angle.sin(), -angle.cos(), 0.0) * link;
+    let rods: Vec<Placed> = (0..links).map(|i| hanging_rod(link, 0.04, top + along * i as Real, angle)).collect();
     let joints = (0..links)
         .map(|i| {
-            let anchor = top + DVec3::new(link * i as Real, 0.0, 0.0);
+            let anchor = top + along * i as Real;
             let first = if i == 0 { None } else { Some(i - 1) };
             JointSpec::new(JointKind::Ball, [first, Some(i)], anchor)
         })
@@ -114,15 +109,19 @@ fn chain(links: usize, link: Real, top: DVec3, kind: IntegratorKind) -> World {
 }
 
 #[test]
-fn a_falling_chain_drifts_less_than_a_millimetre_in_ten_seconds() {
+fn a_swinging_chain_drifts_less_than_a_millimetre_and_keeps_its_energy_for_ten_seconds() {
     let (links, link, top) = (5, 0.3, DVec3::new(0.0, 3.0, 0.0));
-    let mut w = chain(links, link, top, IntegratorKind::SymplecticEuler);
-    let mut worst: Real = 0.0;
+    let mut w = chain(links, link, top, 60f64.to_radians(), IntegratorKind::SymplecticEuler);
+    let e0 = w.energy().expect("energy").total();
+    let (mut worst, mut spread): (Real, Real) = (0.0, 0.0);
     for _ in 0..600 {
         w.step_frame().expect("frame");
         worst = worst.max(chain_drift(&w, links, link, top));
+        spread = spread.max((w.energy().expect("energy").total() - e0).abs());
     }
     assert!(worst < 1e-3, "the joints opened by {worst:.2e} m");
+    // Symplectic Euler with joints that do no work: the energy stays within 0.2 % (it is 0.1 % here).
+    assert!(spread < 2e-3 * e0, "the energy strayed {spread:.3} J from {e0:.3} J");
     // It swung: the last link's end came below the top.
     assert!(position(&w, links - 1).y < top.y - 0.3, "the chain did not fall");
 }
@@ -131,7 +130,7 @@ fn a_falling_chain_drifts_less_than_a_millimetre_in_ten_seconds() {
 fn every_integrator_keeps_the_chain_together() {
     let (links, link, top) = (3, 0.3, DVec3::new(0.0, 3.0, 0.0));
     for kind in IntegratorKind::ALL {
-        let mut w = chain(links, link, top, kind);
+        let mut w = chain(links, link, top, std::f64::consts::FRAC_PI_2, kind);
         let mut worst: Real = 0.0;
         for _ in 0..120 {
             w.step_frame().unwrap_or_else(|e| panic!("{kind:?}: {e}"));
@@ -340,4 +339,25 @@ fn joints_conserve_linear_and_angular_momentum() {
     let (p1, l1) = momenta(&w);
     assert!((p1 - p0).length() < 1e-10 * p0.length().max(1.0), "P went from {p0} to {p1}");
     assert!((l1 - l0).length() < 1e-9 * l0.length().max(1.0), "L went from {l0} to {l1}");
+}
+
+#[test]
+fn joined_bodies_pass_through_each_other_unless_told_to_collide() {
+    // Two overlapping boxes joined at their common centre, at rest without gravity: joined, they stay put;
+    // with `collide`, the contact pushes them apart against the joint until the two balance.
+    let cube =
+        |x: Real| placed(body(BodyShape::Box { half_extents: DVec3::splat(0.1) }, 0.0, 0.0), DVec3::new(x, 0.0, 0.0));
+    for collide in [false, true] {
+        let spec = JointSpec { collide, ..JointSpec::new(JointKind::Ball, [Some(0), Some(1)], DVec3::ZERO) };
+        let mut w = jointed(vec![cube(-0.05), cube(0.05)], vec![spec], IntegratorKind::SymplecticEuler, false);
+        frames(&mut w, 30);
+        let contacts = w.rigid_contacts().contacts().len();
+        if collide {
+            assert!(contacts > 0, "told to collide, the boxes found no contact");
+        } else {
+            assert_eq!(contacts, 0, "joined boxes collided");
+            let moved = (position(&w, 0) - DVec3::new(-0.05, 0.0, 0.0)).length();
+            assert!(moved < 1e-12, "joined boxes at rest moved {moved:.2e} m");
+        }
+    }
 }

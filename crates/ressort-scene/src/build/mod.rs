@@ -4,7 +4,7 @@
 //! One module per part of a scene: [`settings`] (run settings, overrides, integrator options),
 //! [`assembly`] (the mechanical system the objects share), [`points`] (particles and spring networks),
 //! [`cloth`] (grid and mesh cloths, pins, bending), [`soft`] (tetrahedral solids), [`forces`] (gravity, drag, wind), [`colliders`],
-//! [`rigid`] (rigid bodies) and [`particles`] (emitters become particle systems). A new model family is one
+//! [`rigid`] (rigid bodies), [`joints`] and [`particles`] (emitters become particle systems). A new model family is one
 //! more module here.
 
 use glam::DVec3;
@@ -19,6 +19,7 @@ mod assembly;
 mod cloth;
 mod colliders;
 mod forces;
+mod joints;
 mod particles;
 mod points;
 mod rigid;
@@ -57,6 +58,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let (kind, options) = settings::integrator_options(&settings).map_err(internal)?;
     let threads = overrides.threads.unwrap_or(desc.settings.threads as usize);
     let state = State::new(std::mem::take(&mut assembly.x), std::mem::take(&mut assembly.v)).with_bodies(bodies.state);
+    let joints = joints::joint_specs(scene, &bodies.objects);
     assembly.objects.extend(bodies.objects);
     let kinematic = bodies.kinematic;
     let mut simulation = Simulation::new(Box::new(system), state, kind, &options, settings.dt, threads)
@@ -79,7 +81,9 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         iterations: desc.settings.contacts.iterations as usize,
         relax_iterations: desc.settings.contacts.relax_iterations as usize,
         ..Default::default()
-    });
+    })
+    .with_joints(joints)
+    .map_err(|(j, e)| joints::joint_error(scene, j, e.to_string()))?;
     Ok((world, settings))
 }
 
