@@ -189,19 +189,28 @@ fn a_rigid_bake_stores_poses_and_resumes_byte_identical() {
 }
 
 #[test]
-fn a_scene_with_points_and_bodies_is_told_that_they_do_not_meet() {
-    let text = "format = 1\n[[particles]]\nname = \"p\"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n\
-                [[rigid_body]]\nname = \"crate\"\nshape = { box = { size = [0.2, 0.2, 0.2] } }\n";
+fn a_particle_lands_on_a_body_and_only_emitters_are_told_they_pass_through() {
+    let text = concat!(
+        header!(),
+        "[[particles]]\nname = \"p\"\npositions = [[0.0, 1.0, 0.0]]\nmass = 0.01\n",
+        "[[rigid_body]]\nname = \"crate\"\nshape = { box = { size = [0.2, 0.2, 0.2] } }\nposition = [0.0, 0.1, 0.0]\n",
+        "fixed = true\n",
+    );
     let scene = load_scene_str(text, "<rigid test>", SceneFormat::Toml).unwrap();
+    assert!(scene.warnings.is_empty(), "{:?}", scene.warnings);
+    let mut w = world_of(text, None);
+    for _ in 0..60 {
+        w.step_frame().expect("frame");
+    }
+    let y = w.state().points.x[0].y;
+    assert!((y - 0.2).abs() < 1e-9, "the particle rests at y = {y}, on the crate's top at 0.2");
+    let emitter = format!(
+        "{text}[[emitter]]\nname = \"sparks\"\nshape = {{ point = [0.0, 1.0, 0.0] }}\nrate = 10.0\n\
+         lifetime = {{ mean = 1.0 }}\nmass = 0.001\n"
+    );
+    let scene = load_scene_str(&emitter, "<rigid test>", SceneFormat::Toml).unwrap();
     let warning = scene.warnings.iter().find(|w| w.path == "rigid_body[0]").expect("a warning");
-    assert!(warning.message.contains("pass through them"), "{}", warning.message);
-    let alone = load_scene_str(
-        &text.replace("[[particles]]\nname = \"p\"\npositions = [[0.0, 1.0, 0.0]]\nmass = 1.0\n", ""),
-        "<rigid test>",
-        SceneFormat::Toml,
-    )
-    .unwrap();
-    assert!(alone.warnings.is_empty());
+    assert!(warning.message.contains("emitters pass through rigid bodies"), "{}", warning.message);
 }
 
 #[test]

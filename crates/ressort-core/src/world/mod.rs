@@ -37,6 +37,7 @@ use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use crate::system::Energy;
 
+mod body_points;
 mod kinematic;
 mod object;
 mod rigid_contacts;
@@ -502,6 +503,7 @@ impl World {
             steps.merge(&self.integrate(target).map_err(|error| self.step_error(frame, substep, error))?);
             self.project_collisions(step_start.as_deref(), h);
             self.rigid.solve(&mut self.simulation, &self.colliders, h);
+            self.push_points_out_of_bodies();
             let broken = &self.rigid.joints().newly_broken;
             self.broken_joints.extend(broken.iter().map(|&j| self.joint_names[j].clone()));
             // A collision pushes points out one by one and stretches the springs that cross an edge; the
@@ -511,6 +513,7 @@ impl World {
                     break;
                 }
                 self.project_collisions(None, h);
+                self.push_points_out_of_bodies();
             }
             self.prescribed_motion_end(target);
             steps.merge(&self.particle_systems_phase(frame, substep, (start, target, h), keep_start)?);
@@ -672,6 +675,25 @@ impl World {
                 }
             }
             moved
+        });
+    }
+
+    /// The points against the rigid bodies, both ways ([`body_points`]).
+    fn push_points_out_of_bodies(&mut self) {
+        let (contact, moving) = (&self.contact, &self.rigid.moving);
+        self.simulation.modify_state(|state, system| {
+            let (Some(bodies), Some(mechanical)) = (system.rigid_bodies(), system.mechanical()) else {
+                return false;
+            };
+            let points = &mut state.points;
+            body_points::push_points_out_of_bodies(
+                points,
+                mechanical.masses(),
+                contact,
+                bodies,
+                &mut state.bodies,
+                moving,
+            )
         });
     }
 

@@ -10,6 +10,7 @@ mod newton;
 mod particles;
 mod projective;
 mod rigid_contact;
+mod rigid_coupling;
 mod rigid_free;
 mod rigid_joints;
 mod rk45;

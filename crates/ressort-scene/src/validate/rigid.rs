@@ -120,19 +120,14 @@ impl Checker {
         }
     }
 
-    /// Points (particles, networks, cloths, emitters) do not meet rigid bodies yet: say so where a scene has
-    /// both, rather than let a cloth fall through a crate unannounced.
+    /// Particle systems do not meet rigid bodies yet: say so where a scene has both, rather than let sparks
+    /// fall through a crate unannounced (particles, spring networks, cloths and soft bodies do meet them).
     pub(super) fn rigid_body_coupling(&mut self, desc: &crate::desc::SceneDesc) {
-        let points = !(desc.particles.is_empty()
-            && desc.spring_network.is_empty()
-            && desc.cloth.is_empty()
-            && desc.soft_body.is_empty()
-            && desc.emitter.is_empty());
-        if points && !desc.rigid_body.is_empty() {
+        if !desc.emitter.is_empty() && !desc.rigid_body.is_empty() {
             self.warn(
                 "rigid_body[0]",
-                "rigid bodies collide with each other and with colliders only: particles, spring networks, cloths, \
-                 soft bodies and emitters pass through them (model an obstacle they must meet as a [[collider]])",
+                "the particles of emitters pass through rigid bodies (particles, spring networks, cloths and soft \
+                 bodies meet them; model an obstacle the emitters' particles must meet as a [[collider]])",
             );
         }
     }
