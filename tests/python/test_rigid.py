@@ -132,6 +132,9 @@ def test_the_report_and_plot_count_the_contacts(tmp_path):
     world = ressort.World.from_dict(SCENE)
     reports = [world.step_frame() for _ in range(30)]
     assert all(r["rigid_contacts"] >= 1 for r in reports[-10:]), "the crate rests on the ground"
+    events = [e for r in reports for e in r["contact_events"]]
+    landing = next(e for e in events if e["bodies"] == ["ground", "crate"])
+    assert landing["kind"] == "begin" and landing["impulse"] > 0
     # At rest the ground carries the crate's weight, m g h each substep, over its four corners (how it is shared
     # between coplanar points is not determined by statics): the largest corner's share is within [¼, 1] of it.
     weight = 1000 * 0.2**3 * 9.81 / 240

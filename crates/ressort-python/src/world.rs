@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use glam::DVec3;
 use numpy::PyArray2;
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList};
 use ressort_core::FrameReport;
 use ressort_scene::bake::{BakeError, Baker};
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneError, SceneFormat, ValidScene};
@@ -38,6 +38,15 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     d.set_item("rigid_contacts", report.rigid_contacts)?;
     d.set_item("max_contact_impulse", report.max_contact_impulse)?;
     d.set_item("broken_joints", report.broken_joints.clone())?;
+    let events = PyList::empty(py);
+    for e in &report.contact_events {
+        let event = PyDict::new(py);
+        event.set_item("kind", if e.began { "begin" } else { "end" })?;
+        event.set_item("bodies", e.names.to_vec())?;
+        event.set_item("impulse", e.impulse)?;
+        events.append(event)?;
+    }
+    d.set_item("contact_events", events)?;
     d.set_item("max_joint_error", report.max_joint_error)?;
     match report.energy {
         Some(e) => {

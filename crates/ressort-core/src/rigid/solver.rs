@@ -210,6 +210,18 @@ pub struct ContactSolver {
     warm: BTreeMap<(Other, usize), Vec<KeptImpulse>>,
     /// The joints, solved in the same sweeps (before the contacts).
     pub joints: JointSet,
+    /// The pairs that began or ceased to touch in the last substep, in the order of the pairs.
+    pub events: Vec<ContactEvent>,
+}
+
+/// Two sides that began or ceased to touch (to carry a normal impulse) in a substep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactEvent {
+    pub began: bool,
+    pub other: Other,
+    pub body: usize,
+    /// The pair's total normal impulse in the substep it began [N·s] (0 for an end).
+    pub impulse: Real,
 }
 
 /// What the solver reports of one substep.
@@ -222,7 +234,7 @@ pub struct SolveReport {
 
 impl ContactSolver {
     pub fn new(settings: SolverSettings) -> Self {
-        Self { settings, warm: BTreeMap::new(), joints: JointSet::default() }
+        Self { settings, warm: BTreeMap::new(), joints: JointSet::default(), events: Vec::new() }
     }
 
     /// Last substep's normal impulse for each of `contacts`: each takes the nearest unused kept impulse of
@@ -248,11 +260,50 @@ impl ContactSolver {
             .collect()
     }
 
+    /// The pairs whose contacts carried a normal impulse in the last substep, with its sum [N·s] (read from
+    /// the warm-start impulses, so a resumed run knows them too).
+    fn touching(&self) -> BTreeMap<(Other, usize), Real> {
+        let sums = self.warm.iter().map(|(&pair, kept)| (pair, kept.iter().map(|k| k.normal).sum::<Real>()));
+        sums.filter(|&(_, sum)| sum > 0.0).collect()
+    }
+
+    /// [`ContactSolver::solve_impulses`], and the pairs that began or ceased to touch in
+    /// [`ContactSolver::events`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        bodies: &RigidBodies,
+        state: &mut Bodies,
+        moving: &[(DVec3, DVec3)],
+        start: &Bodies,
+        contacts: &[ContactPoint],
+        colliders: &[ColliderGeometry],
+        collider_poses: &[ColliderPoses],
+        h: Real,
+    ) -> SolveReport {
+        let before = self.touching();
+        let report = self.solve_impulses(bodies, state, moving, start, contacts, colliders, collider_poses, h);
+        let after = self.touching();
+        self.events.clear();
+        let ended = before.keys().filter(|pair| !after.contains_key(pair)).map(|&(other, body)| ContactEvent {
+            began: false,
+            other,
+            body,
+            impulse: 0.0,
+        });
+        let began = after
+            .iter()
+            .filter(|(pair, _)| !before.contains_key(pair))
+            .map(|(&(other, body), &impulse)| ContactEvent { began: true, other, body, impulse });
+        self.events.extend(ended.chain(began));
+        report
+    }
+
     /// Resolves `contacts` (found at the substep's start, when the bodies were at `start`) and the joints on the
     /// bodies' free motion `state` over a substep of `h`; colliders are where `collider_poses` put them at
     /// the substep's end; `moving` gives the velocities of the bodies that are not dynamic (kinematic ones).
     #[allow(clippy::too_many_arguments)]
-    pub fn solve(
+    fn solve_impulses(
         &mut self,
         bodies: &RigidBodies,
         state: &mut Bodies,

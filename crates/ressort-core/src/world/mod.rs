@@ -88,9 +88,21 @@ pub struct FrameReport {
     pub min_volume_ratio: Option<Real>,
     /// The joints that broke during the frame, in the order they broke.
     pub broken_joints: Vec<String>,
+    /// The rigid bodies' contacts that began or ended during the frame, in the order they did.
+    pub contact_events: Vec<ContactEventReport>,
     /// The largest violation of a joint's linear constraints at the frame's end [m], when there are joints
     /// (see [`JointSet::largest_error`]).
     pub max_joint_error: Option<Real>,
+}
+
+/// A pair that began to touch (carry a normal impulse) or ceased to, by name: the other side (a body or a
+/// collider), then the body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactEventReport {
+    pub began: bool,
+    pub names: [String; 2],
+    /// The pair's normal impulse in the substep it began [N·s] (0 for an end).
+    pub impulse: Real,
 }
 
 /// A point this close to its collision distance counts as resting on the collider [m].
@@ -159,6 +171,8 @@ pub struct World {
     /// The joints' names, in the solver's order, and those broken during the current frame.
     joint_names: Vec<String>,
     broken_joints: Vec<String>,
+    /// The contacts that began or ended during the current frame.
+    contact_events: Vec<ContactEventReport>,
     frame: usize,
 }
 
@@ -211,6 +225,7 @@ impl World {
             kinematic: Vec::new(),
             joint_names: Vec::new(),
             broken_joints: Vec::new(),
+            contact_events: Vec::new(),
             frame: 0,
         }
     }
@@ -468,6 +483,7 @@ impl World {
     pub fn step_frame(&mut self) -> Result<FrameReport, WorldStepError> {
         let frame = self.frame + 1;
         self.broken_joints.clear();
+        self.contact_events.clear();
         // Each frame starts afresh from its state, so a run resumed at a frame boundary continues exactly
         // like an uninterrupted one.
         self.simulation.invalidate_derived();
@@ -506,6 +522,7 @@ impl World {
             self.push_points_out_of_bodies();
             let broken = &self.rigid.joints().newly_broken;
             self.broken_joints.extend(broken.iter().map(|&j| self.joint_names[j].clone()));
+            self.record_contact_events();
             // A collision pushes points out one by one and stretches the springs that cross an edge; the
             // strain limit pulls them back, which can push a point in again: a few rounds of both.
             for _ in 0..CONSTRAINT_ROUNDS {
@@ -678,6 +695,21 @@ impl World {
         });
     }
 
+    /// The last substep's contact events, by name.
+    fn record_contact_events(&mut self) {
+        let body_name = |b: usize| {
+            self.objects.iter().find(|o| o.body() == Some(b)).map_or_else(|| format!("body {b}"), |o| o.name.clone())
+        };
+        for e in self.rigid.events() {
+            let other = match e.other {
+                crate::rigid::contact::Other::Body(a) => body_name(a),
+                crate::rigid::contact::Other::Collider(k) => self.colliders[k].name.clone(),
+            };
+            let names = [other, body_name(e.body)];
+            self.contact_events.push(ContactEventReport { began: e.began, names, impulse: e.impulse });
+        }
+    }
+
     /// The points against the rigid bodies, both ways ([`body_points`]).
     fn push_points_out_of_bodies(&mut self) {
         let (contact, moving) = (&self.contact, &self.rigid.moving);
@@ -757,6 +789,7 @@ impl World {
             max_contact_impulse: self.rigid.last.max_impulse,
             min_volume_ratio,
             broken_joints: self.broken_joints.clone(),
+            contact_events: self.contact_events.clone(),
             max_joint_error: self.rigid.joints().largest_error(&state.bodies),
         }
     }

@@ -87,6 +87,11 @@ impl RigidContacts {
         &self.solver.joints
     }
 
+    /// The pairs that began or ceased to touch in the last substep.
+    pub fn events(&self) -> &[crate::rigid::solver::ContactEvent] {
+        &self.solver.events
+    }
+
     /// The contacts of the current substep.
     pub fn contacts(&self) -> &[ContactPoint] {
         &self.contacts

@@ -261,3 +261,26 @@ fn a_thin_slab_dropped_flat_rests_on_its_face() {
     let y = position(&w, 0).y;
     assert!((y - 0.01).abs() < 1e-3, "the slab's centre rests at {y} m, half its thickness is 0.01 m");
 }
+
+#[test]
+fn a_bouncing_ball_reports_each_touch_and_its_impulse_then_each_parting() {
+    let (radius, drop, e) = (0.1, 1.0, 0.5);
+    let ball = body(BodyShape::Sphere { radius }, 0.0, e);
+    let mass = ball.mass;
+    let mut w =
+        world(vec![placed(ball, DVec3::new(0.0, drop + radius, 0.0))], vec![ground(0.0, e)], IntegratorKind::SymplecticEuler, true);
+    let mut events = Vec::new();
+    for _ in 0..120 {
+        let report = w.step_frame().expect("frame");
+        events.extend(report.contact_events.into_iter().map(|e| (report.frame, e)));
+    }
+    let (_, first) = &events[0];
+    assert!(first.began && first.names == ["ground".to_string(), "body0".to_string()], "{first:?}");
+    // The impact's impulse: m (1 + e) √(2 g h).
+    let expected = mass * (1.0 + e) * (2.0 * G * drop).sqrt();
+    assert!((first.impulse - expected).abs() < 0.03 * expected, "impulse {:.4} N·s, m (1 + e) v = {expected:.4}", first.impulse);
+    let (_, second) = &events[1];
+    assert!(!second.began && second.names == first.names, "the ball leaves the ground: {second:?}");
+    // It bounces again, and begins and ends alternate.
+    assert!(events.len() >= 3 && events.windows(2).all(|p| p[0].1.began != p[1].1.began), "{events:?}");
+}
