@@ -24,7 +24,7 @@ from ressort.export.normals import vertex_normals
 from ressort.export.progress import Progress
 
 pxr = pytest.importorskip("pxr")
-from pxr import Usd, UsdGeom  # noqa: E402
+from pxr import Gf, Usd, UsdGeom  # noqa: E402
 
 MIXED_SCENE = """\
 format = 1
@@ -913,3 +913,55 @@ def test_a_keyframed_collider_is_exported_where_it_is_at_each_frame(tmp_path):
         turn = np.array([[np.cos(angle), 0, np.sin(angle)], [0, 1, 0], [-np.sin(angle), 0, np.cos(angle)]])
         expected = (base - pivot) @ turn.T + pivot + np.array([3.0, 6.0, 0.0]) * t
         np.testing.assert_allclose(np.array(rock.GetPointsAttr().Get(frame)), expected, atol=1e-5)
+
+
+RIGID_SCENE = """\
+format = 1
+
+[settings]
+duration = 0.5
+fps = 30
+substeps = 4
+integrator = "symplectic_euler"
+
+[[rigid_body]]
+name = "crate"
+shape = { box = { size = [0.3, 0.2, 0.1] } }
+position = [0.0, 0.6, 0.0]
+rotate_deg = [20.0, 30.0, 0.0]
+angular_velocity = [1.0, 3.0, 0.5]
+
+[[collider]]
+name = "ground"
+shape = { plane = { normal = [0.0, 1.0, 0.0], offset = 0.0 } }
+"""
+
+
+def test_usd_rigid_bodies_are_xforms_with_time_sampled_poses_over_a_static_mesh(tmp_path):
+    scene = tmp_path / "rigid.toml"
+    scene.write_text(RIGID_SCENE)
+    out = tmp_path / "bake"
+    assert run_cli("run", scene, "-o", out, "--quiet").returncode == 0
+    export(out, tmp_path / "rigid.usda")
+    bake = ressort.open_bake(out)
+    stage = Usd.Stage.Open(str(tmp_path / "rigid.usda"))
+    xform = UsdGeom.Xform(stage.GetPrimAtPath("/World/crate"))
+    assert xform and [op.GetOpName() for op in xform.GetOrderedXformOps()] == ["xformOp:translate", "xformOp:orient"]
+    mesh = UsdGeom.Mesh(stage.GetPrimAtPath("/World/crate/mesh"))
+    assert mesh.GetPointsAttr().GetNumTimeSamples() == 0, "the shape is static; the pose moves it"
+    assert xform.GetPrim().GetAttribute("xformOp:orient").GetNumTimeSamples() == bake.frame_count
+    local = np.asarray(mesh.GetPointsAttr().Get(), dtype=np.float64)
+    for frame in (0, bake.frame_count // 2, bake.frame_count - 1):
+        position, q = bake.pose("crate", frame)
+        translate = np.asarray(xform.GetPrim().GetAttribute("xformOp:translate").Get(frame))
+        orient = xform.GetPrim().GetAttribute("xformOp:orient").Get(frame)
+        assert np.allclose(translate, position, atol=1e-12)
+        assert np.allclose([orient.GetReal(), *orient.GetImaginary()], q, atol=1e-12)
+        world = UsdGeom.XformCache(frame).GetLocalToWorldTransform(mesh.GetPrim())
+        points = np.array([world.Transform(Gf.Vec3d(*p)) for p in local])
+        assert np.allclose(points, bake.positions("crate", frame), atol=1e-5), frame
+    # The other formats write it as the moving points of a mesh.
+    last = bake.frame_count - 1
+    export(out, tmp_path / "rigid.obj", frames=str(last))
+    vertices = [line.split()[1:] for line in (tmp_path / "rigid.obj").read_text().splitlines() if line.startswith("v ")]
+    assert np.allclose(np.array(vertices, dtype=float)[:8], bake.positions("crate", last), atol=1e-5)

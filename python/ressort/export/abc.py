@@ -211,6 +211,7 @@ def write_network(out: _Archive, parent, name: str, shape: Shape) -> FrameWriter
 # writes one frame's samples (None for a shape that does not move)
 WRITERS: dict[str, Callable[..., FrameWriter | None]] = {
     "mesh": write_mesh,
+    "rigid_mesh": write_mesh,
     "network": write_network,
     "points": write_points,
     "static_mesh": write_static_mesh,

@@ -4,12 +4,14 @@ Every exporter writes *geometries*, never bake kinds: each format module has one
 in its ``WRITERS`` table (``usd.WRITERS["mesh"]`` writes a mesh to USD, ``ply.WRITERS["mesh"]`` to PLY, …).
 A new object kind of the bake plugs in here, by naming the geometry it is exported as; a kind that needs a
 geometry no format writes yet adds it to ``GEOMETRIES`` and one writer to every format's table
-(``tests/python/test_export.py`` checks every table is complete). Rigid bodies are exported as the mesh of their
-surface moving with them (a time-sampled transform of a fixed shape would be one more geometry).
+(``tests/python/test_export.py`` checks every table is complete).
 
 Geometries:
 
 - ``mesh``: a fixed polygon topology (the bake's ``triangles``) and moving points; vertex normals per frame.
+- ``rigid_mesh``: a mesh that moves rigidly (rigid bodies): the shape in its own frame once and the body's pose
+  per frame (USD: an ``Xform`` with time-sampled ``translate`` and ``orient`` over a static ``Mesh``); formats
+  without transforms write it as a ``mesh`` of the moving points.
 - ``network``: moving points and fixed two-point segments (the springs).
 - ``points``: moving points with per-point attributes (``attributes.py``); with ``varying`` the point count
   and the attributes change from frame to frame (emitters), so formats time-sample ids, sizes and colours too.
@@ -20,7 +22,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-GEOMETRIES = ("mesh", "network", "points", "static_mesh")
+GEOMETRIES = ("mesh", "rigid_mesh", "network", "points", "static_mesh")
+MESHES = ("mesh", "rigid_mesh", "static_mesh")  # the geometries with polygons
 
 
 @dataclass(frozen=True)
@@ -36,7 +39,7 @@ OBJECT_KINDS: dict[str, Kind] = {
     "spring_network": Kind("network"),
     "cloth": Kind("mesh"),
     "particle_system": Kind("points", varying=True),
-    "rigid_body": Kind("mesh"),  # its surface's vertices, moved with the body (the poses are in the bake too)
+    "rigid_body": Kind("rigid_mesh"),  # its surface in its shape frame, and its pose per frame
     "soft_body": Kind("mesh"),  # the tet mesh's vertices and its boundary triangles (interior vertices unused)
     "soft_body_surface": Kind("mesh"),  # the fine surface a soft body carries, moved by its tets
 }

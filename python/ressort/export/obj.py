@@ -16,6 +16,7 @@ from typing import TextIO
 import numpy as np
 
 from ressort.export.job import Job
+from ressort.export.kinds import MESHES
 from ressort.export.shapes import Sample, Shape
 
 
@@ -76,6 +77,7 @@ def write_network(file: TextIO, shape: Shape, sample: Sample, at: _Counters) -> 
 # geometry (kinds.py) → the function that writes one object of it at one frame
 WRITERS: dict[str, Callable[[TextIO, Shape, Sample, _Counters], None]] = {
     "mesh": write_mesh,
+    "rigid_mesh": write_mesh,
     "network": write_network,
     "points": write_points,
     "static_mesh": write_mesh,
@@ -89,7 +91,7 @@ def write_file(job: Job, frame: int, shapes: list[Shape], path: Path) -> None:
         file.write(f"# {job.describe(frame)}\n")
         # meshes first: then every face's vertex and normal indices are equal (``f a//a``), which some readers
         # assume; points and networks follow (they have no normals)
-        for shape in sorted(shapes, key=lambda s: s.geometry not in ("mesh", "static_mesh")):
+        for shape in sorted(shapes, key=lambda s: s.geometry not in MESHES):
             sample = shape.sample(frame)
             file.write(f"o {_name(shape)}\n# ressort kind {shape.kind}, {len(sample.points)} points\n")
             WRITERS[shape.geometry](file, shape, sample, at)

@@ -115,6 +115,7 @@ def write_network(path: Path, job: Job, frame: int, shape: Shape) -> None:
 # geometry (kinds.py) → the function that writes one object of it at one frame
 WRITERS: dict[str, Callable[[Path, Job, int, Shape], None]] = {
     "mesh": write_mesh,
+    "rigid_mesh": write_mesh,
     "network": write_network,
     "points": write_points,
     "static_mesh": write_mesh,

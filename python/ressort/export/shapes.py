@@ -16,7 +16,7 @@ import numpy as np
 from ressort.errors import BakeError, ParameterError
 from ressort.export import colliders as collider_meshes
 from ressort.export.attributes import normalise
-from ressort.export.kinds import OBJECT_KINDS
+from ressort.export.kinds import MESHES, OBJECT_KINDS
 from ressort.export.normals import vertex_normals
 
 # Display colours of the objects in order (linear RGB; the viewer's palette, decoded from sRGB).
@@ -80,6 +80,7 @@ class Shape:
     varying: bool = False  # point count and attributes change per frame
     collider: bool = False
     tets: np.ndarray | None = None  # (T, 4) uint32 (soft bodies), for the formats that store volumes
+    pose: Callable[[int], tuple[np.ndarray, np.ndarray]] | None = None  # frame → (position, w x y z) (rigid)
     cell_fields: Callable[[int], dict[str, np.ndarray]] | None = None  # frame → per-tet fields (soft bodies)
 
     @property
@@ -119,7 +120,7 @@ def _object_reader(bake: BakeLike, name: str, geometry: str, faces: np.ndarray |
         attributes = normalise(bake.attributes(name, frame) or {}, len(points), where)
         if velocities and "velocity" not in attributes:
             attributes["velocity"] = np.ascontiguousarray(bake.velocities(name, frame), dtype=np.float32)
-        normals = vertex_normals(points, faces) if geometry == "mesh" and faces is not None else None
+        normals = vertex_normals(points, faces) if geometry in MESHES and faces is not None else None
         return Sample(points, normals, attributes)
 
     return read
@@ -166,8 +167,8 @@ def build_shapes(
             if warn is not None:
                 warn(message + "; left out")
             continue
-        faces = bake.triangles(name) if kind.geometry == "mesh" else None
-        if kind.geometry == "mesh" and faces is None:
+        faces = bake.triangles(name) if kind.geometry in MESHES else None
+        if kind.geometry in MESHES and faces is None:
             raise BakeError(f"object {name!r} is a {kind_name} without triangles in the manifest")
         segments = bake.springs(name) if kind.geometry == "network" else None
         if kind.geometry == "network" and segments is None:
@@ -185,6 +186,7 @@ def build_shapes(
                 varying=kind.varying,
                 tets=np.ascontiguousarray(bake.tets(name), dtype=np.uint32) if kind_name == "soft_body" else None,
                 cell_fields=_tet_fields(bake, name) if kind_name == "soft_body" else None,
+                pose=(lambda frame, n=name: bake.pose(n, frame)) if kind.geometry == "rigid_mesh" else None,
             )
         )
     for collider in bake.colliders:

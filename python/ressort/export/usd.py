@@ -7,6 +7,8 @@ exported frame)::
     /World                          Xform
       /World/<cloth>                Mesh: faceVertexCounts/Indices once; points, normals (vertex), extent
                                     (and velocities) time-sampled; subdivisionScheme none
+      /World/<rigid body>           Xform: translate, orient (double) time-sampled with the body's pose
+        mesh                        Mesh of its surface in its shape frame, static
       /World/<particles>            Points: points, extent (velocities) time-sampled; ids, widths, displayColor
                                     once — or, for objects whose point count varies (particle systems), ids,
                                     widths, displayColor and every primvar time-sampled with the points
@@ -32,6 +34,7 @@ from pxr import Gf, Sdf, Tf, Usd, UsdGeom, Vt
 
 from ressort.errors import ExportError
 from ressort.export.job import Job
+from ressort.export.normals import vertex_normals
 from ressort.export.progress import Progress
 from ressort.export.shapes import SPRING_WIDTH_FRACTION, Shape, unique_names
 
@@ -105,6 +108,35 @@ def write_mesh(out: _Stage, path: Sdf.Path, shape: Shape) -> FrameWriter:
         out.timed(extent, f, _extent(sample.points))
         if velocities is not None and "velocity" in sample.attributes:
             out.timed(velocities, f, _vec3(sample.attributes["velocity"]))
+
+    return frame
+
+
+def write_rigid_mesh(out: _Stage, path: Sdf.Path, shape: Shape) -> FrameWriter:
+    """A rigid body: an ``Xform`` whose ``translate`` and ``orient`` (double precision) are time-sampled with its
+    pose, over a static ``Mesh`` (``<path>/mesh``) of its surface in its shape frame."""
+    assert shape.faces is not None and shape.pose is not None
+    xform = UsdGeom.Xform.Define(out.stage, path)
+    _tag(xform.GetPrim(), shape)
+    translate = xform.AddTranslateOp(UsdGeom.XformOp.PrecisionDouble).GetAttr()
+    orient = xform.AddOrientOp(UsdGeom.XformOp.PrecisionDouble).GetAttr()
+    mesh = UsdGeom.Mesh.Define(out.stage, path.AppendChild("mesh"))
+    _faces(mesh, shape.faces)
+    _color(mesh, shape.color)
+    # The surface in the shape frame, from the first exported frame: x = R local + p, so local = Rᵀ (x − p).
+    position, (w, x, y, z) = shape.pose(out.job.first)
+    rotation = np.asarray(Gf.Matrix3d(Gf.Rotation(Gf.Quatd(w, x, y, z))), dtype=np.float64).T
+    world = shape.sample(out.job.first).points.astype(np.float64)
+    local = (world - position) @ rotation
+    mesh.CreatePointsAttr().Set(_vec3(local))
+    mesh.CreateNormalsAttr().Set(_vec3(vertex_normals(local.astype(np.float32), shape.faces)))
+    mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
+    mesh.CreateExtentAttr().Set(_extent(local))
+
+    def frame(f: int) -> None:
+        p, (w, x, y, z) = shape.pose(f)
+        out.timed(translate, f, Gf.Vec3d(*map(float, p)))
+        out.timed(orient, f, Gf.Quatd(float(w), Gf.Vec3d(float(x), float(y), float(z))))
 
     return frame
 
@@ -241,6 +273,7 @@ def write_network(out: _Stage, path: Sdf.Path, shape: Shape) -> FrameWriter:
 # returns the function that writes the time samples of one frame (None for a shape that does not move)
 WRITERS: dict[str, Callable[[_Stage, Sdf.Path, Shape], FrameWriter | None]] = {
     "mesh": write_mesh,
+    "rigid_mesh": write_rigid_mesh,
     "network": write_network,
     "points": write_points,
     "static_mesh": write_static_mesh,
