@@ -48,6 +48,7 @@ fn report_dict<'py>(py: Python<'py>, report: &FrameReport) -> PyResult<Bound<'py
     }
     d.set_item("contact_events", events)?;
     d.set_item("max_joint_error", report.max_joint_error)?;
+    d.set_item("bodies_asleep", report.bodies_asleep)?;
     match report.energy {
         Some(e) => {
             d.set_item("kinetic_energy", e.kinetic)?;

@@ -433,12 +433,18 @@ pub struct ContactsDesc {
     pub iterations: i64,
     /// Sweeps without it, after the positions move.
     pub relax_iterations: i64,
+    /// Islands at rest for half a second fall asleep until something touches them.
+    pub sleep: bool,
 }
 
 impl Default for ContactsDesc {
     fn default() -> Self {
         let engine = ressort_core::rigid::solver::SolverSettings::default();
-        Self { iterations: engine.iterations as i64, relax_iterations: engine.relax_iterations as i64 }
+        Self {
+            iterations: engine.iterations as i64,
+            relax_iterations: engine.relax_iterations as i64,
+            sleep: ressort_core::rigid::sleep::SleepSettings::default().enabled,
+        }
     }
 }
 

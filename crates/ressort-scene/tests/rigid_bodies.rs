@@ -290,3 +290,49 @@ fn the_contact_sweeps_of_the_scene_are_the_solvers() {
     let fewer = PILE.replace("[settings]", "[settings.contacts]\niterations = 2\nrelax_iterations = 1\n\n[settings]");
     assert_ne!(run(&fewer), defaults, "the scene's sweeps reach the solver");
 }
+
+#[test]
+fn a_bake_resumed_while_a_body_sleeps_wakes_it_as_an_uninterrupted_one() {
+    // A crate lies on the ground (asleep after half a second); a second one, dropped from 3 m, lands on it
+    // at about 0.77 s and wakes it. The bake is interrupted at frame 40, in between.
+    let dir = folder("sleep");
+    let scene_path = dir.join("sleep.toml");
+    let text = concat!(
+        header!(),
+        "[[rigid_body]]\nname = \"low\"\nshape = { box = { size = [0.2, 0.2, 0.2] } }\nposition = [0.0, 0.1, 0.0]\n",
+        "[[rigid_body]]\nname = \"high\"\nshape = { box = { size = [0.2, 0.2, 0.2] } }\nposition = [0.0, 3.0, 0.0]\n",
+        "[[collider]]\nname = \"ground\"\nshape = { plane = { normal = [0, 1, 0] } }\n",
+    );
+    std::fs::write(&scene_path, text.replace("duration = 2.0", "duration = 1.0")).unwrap();
+    let scene = load_scene_file(&scene_path).unwrap();
+    let source = std::fs::read(&scene_path).unwrap();
+    let asleep_at = std::cell::RefCell::new(Vec::new());
+    let bake = |out: &Path, stop_after: Option<usize>| {
+        let mut baker = Baker::create(out, &scene, &source, Some(&scene_path), &Overrides::default(), true).unwrap();
+        let mut frames = 0;
+        while !baker.is_complete() {
+            asleep_at.borrow_mut().push(baker.step().unwrap().bodies_asleep);
+            frames += 1;
+            if Some(frames) == stop_after {
+                baker.finish("interrupted", None).unwrap();
+                let mut resumed = Baker::resume(out).unwrap();
+                while !resumed.is_complete() {
+                    resumed.step().unwrap();
+                }
+                return;
+            }
+        }
+    };
+    let (whole, resumed) = (dir.join("whole"), dir.join("resumed"));
+    bake(&whole, None);
+    let asleep = asleep_at.borrow().clone();
+    assert_eq!(asleep[39], 1, "the low crate sleeps at frame 40");
+    assert_eq!(asleep[45], 0, "the landing woke it");
+    bake(&resumed, Some(40));
+    let (a, b) = (files(&whole), files(&resumed));
+    assert_eq!(a.iter().map(|f| &f.0).collect::<Vec<_>>(), b.iter().map(|f| &f.0).collect::<Vec<_>>());
+    for ((name, x), (_, y)) in a.iter().zip(&b) {
+        assert!(x == y, "{name} differs after a resume");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

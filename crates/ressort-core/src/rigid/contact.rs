@@ -129,6 +129,9 @@ pub struct ContactFinder {
     pairs: Vec<(usize, usize)>,
     /// Pairs of bodies that never collide (joined by a joint), lower index first.
     pub ignored: std::collections::BTreeSet<(usize, usize)>,
+    /// The sleeping bodies ([`super::sleep`]): their pairs with each other, fixed bodies and still colliders
+    /// are skipped.
+    pub asleep: Vec<bool>,
 }
 
 impl ContactFinder {
@@ -160,7 +163,14 @@ impl ContactFinder {
             let placed = collider_poses.get(k).copied().unwrap_or(ColliderPoses::STILL);
             let pose = placed.start * collider.local;
             let collider_box = collider.shape.compute_aabb(&pose);
-            for b in (0..n).filter(|&b| bodies.bodies[b].is_dynamic() && boxes[b].intersects(&collider_box)) {
+            let still = placed.start == placed.end;
+            let asleep = std::mem::take(&mut self.asleep);
+            let awake = |b: usize| !(still && asleep.get(b).copied().unwrap_or(false));
+            let touching: Vec<usize> = (0..n)
+                .filter(|&b| bodies.bodies[b].is_dynamic() && awake(b) && boxes[b].intersects(&collider_box))
+                .collect();
+            self.asleep = asleep;
+            for b in touching {
                 let body = &bodies.bodies[b];
                 let context = PairContext {
                     other: Other::Collider(k),
@@ -211,8 +221,15 @@ impl ContactFinder {
                 if boxes[j].mins.x > boxes[i].maxs.x {
                     break;
                 }
+                // A pair needs a dynamic body, and one that is awake or kinematic (which may wake a sleeper).
+                let active = |k: usize| match bodies.bodies[k].motion {
+                    super::BodyMotion::Dynamic => !self.asleep.get(k).copied().unwrap_or(false),
+                    super::BodyMotion::Kinematic => true,
+                    super::BodyMotion::Fixed => false,
+                };
                 let dynamic = bodies.bodies[i].is_dynamic() || bodies.bodies[j].is_dynamic();
-                if dynamic && boxes[i].intersects(&boxes[j]) && !self.ignored.contains(&(i.min(j), i.max(j))) {
+                let wanted = dynamic && (active(i) || active(j));
+                if wanted && boxes[i].intersects(&boxes[j]) && !self.ignored.contains(&(i.min(j), i.max(j))) {
                     self.pairs.push((i.min(j), i.max(j)));
                 }
             }

@@ -220,6 +220,12 @@ impl JointSet {
         self.broken.iter().any(|b| !b)
     }
 
+    /// The pairs of bodies each unbroken joint between two bodies holds together (they share an island).
+    pub fn active_links(&self) -> Vec<(usize, usize)> {
+        let joints = self.joints.iter().enumerate().filter(|(j, _)| !self.broken[*j]);
+        joints.filter_map(|(_, joint)| joint.other.map(|o| (o, joint.body))).collect()
+    }
+
     /// Whether joint `j` has broken.
     pub fn is_broken(&self, j: usize) -> bool {
         self.broken[j]

@@ -18,6 +18,7 @@ pub mod joint;
 mod joint_rows;
 pub mod rotation;
 pub mod shape;
+pub mod sleep;
 pub mod solver;
 
 pub use body::{BodyMotion, MassSpec, RigidBody, RigidBodyError};

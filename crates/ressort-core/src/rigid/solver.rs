@@ -42,6 +42,7 @@ use super::dynamics::RigidBodies;
 use super::joint::perpendicular;
 use super::joint_rows::{JointRow, JointSet};
 use super::rotation::cayley;
+use super::sleep::Sleep;
 use crate::math::{DMat3, DVec3, Real};
 use crate::state::{normalize_orientations, Bodies};
 
@@ -212,6 +213,8 @@ pub struct ContactSolver {
     pub joints: JointSet,
     /// The pairs that began or ceased to touch in the last substep, in the order of the pairs.
     pub events: Vec<ContactEvent>,
+    /// Islands and sleeping; the solve sees a sleeping body as fixed.
+    pub sleep: Sleep,
 }
 
 /// Two sides that began or ceased to touch (to carry a normal impulse) in a substep.
@@ -234,7 +237,13 @@ pub struct SolveReport {
 
 impl ContactSolver {
     pub fn new(settings: SolverSettings) -> Self {
-        Self { settings, warm: BTreeMap::new(), joints: JointSet::default(), events: Vec::new() }
+        Self {
+            settings,
+            warm: BTreeMap::new(),
+            joints: JointSet::default(),
+            events: Vec::new(),
+            sleep: Sleep::default(),
+        }
     }
 
     /// Last substep's normal impulse for each of `contacts`: each takes the nearest unused kept impulse of
@@ -258,6 +267,12 @@ impl ContactSolver {
                 })
             })
             .collect()
+    }
+
+    /// The pairs of bodies whose contacts carried a normal impulse in the last substep.
+    pub fn touching_bodies(&self) -> Vec<(usize, usize)> {
+        let pairs = self.touching().into_keys();
+        pairs.filter_map(|(other, body)| if let Other::Body(a) = other { Some((a, body)) } else { None }).collect()
     }
 
     /// The pairs whose contacts carried a normal impulse in the last substep, with its sum [N·s] (read from
@@ -316,7 +331,7 @@ impl ContactSolver {
     ) -> SolveReport {
         self.joints.newly_broken.clear();
         if contacts.is_empty() && !self.joints.any_active() {
-            self.warm.clear();
+            self.keep_sleeping_pairs();
             return SolveReport::default();
         }
         let n = bodies.len();
@@ -327,13 +342,13 @@ impl ContactSolver {
             })
             .collect();
         let velocities = bodies.velocities(state, moving);
+        // The bodies the solve moves: the dynamic ones that are awake.
+        let free: Vec<bool> = (0..n).map(|i| bodies.bodies[i].is_dynamic() && !self.sleep.is_asleep(i)).collect();
         let mut motion = Motion {
             v: velocities.iter().map(|v| v.0).collect(),
             w: velocities.iter().map(|v| v.1).collect(),
-            inv_mass: bodies.bodies.iter().map(|b| b.inverse_mass()).collect(),
-            inv_inertia: (0..n)
-                .map(|i| if bodies.bodies[i].is_dynamic() { inertia[i].inverse() } else { DMat3::ZERO })
-                .collect(),
+            inv_mass: (0..n).map(|i| if free[i] { bodies.bodies[i].inverse_mass() } else { 0.0 }).collect(),
+            inv_inertia: (0..n).map(|i| if free[i] { inertia[i].inverse() } else { DMat3::ZERO }).collect(),
         };
         let (v_free, w_free) = (motion.v.clone(), motion.w.clone());
         let poses: Vec<Pose> = (0..n).map(|i| shape_pose(bodies, state, i)).collect();
@@ -356,7 +371,7 @@ impl ContactSolver {
                 solve_row(row, &mut motion, h, Some(soft));
             }
         }
-        for i in (0..n).filter(|&i| bodies.bodies[i].is_dynamic()) {
+        for i in (0..n).filter(|&i| free[i]) {
             state.x[i] += h * (motion.v[i] - v_free[i]);
             state.q[i] = cayley(h * (motion.w[i] - w_free[i])) * state.q[i];
         }
@@ -380,12 +395,15 @@ impl ContactSolver {
         for row in &mut rows {
             restitute(row, &mut motion, self.settings.restitution_threshold);
         }
-        for i in (0..n).filter(|&i| bodies.bodies[i].is_dynamic()) {
+        for i in (0..n).filter(|&i| free[i]) {
             state.p[i] = bodies.bodies[i].mass * motion.v[i];
             state.l[i] = inertia[i] * motion.w[i];
         }
         self.joints.finish(&joint_rows, h);
-        self.warm.clear();
+        self.keep_sleeping_pairs();
+        for c in contacts {
+            self.warm.remove(&(c.key.other, c.key.body));
+        }
         let mut report = SolveReport { contacts: rows.len(), max_impulse: 0.0 };
         for (row, c) in rows.iter().zip(contacts) {
             let kept = KeptImpulse { local: c.local_body, normal: row.normal_impulse };
@@ -393,6 +411,14 @@ impl ContactSolver {
             report.max_impulse = report.max_impulse.max(row.max_normal_impulse);
         }
         report
+    }
+
+    /// Forgets last substep's impulses but those of the pairs that sleep (found no more while they sleep,
+    /// they still touch: no end of contact is reported, and they wake with their impulses).
+    fn keep_sleeping_pairs(&mut self) {
+        let sleep = &self.sleep;
+        let asleep = |other: Other| matches!(other, Other::Body(a) if sleep.is_asleep(a));
+        self.warm.retain(|&(other, body), _| sleep.is_asleep(body) || asleep(other));
     }
 
     /// The push-out of overlaps over a step of `h`.
@@ -568,6 +594,9 @@ impl ContactSolver {
         if !self.joints.joints.is_empty() {
             words.extend(self.joints.checkpoint());
         }
+        if self.sleep.settings.enabled {
+            words.extend(self.sleep.checkpoint());
+        }
         words
     }
 
@@ -594,6 +623,10 @@ impl ContactSolver {
         }
         if !self.joints.joints.is_empty() {
             self.joints.restore(&mut words)?;
+        }
+        let mut words = words.peekable();
+        if self.sleep.settings.enabled && words.peek().is_some() {
+            self.sleep.restore(&mut words)?;
         }
         if words.next().is_some() {
             return None;

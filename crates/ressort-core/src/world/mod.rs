@@ -90,6 +90,8 @@ pub struct FrameReport {
     pub broken_joints: Vec<String>,
     /// The rigid bodies' contacts that began or ended during the frame, in the order they did.
     pub contact_events: Vec<ContactEventReport>,
+    /// The rigid bodies asleep at the frame's end ([`crate::rigid::sleep`]).
+    pub bodies_asleep: usize,
     /// The largest violation of a joint's linear constraints at the frame's end [m], when there are joints
     /// (see [`JointSet::largest_error`]).
     pub max_joint_error: Option<Real>,
@@ -283,6 +285,12 @@ impl World {
     /// The rigid contact solver's settings.
     pub fn with_contact_solver(mut self, settings: crate::rigid::solver::SolverSettings) -> Self {
         self.rigid.set_solver_settings(settings);
+        self
+    }
+
+    /// Islands and sleeping of the rigid bodies (on by default).
+    pub fn with_sleep(mut self, settings: crate::rigid::sleep::SleepSettings) -> Self {
+        self.rigid.set_sleep(settings);
         self
     }
 
@@ -790,6 +798,7 @@ impl World {
             min_volume_ratio,
             broken_joints: self.broken_joints.clone(),
             contact_events: self.contact_events.clone(),
+            bodies_asleep: self.rigid.bodies_asleep(),
             max_joint_error: self.rigid.joints().largest_error(&state.bodies),
         }
     }

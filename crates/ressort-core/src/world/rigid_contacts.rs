@@ -4,9 +4,10 @@
 
 use crate::collide::Collider;
 use crate::math::{DVec3, Real};
-use crate::rigid::contact::{ColliderGeometry, ColliderPoses, ContactFinder, ContactPoint};
+use crate::rigid::contact::{ColliderGeometry, ColliderPoses, ContactFinder, ContactPoint, Other};
 use crate::rigid::solver::{ContactSolver, SolveReport, SolverSettings};
 use crate::rigid::JointSet;
+use crate::rigid::RigidBodies;
 use crate::simulation::Simulation;
 use crate::state::Bodies;
 
@@ -35,7 +36,9 @@ impl RigidContacts {
                 ColliderGeometry { shape, local, friction: c.friction, restitution: c.restitution }
             })
             .collect();
-        Self { colliders, solver: ContactSolver::new(settings), ..Default::default() }
+        let mut solver = ContactSolver::new(settings);
+        solver.sleep = crate::rigid::sleep::Sleep::new(crate::rigid::sleep::SleepSettings::default());
+        Self { colliders, solver, ..Default::default() }
     }
 
     /// The solver's settings (what it keeps for warm starting stays).
@@ -43,13 +46,37 @@ impl RigidContacts {
         self.solver.settings = settings;
     }
 
-    /// The contacts at the start of a substep of `h`, colliders at their start poses.
+    /// The contacts at the start of a substep of `h`, colliders at their start poses. A sleeping island that
+    /// an awake body, a moving kinematic body or a moving collider reaches wakes, and the contacts are found
+    /// again with it awake.
     pub fn find(&mut self, simulation: &Simulation, colliders: &[Collider], h: Real) {
         let Some(bodies) = simulation.system().rigid_bodies() else { return };
         let poses: Vec<ColliderPoses> = colliders.iter().map(Collider::parry_poses).collect();
         let state = &simulation.state().bodies;
         let velocities = bodies.velocities(state, &self.moving);
+        let sleep = &mut self.solver.sleep;
+        self.finder.asleep.clone_from(&sleep.asleep().to_vec());
         self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, h);
+        if sleep.count() > 0 {
+            let pairs: Vec<(usize, usize)> = self
+                .contacts
+                .iter()
+                .filter_map(|c| match c.key.other {
+                    Other::Body(a) => Some((a, c.key.body)),
+                    Other::Collider(_) => None,
+                })
+                .collect();
+            let mut woke = sleep.wake_touched(bodies, &self.moving, &pairs);
+            let swept: Vec<usize> = (self.contacts.iter())
+                .filter(|c| matches!(c.key.other, Other::Collider(k) if poses[k].start != poses[k].end))
+                .map(|c| sleep.island_of(c.key.body))
+                .collect();
+            woke |= sleep.wake_islands(&swept);
+            if woke {
+                self.finder.asleep.clone_from(&sleep.asleep().to_vec());
+                self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, h);
+            }
+        }
         self.start.x.clone_from(&state.x);
         self.start.q.clone_from(&state.q);
     }
@@ -65,10 +92,41 @@ impl RigidContacts {
         let mut report = SolveReport::default();
         simulation.modify_state(|state, system| {
             let Some(bodies) = system.rigid_bodies() else { return false };
+            let sleeping = solver.sleep.count() > 0;
+            // A sleeping body stays where it fell asleep: the free motion is taken back.
+            for i in (0..bodies.len()).filter(|&i| solver.sleep.is_asleep(i)) {
+                let b = &mut state.bodies;
+                (b.x[i], b.q[i], b.p[i], b.l[i]) = (start.x[i], start.q[i], DVec3::ZERO, DVec3::ZERO);
+            }
             report = solver.solve(bodies, &mut state.bodies, moving, start, contacts, geometry, &poses, h);
-            report.contacts > 0 || solver.joints.any_active() || !solver.joints.newly_broken.is_empty()
+            if solver.sleep.settings.enabled {
+                let broken: Vec<usize> = (solver.joints.newly_broken.iter())
+                    .flat_map(|&j| {
+                        let joint = &solver.joints.joints[j];
+                        [Some(joint.body), joint.other].into_iter().flatten()
+                    })
+                    .map(|i| solver.sleep.island_of(i))
+                    .collect();
+                solver.sleep.wake_islands(&broken);
+                let mut links = solver.touching_bodies();
+                links.extend(solver.joints.active_links());
+                let restless =
+                    restless_bodies(bodies, contacts, moving, &poses, solver.sleep.settings.linear_tolerance);
+                solver.sleep.update(bodies, &mut state.bodies, &links, &restless, h);
+            }
+            sleeping || report.contacts > 0 || solver.joints.any_active() || !solver.joints.newly_broken.is_empty()
         });
         self.last = report;
+    }
+
+    /// How many bodies sleep.
+    pub fn bodies_asleep(&self) -> usize {
+        self.solver.sleep.count()
+    }
+
+    /// Islands and sleeping.
+    pub fn set_sleep(&mut self, settings: crate::rigid::sleep::SleepSettings) {
+        self.solver.sleep.settings = settings;
     }
 
     /// The joints the solver keeps with the contacts.
@@ -107,4 +165,22 @@ impl RigidContacts {
         let nothing = [Real::from_bits(0)];
         self.solver.restore(if words.is_empty() { &nothing } else { words }).is_some()
     }
+}
+
+/// The bodies in contact with a kinematic body or a collider that moves faster than `tolerance`: they may not
+/// fall asleep (a crate carried by a lift keeps still relative to it, not in the world).
+fn restless_bodies(
+    bodies: &RigidBodies,
+    contacts: &[ContactPoint],
+    moving: &[(DVec3, DVec3)],
+    poses: &[ColliderPoses],
+    tolerance: Real,
+) -> Vec<usize> {
+    let stirs = |other: Other| match other {
+        Other::Body(a) => {
+            !bodies.bodies[a].is_dynamic() && moving.get(a).is_some_and(|(v, w)| v.length() + w.length() > tolerance)
+        }
+        Other::Collider(k) => poses.get(k).is_some_and(|p| p.start != p.end),
+    };
+    contacts.iter().filter(|c| stirs(c.key.other)).map(|c| c.key.body).collect()
 }

@@ -267,8 +267,12 @@ fn a_bouncing_ball_reports_each_touch_and_its_impulse_then_each_parting() {
     let (radius, drop, e) = (0.1, 1.0, 0.5);
     let ball = body(BodyShape::Sphere { radius }, 0.0, e);
     let mass = ball.mass;
-    let mut w =
-        world(vec![placed(ball, DVec3::new(0.0, drop + radius, 0.0))], vec![ground(0.0, e)], IntegratorKind::SymplecticEuler, true);
+    let mut w = world(
+        vec![placed(ball, DVec3::new(0.0, drop + radius, 0.0))],
+        vec![ground(0.0, e)],
+        IntegratorKind::SymplecticEuler,
+        true,
+    );
     let mut events = Vec::new();
     for _ in 0..120 {
         let report = w.step_frame().expect("frame");
@@ -278,9 +282,39 @@ fn a_bouncing_ball_reports_each_touch_and_its_impulse_then_each_parting() {
     assert!(first.began && first.names == ["ground".to_string(), "body0".to_string()], "{first:?}");
     // The impact's impulse: m (1 + e) √(2 g h).
     let expected = mass * (1.0 + e) * (2.0 * G * drop).sqrt();
-    assert!((first.impulse - expected).abs() < 0.03 * expected, "impulse {:.4} N·s, m (1 + e) v = {expected:.4}", first.impulse);
+    assert!(
+        (first.impulse - expected).abs() < 0.03 * expected,
+        "impulse {:.4} N·s, m (1 + e) v = {expected:.4}",
+        first.impulse
+    );
     let (_, second) = &events[1];
     assert!(!second.began && second.names == first.names, "the ball leaves the ground: {second:?}");
     // It bounces again, and begins and ends alternate.
     assert!(events.len() >= 3 && events.windows(2).all(|p| p[0].1.began != p[1].1.began), "{events:?}");
+}
+
+#[test]
+fn a_box_at_rest_falls_asleep_where_it_lies_and_wakes_when_another_lands_on_it() {
+    let side = 0.2;
+    let low = placed(cube(side, 0.5), DVec3::new(0.0, side / 2.0, 0.0));
+    let high = placed(cube(side, 0.5), DVec3::new(0.0, 3.0, 0.0));
+    let mut w = world(vec![low, high], vec![ground(0.5, 0.0)], IntegratorKind::SymplecticEuler, true);
+    // The low box lies still from the start: asleep once half a second at rest has passed.
+    frames(&mut w, 40);
+    let report = w.step_frame().expect("frame");
+    assert_eq!(report.bodies_asleep, 1, "the box lying on the ground sleeps, the falling one does not");
+    let resting = position(&w, 0);
+    frames(&mut w, 2);
+    assert_eq!(position(&w, 0), resting, "a sleeping body does not move at all");
+    // The high box lands in frame 44: the low one wakes as it comes within reach and carries it.
+    let mut woke = false;
+    for _ in 0..60 {
+        woke |= w.step_frame().expect("frame").bodies_asleep == 0;
+    }
+    assert!(woke, "the landing woke the sleeping box");
+    let top = position(&w, 1);
+    assert!((top.y - 1.5 * side).abs() < 3e-3, "the second box rests on the first at y = {:.4}", top.y);
+    // At rest again, both fall asleep together (one island).
+    frames(&mut w, 60);
+    assert_eq!(w.step_frame().expect("frame").bodies_asleep, 2);
 }

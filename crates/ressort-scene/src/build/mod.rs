@@ -82,6 +82,10 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
         relax_iterations: desc.settings.contacts.relax_iterations as usize,
         ..Default::default()
     })
+    .with_sleep(ressort_core::rigid::sleep::SleepSettings {
+        enabled: desc.settings.contacts.sleep,
+        ..Default::default()
+    })
     .with_joints(joints)
     .map_err(|(j, e)| joints::joint_error(scene, j, e.to_string()))?;
     Ok((world, settings))
