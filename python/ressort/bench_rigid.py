@@ -5,8 +5,9 @@ with 10 solver iterations, in the same run, both on one thread.
 
 Figures for each engine: wall time (median of the repeats), the kinetic energy at 4 s, the lowest box corner over
 the run (how far anything went below the ground) and at the end. ressort runs its scene defaults (symplectic
-Euler, 4 substeps a frame: 240 Hz, the contact solver's 16 + 8 sweeps) and again with 8 + 6 sweeps; sleeping
-does not exist yet, so the figure is the cost of the whole pile every step.
+Euler, 4 substeps a frame: 240 Hz, the contact solver's 16 + 8 sweeps, sleeping on), then with sleeping off (the
+cost of the whole pile every step, and its kinetic energy at 4 s, which sleeping would set to zero), then with
+8 + 6 sweeps and sleeping off.
 """
 
 from __future__ import annotations
@@ -27,8 +28,9 @@ DURATION, FPS, SUBSTEPS = 4.0, 60, 4
 SEED = 1
 
 
-# ressort's contact sweeps: the scene defaults (16 + 8), and half as many
-FEWER_SWEEPS = {"iterations": 8, "relax_iterations": 6}
+# ressort's variants besides the scene defaults: sleeping off; sleeping off and half as many contact sweeps
+NO_SLEEP = {"sleep": False}
+FEWER_SWEEPS = {"iterations": 8, "relax_iterations": 6, "sleep": False}
 
 
 def pile_scene(contacts: dict | None = None) -> dict:
@@ -69,6 +71,7 @@ def run_ressort(contacts: dict | None = None) -> dict:
         "kinetic_energy_j": report["kinetic_energy"],
         "lowest_corner_m": lowest,
         "lowest_corner_at_end_m": report["min_height"],
+        "bodies_asleep_at_end": report["bodies_asleep"],
     }
 
 
@@ -128,6 +131,7 @@ def run_pybullet() -> dict | None:
 
 def bench(repeat: int = 3) -> dict:
     ours = [run_ressort() for _ in range(repeat)]
+    awake = [run_ressort(NO_SLEEP) for _ in range(repeat)]
     fewer = [run_ressort(FEWER_SWEEPS) for _ in range(repeat)]
     theirs = [r for r in (run_pybullet() for _ in range(repeat)) if r is not None]
     result = {
@@ -137,6 +141,11 @@ def bench(repeat: int = 3) -> dict:
         "rate_hz": FPS * SUBSTEPS,
         "repeat": repeat,
         "ressort": {**ours[-1], "wall_s": statistics.median(r["wall_s"] for r in ours)},
+        "ressort_no_sleep": {
+            **awake[-1],
+            "wall_s": statistics.median(r["wall_s"] for r in awake),
+            "contacts": NO_SLEEP,
+        },
         "ressort_fewer_sweeps": {
             **fewer[-1],
             "wall_s": statistics.median(r["wall_s"] for r in fewer),
@@ -146,6 +155,7 @@ def bench(repeat: int = 3) -> dict:
     if theirs:
         result["pybullet"] = {**theirs[-1], "wall_s": statistics.median(r["wall_s"] for r in theirs)}
         result["speedup"] = result["pybullet"]["wall_s"] / result["ressort"]["wall_s"]
+        result["speedup_no_sleep"] = result["pybullet"]["wall_s"] / result["ressort_no_sleep"]["wall_s"]
     return result
 
 
@@ -160,11 +170,12 @@ def main(out, repeats: int) -> int:
         )
 
     print(f"rigid_pile: {r['boxes']} boxes, {r['frames']} frames at {r['rate_hz']} Hz, median of {r['repeat']}:")
-    print(line("ressort", r["ressort"]))
-    print(line("ressort, 8 + 6 sweeps", r["ressort_fewer_sweeps"]))
+    print(line("ressort", r["ressort"]) + f", {r['ressort']['bodies_asleep_at_end']} boxes asleep")
+    print(line("ressort, no sleeping", r["ressort_no_sleep"]))
+    print(line("ressort, 8 + 6, no sleep", r["ressort_fewer_sweeps"]))
     if "pybullet" in r:
         print(line("pybullet", r["pybullet"]))
-        print(f"  ressort is {r['speedup']:.2f}× PyBullet's speed")
+        print(f"  ressort is {r['speedup']:.2f}× PyBullet's speed ({r['speedup_no_sleep']:.2f}× without sleeping)")
     else:
         print("  pybullet is not installed (pip install pybullet): no comparison")
     write_results(out, r)

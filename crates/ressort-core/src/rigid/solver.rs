@@ -86,6 +86,7 @@ pub(super) struct Motion {
 
 impl Motion {
     /// The relative velocity along `axis` of `body` against `other` (none: the world, at rest).
+    #[inline(always)]
     pub fn speed(&self, axis: &Axis, body: usize, other: Option<usize>) -> Real {
         let mut speed = axis.d.dot(self.v[body]) + axis.arm_body.dot(self.w[body]);
         if let Some(o) = other {
@@ -95,6 +96,7 @@ impl Motion {
     }
 
     /// An impulse `λ` along `axis` on `body`, and `−λ` on `other`.
+    #[inline(always)]
     pub fn push(&mut self, axis: &Axis, body: usize, other: Option<usize>, impulse: Real) {
         self.v[body] += (self.inv_mass[body] * impulse) * axis.d;
         self.w[body] += impulse * axis.turn_body;
@@ -160,12 +162,14 @@ struct Row {
 
 impl Row {
     /// The relative velocity along axis `k` (0: the normal).
+    #[inline(always)]
     fn speed(&self, m: &Motion, k: usize) -> Real {
         let a = &self.axes[k];
         m.speed(a, self.body, self.other) - a.d.dot(self.surface_velocity)
     }
 
     /// An impulse `λ` along axis `k` on the body, and `−λ` on the other side.
+    #[inline(always)]
     fn push(&self, m: &mut Motion, k: usize, impulse: Real) {
         m.push(&self.axes[k], self.body, self.other, impulse);
     }
@@ -215,6 +219,8 @@ pub struct ContactSolver {
     pub events: Vec<ContactEvent>,
     /// Islands and sleeping; the solve sees a sleeping body as fixed.
     pub sleep: Sleep,
+    /// The pairs that touch after the last substep, with their normal impulse (see `touching`).
+    touching_now: BTreeMap<(Other, usize), Real>,
 }
 
 /// Two sides that began or ceased to touch (to carry a normal impulse) in a substep.
@@ -237,13 +243,7 @@ pub struct SolveReport {
 
 impl ContactSolver {
     pub fn new(settings: SolverSettings) -> Self {
-        Self {
-            settings,
-            warm: BTreeMap::new(),
-            joints: JointSet::default(),
-            events: Vec::new(),
-            sleep: Sleep::default(),
-        }
+        Self { settings, ..Self::default() }
     }
 
     /// Last substep's normal impulse for each of `contacts`: each takes the nearest unused kept impulse of
@@ -271,8 +271,8 @@ impl ContactSolver {
 
     /// The pairs of bodies whose contacts carried a normal impulse in the last substep.
     pub fn touching_bodies(&self) -> Vec<(usize, usize)> {
-        let pairs = self.touching().into_keys();
-        pairs.filter_map(|(other, body)| if let Other::Body(a) = other { Some((a, body)) } else { None }).collect()
+        let pairs = self.touching_now.keys();
+        pairs.filter_map(|&(other, body)| if let Other::Body(a) = other { Some((a, body)) } else { None }).collect()
     }
 
     /// The pairs whose contacts carried a normal impulse in the last substep, with its sum [N·s] (read from
@@ -296,9 +296,10 @@ impl ContactSolver {
         collider_poses: &[ColliderPoses],
         h: Real,
     ) -> SolveReport {
-        let before = self.touching();
+        let before = std::mem::take(&mut self.touching_now);
         let report = self.solve_impulses(bodies, state, moving, start, contacts, colliders, collider_poses, h);
-        let after = self.touching();
+        self.touching_now = self.touching();
+        let after = &self.touching_now;
         self.events.clear();
         let ended = before.keys().filter(|pair| !after.contains_key(pair)).map(|&(other, body)| ContactEvent {
             began: false,
@@ -401,8 +402,10 @@ impl ContactSolver {
         }
         self.joints.finish(&joint_rows, h);
         self.keep_sleeping_pairs();
-        for c in contacts {
-            self.warm.remove(&(c.key.other, c.key.body));
+        if !self.warm.is_empty() {
+            for c in contacts {
+                self.warm.remove(&(c.key.other, c.key.body));
+            }
         }
         let mut report = SolveReport { contacts: rows.len(), max_impulse: 0.0 };
         for (row, c) in rows.iter().zip(contacts) {
@@ -416,6 +419,10 @@ impl ContactSolver {
     /// Forgets last substep's impulses but those of the pairs that sleep (found no more while they sleep,
     /// they still touch: no end of contact is reported, and they wake with their impulses).
     fn keep_sleeping_pairs(&mut self) {
+        if self.sleep.count() == 0 {
+            self.warm.clear();
+            return;
+        }
         let sleep = &self.sleep;
         let asleep = |other: Other| matches!(other, Other::Body(a) if sleep.is_asleep(a));
         self.warm.retain(|&(other, body), _| sleep.is_asleep(body) || asleep(other));
@@ -632,6 +639,7 @@ impl ContactSolver {
             return None;
         }
         self.warm = warm;
+        self.touching_now = self.touching();
         Some(())
     }
 }
