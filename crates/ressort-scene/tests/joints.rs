@@ -2,16 +2,16 @@
 //! and its closer brings it back, a rope breaks at the angle where its tension passes its break force, and
 //! bakes with joints are the same bit for bit on 1, 2 and 3 threads and after a resume past a break.
 
-use std::path::{Path, PathBuf};
-
 use ressort_core::World;
-use ressort_scene::bake::Baker;
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneFormat};
+
+mod common;
+use common::{assert_resume_is_byte_identical, assert_thread_count_does_not_matter, repo_scenes, temp_folder};
 
 const G: f64 = 9.81;
 
 fn repo_scene(name: &str) -> World {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes").join(name);
+    let path = repo_scenes().join(name);
     let scene = load_scene_file(&path).unwrap_or_else(|e| panic!("{e}"));
     build_world(&scene, &Overrides::default()).unwrap_or_else(|e| panic!("{e}")).0
 }
@@ -129,72 +129,18 @@ fn a_rope_breaks_where_its_tension_passes_its_break_force() {
 
 #[test]
 fn a_chain_runs_the_same_bit_for_bit_on_one_two_and_three_threads() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/rigid_pendulum_chain.toml");
-    let text = std::fs::read_to_string(path).unwrap();
-    let hash = |threads| {
-        let mut world = world_of(&text, Some(threads));
-        for _ in 0..60 {
-            world.step_frame().expect("frame");
-        }
-        world.state().state_hash()
-    };
-    let one = hash(1);
-    assert_eq!(hash(2), one);
-    assert_eq!(hash(3), one);
-}
-
-fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ressort-joints-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// Every file of a bake folder but the report, by name.
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut all = Vec::new();
-    for sub in ["", "frames", "topology", "checkpoints"] {
-        let mut entries: Vec<_> = std::fs::read_dir(dir.join(sub)).unwrap().flatten().map(|e| e.path()).collect();
-        entries.sort();
-        for path in entries.into_iter().filter(|p| p.is_file()) {
-            all.push((path.strip_prefix(dir).unwrap().display().to_string(), std::fs::read(&path).unwrap()));
-        }
-    }
-    all
+    let text = std::fs::read_to_string(repo_scenes().join("rigid_pendulum_chain.toml")).unwrap();
+    assert_thread_count_does_not_matter(&text, 60);
 }
 
 #[test]
 fn a_bake_resumed_after_a_joint_broke_is_byte_identical() {
-    let dir = folder("resume");
+    let dir = temp_folder("joints", "resume");
     let scene_path = dir.join("rope.toml");
     let mass = 1000.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.05f64.powi(3);
     std::fs::write(&scene_path, rope(2.0 * mass * G, 40)).unwrap();
-    let scene = load_scene_file(&scene_path).unwrap();
-    let source = std::fs::read(&scene_path).unwrap();
-    let bake = |out: &Path, stop_after: Option<usize>| {
-        let mut baker = Baker::create(out, &scene, &source, Some(&scene_path), &Overrides::default(), true).unwrap();
-        let mut frames = 0;
-        while !baker.is_complete() {
-            baker.step().unwrap();
-            frames += 1;
-            if Some(frames) == stop_after {
-                baker.finish("interrupted", None).unwrap();
-                let mut resumed = Baker::resume(out).unwrap();
-                while !resumed.is_complete() {
-                    resumed.step().unwrap();
-                }
-                return;
-            }
-        }
-    };
-    let (whole, resumed) = (dir.join("whole"), dir.join("resumed"));
-    bake(&whole, None);
     // The rope breaks near frame 20: resume after it.
-    bake(&resumed, Some(30));
-    let (a, b) = (files(&whole), files(&resumed));
-    assert_eq!(a.iter().map(|f| &f.0).collect::<Vec<_>>(), b.iter().map(|f| &f.0).collect::<Vec<_>>());
-    for ((name, x), (_, y)) in a.iter().zip(&b) {
-        assert!(x == y, "{name} differs after a resume");
-    }
+    let (_, reports) = assert_resume_is_byte_identical(&scene_path, &dir, 30);
+    assert!(reports[..30].iter().any(|r| !r.broken_joints.is_empty()), "the rope broke before the interruption");
     std::fs::remove_dir_all(&dir).unwrap();
 }

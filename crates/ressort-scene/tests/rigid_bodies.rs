@@ -2,18 +2,11 @@
 //! inertia are its shape's, a hull of no volume is refused at its field, bakes store poses and are the same
 //! bit for bit on 1, 2 and 3 threads and after a resume.
 
-use std::path::{Path, PathBuf};
-
 use ressort_core::World;
-use ressort_scene::bake::Baker;
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneFormat};
 
-fn folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("ressort-rigid-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+mod common;
+use common::{assert_resume_is_byte_identical, assert_thread_count_does_not_matter, temp_folder};
 
 fn world_of(text: &str, threads: Option<usize>) -> World {
     let scene = load_scene_str(text, "<rigid test>", SceneFormat::Toml).unwrap_or_else(|e| panic!("{e}\n{text}"));
@@ -104,7 +97,7 @@ mass = 3.0
 
 #[test]
 fn a_hull_with_no_volume_is_refused_at_its_field() {
-    let dir = folder("flat-hull");
+    let dir = temp_folder("rigid", "flat-hull");
     std::fs::write(dir.join("flat.obj"), "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3\nf 1 3 4\n").unwrap();
     let scene_path = dir.join("scene.toml");
     let text = "format = 1\n[[rigid_body]]\nname = \"card\"\nshape = { convex = { file = \"flat.obj\" } }\n";
@@ -119,62 +112,15 @@ fn a_hull_with_no_volume_is_refused_at_its_field() {
 
 #[test]
 fn a_rigid_run_is_the_same_bit_for_bit_on_one_two_and_three_threads() {
-    let hash = |threads| {
-        let mut world = world_of(PILE, Some(threads));
-        for _ in 0..60 {
-            world.step_frame().expect("frame");
-        }
-        world.state().state_hash()
-    };
-    let one = hash(1);
-    assert_eq!(hash(2), one);
-    assert_eq!(hash(3), one);
-}
-
-/// Every file of a bake folder but the report, by name.
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut all = Vec::new();
-    for sub in ["", "frames", "topology", "checkpoints"] {
-        let mut entries: Vec<_> = std::fs::read_dir(dir.join(sub)).unwrap().flatten().map(|e| e.path()).collect();
-        entries.sort();
-        for path in entries.into_iter().filter(|p| p.is_file()) {
-            all.push((path.strip_prefix(dir).unwrap().display().to_string(), std::fs::read(&path).unwrap()));
-        }
-    }
-    all
+    assert_thread_count_does_not_matter(PILE, 60);
 }
 
 #[test]
 fn a_rigid_bake_stores_poses_and_resumes_byte_identical() {
-    let dir = folder("bake");
+    let dir = temp_folder("rigid", "bake");
     let scene_path = dir.join("pile.toml");
     std::fs::write(&scene_path, PILE.replace("duration = 2.0", "duration = 0.5")).unwrap();
-    let scene = load_scene_file(&scene_path).unwrap();
-    let source = std::fs::read(&scene_path).unwrap();
-    let bake = |out: &Path, stop_after: Option<usize>| {
-        let mut baker = Baker::create(out, &scene, &source, Some(&scene_path), &Overrides::default(), true).unwrap();
-        let mut frames = 0;
-        while !baker.is_complete() {
-            baker.step().unwrap();
-            frames += 1;
-            if Some(frames) == stop_after {
-                baker.finish("interrupted", None).unwrap();
-                let mut resumed = Baker::resume(out).unwrap();
-                while !resumed.is_complete() {
-                    resumed.step().unwrap();
-                }
-                return;
-            }
-        }
-    };
-    let (whole, resumed) = (dir.join("whole"), dir.join("resumed"));
-    bake(&whole, None);
-    bake(&resumed, Some(11));
-    let (a, b) = (files(&whole), files(&resumed));
-    assert_eq!(a.iter().map(|f| &f.0).collect::<Vec<_>>(), b.iter().map(|f| &f.0).collect::<Vec<_>>());
-    for ((name, x), (_, y)) in a.iter().zip(&b) {
-        assert!(x == y, "{name} differs after a resume");
-    }
+    let (whole, _) = assert_resume_is_byte_identical(&scene_path, &dir, 11);
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(whole.join("manifest.json")).unwrap()).unwrap();
     assert_eq!(manifest["format_version"], 3);
@@ -295,7 +241,7 @@ fn the_contact_sweeps_of_the_scene_are_the_solvers() {
 fn a_bake_resumed_while_a_body_sleeps_wakes_it_as_an_uninterrupted_one() {
     // A crate lies on the ground (asleep after half a second); a second one, dropped from 3 m, lands on it
     // at about 0.77 s and wakes it. The bake is interrupted at frame 40, in between.
-    let dir = folder("sleep");
+    let dir = temp_folder("rigid", "sleep");
     let scene_path = dir.join("sleep.toml");
     let text = concat!(
         header!(),
@@ -304,35 +250,8 @@ fn a_bake_resumed_while_a_body_sleeps_wakes_it_as_an_uninterrupted_one() {
         "[[collider]]\nname = \"ground\"\nshape = { plane = { normal = [0, 1, 0] } }\n",
     );
     std::fs::write(&scene_path, text.replace("duration = 2.0", "duration = 1.0")).unwrap();
-    let scene = load_scene_file(&scene_path).unwrap();
-    let source = std::fs::read(&scene_path).unwrap();
-    let asleep_at = std::cell::RefCell::new(Vec::new());
-    let bake = |out: &Path, stop_after: Option<usize>| {
-        let mut baker = Baker::create(out, &scene, &source, Some(&scene_path), &Overrides::default(), true).unwrap();
-        let mut frames = 0;
-        while !baker.is_complete() {
-            asleep_at.borrow_mut().push(baker.step().unwrap().bodies_asleep);
-            frames += 1;
-            if Some(frames) == stop_after {
-                baker.finish("interrupted", None).unwrap();
-                let mut resumed = Baker::resume(out).unwrap();
-                while !resumed.is_complete() {
-                    resumed.step().unwrap();
-                }
-                return;
-            }
-        }
-    };
-    let (whole, resumed) = (dir.join("whole"), dir.join("resumed"));
-    bake(&whole, None);
-    let asleep = asleep_at.borrow().clone();
-    assert_eq!(asleep[39], 1, "the low crate sleeps at frame 40");
-    assert_eq!(asleep[45], 0, "the landing woke it");
-    bake(&resumed, Some(40));
-    let (a, b) = (files(&whole), files(&resumed));
-    assert_eq!(a.iter().map(|f| &f.0).collect::<Vec<_>>(), b.iter().map(|f| &f.0).collect::<Vec<_>>());
-    for ((name, x), (_, y)) in a.iter().zip(&b) {
-        assert!(x == y, "{name} differs after a resume");
-    }
+    let (_, reports) = assert_resume_is_byte_identical(&scene_path, &dir, 40);
+    assert_eq!(reports[39].bodies_asleep, 1, "the low crate sleeps at frame 40");
+    assert_eq!(reports[45].bodies_asleep, 0, "the landing woke it");
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -11,6 +11,9 @@ use ressort_scene::bake::Baker;
 use ressort_scene::tet_mesh::read_tet_mesh;
 use ressort_scene::{build_world, load_scene_file, load_scene_str, Overrides, SceneFormat};
 
+mod common;
+use common::assert_thread_count_does_not_matter;
+
 fn folder(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("ressort-soft-{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -231,16 +234,7 @@ fn placement_and_the_rigid_initial_motion_are_as_written() {
 
 #[test]
 fn a_soft_run_is_the_same_bit_for_bit_on_one_two_and_three_threads() {
-    let hash = |threads| {
-        let mut world = world_of(JELLY, Some(threads));
-        for _ in 0..40 {
-            world.step_frame().expect("frame");
-        }
-        world.state().state_hash()
-    };
-    let one = hash(1);
-    assert_eq!(hash(2), one);
-    assert_eq!(hash(3), one);
+    assert_thread_count_does_not_matter(JELLY, 40);
 }
 
 #[test]

@@ -282,22 +282,9 @@ impl ContactSolver {
         sums.filter(|&(_, sum)| sum > 0.0).collect()
     }
 
-    /// [`ContactSolver::solve_impulses`], and the pairs that began or ceased to touch in
-    /// [`ContactSolver::events`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn solve(
-        &mut self,
-        bodies: &RigidBodies,
-        state: &mut Bodies,
-        moving: &[(DVec3, DVec3)],
-        start: &Bodies,
-        contacts: &[ContactPoint],
-        colliders: &[ColliderGeometry],
-        collider_poses: &[ColliderPoses],
-        h: Real,
-    ) -> SolveReport {
-        let before = std::mem::take(&mut self.touching_now);
-        let report = self.solve_impulses(bodies, state, moving, start, contacts, colliders, collider_poses, h);
+    /// The pairs that touch now (from the warm-start impulses) against those that touched `before`: the
+    /// events of the substep.
+    fn record_events(&mut self, before: BTreeMap<(Other, usize), Real>) {
         self.touching_now = self.touching();
         let after = &self.touching_now;
         self.events.clear();
@@ -312,14 +299,14 @@ impl ContactSolver {
             .filter(|(pair, _)| !before.contains_key(pair))
             .map(|(&(other, body), &impulse)| ContactEvent { began: true, other, body, impulse });
         self.events.extend(ended.chain(began));
-        report
     }
 
     /// Resolves `contacts` (found at the substep's start, when the bodies were at `start`) and the joints on the
     /// bodies' free motion `state` over a substep of `h`; colliders are where `collider_poses` put them at
     /// the substep's end; `moving` gives the velocities of the bodies that are not dynamic (kinematic ones).
+    /// The pairs that began or ceased to touch are then in [`ContactSolver::events`].
     #[allow(clippy::too_many_arguments)]
-    fn solve_impulses(
+    pub fn solve(
         &mut self,
         bodies: &RigidBodies,
         state: &mut Bodies,
@@ -331,8 +318,10 @@ impl ContactSolver {
         h: Real,
     ) -> SolveReport {
         self.joints.newly_broken.clear();
+        let before = std::mem::take(&mut self.touching_now);
         if contacts.is_empty() && !self.joints.any_active() {
             self.keep_sleeping_pairs();
+            self.record_events(before);
             return SolveReport::default();
         }
         let n = bodies.len();
@@ -413,6 +402,7 @@ impl ContactSolver {
             self.warm.entry((c.key.other, c.key.body)).or_default().push(kept);
             report.max_impulse = report.max_impulse.max(row.max_normal_impulse);
         }
+        self.record_events(before);
         report
     }
 
