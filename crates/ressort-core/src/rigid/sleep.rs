@@ -9,8 +9,8 @@
 //! moving kinematic body never falls asleep.
 //!
 //! It wakes, whole, when an awake body or a moving kinematic body comes within contact reach of one of its
-//! bodies (the contacts are then found again with it awake, so it meets the ground in the same substep), or
-//! when one of its joints breaks. The state of every body (asleep, its time at rest, its island) is part of
+//! bodies (the contacts are then found again with it awake, so it meets the ground in the same substep), when
+//! a point touches one of them (`world/body_points.rs`), or when one of its joints breaks. The state of every body (asleep, its time at rest, its island) is part of
 //! the checkpoint: a resumed run sleeps and wakes as an uninterrupted one.
 
 use crate::math::{DVec3, Real};

@@ -18,7 +18,8 @@
 //! Points are taken in index order and bodies in index order, each body's velocity updated after each point,
 //! so a run is the same on any number of threads. Fixed and kinematic bodies have no inverse mass: they
 //! push points as colliders do (a kinematic body with its keyframes' velocity). Friction is the body's, or
-//! `√(μ_point μ_body)` when the point's object has its own; restitution is the body's.
+//! `√(μ_point μ_body)` when the point's object has its own; restitution is the body's. A sleeping body that a
+//! point touches wakes with its island (the World wakes it), so a cloth landing on a sleeping crate moves it.
 
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose;
@@ -45,7 +46,7 @@ struct Side {
 }
 
 /// Every point against every body (module documentation); `moving` holds the kinematic bodies' velocities.
-/// Returns whether any point touched a body.
+/// Returns the bodies that points touched, ascending.
 pub(super) fn push_points_out_of_bodies(
     points: &mut Points,
     masses: &[Real],
@@ -53,13 +54,13 @@ pub(super) fn push_points_out_of_bodies(
     bodies: &RigidBodies,
     state: &mut Bodies,
     moving: &[(DVec3, DVec3)],
-) -> bool {
+) -> Vec<usize> {
+    let mut touched = Vec::new();
     if points.x.is_empty() || bodies.is_empty() {
-        return false;
+        return touched;
     }
     let reach = contact.thickness.iter().copied().fold(0.0, Real::max);
     let velocities = bodies.velocities(state, moving);
-    let mut touched = false;
     for (b, (body, &(velocity, angular_velocity))) in bodies.bodies.iter().zip(&velocities).enumerate() {
         let pose = shape_pose(bodies, state, b);
         let rotation = DMat3::from_quat(state.q[b]);
@@ -121,7 +122,9 @@ pub(super) fn push_points_out_of_bodies(
                 side.velocity -= side.inverse_mass * impulse;
                 side.angular_velocity -= side.inverse_inertia * arm.cross(impulse);
             }
-            touched = true;
+            if touched.last() != Some(&b) {
+                touched.push(b);
+            }
         }
     }
     touched

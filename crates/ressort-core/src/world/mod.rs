@@ -721,20 +721,17 @@ impl World {
     /// The points against the rigid bodies, both ways ([`body_points`]).
     fn push_points_out_of_bodies(&mut self) {
         let (contact, moving) = (&self.contact, &self.rigid.moving);
+        let mut touched = Vec::new();
         self.simulation.modify_state(|state, system| {
             let (Some(bodies), Some(mechanical)) = (system.rigid_bodies(), system.mechanical()) else {
                 return false;
             };
-            let points = &mut state.points;
-            body_points::push_points_out_of_bodies(
-                points,
-                mechanical.masses(),
-                contact,
-                bodies,
-                &mut state.bodies,
-                moving,
-            )
+            let (points, masses) = (&mut state.points, mechanical.masses());
+            touched =
+                body_points::push_points_out_of_bodies(points, masses, contact, bodies, &mut state.bodies, moving);
+            !touched.is_empty()
         });
+        self.rigid.wake(&touched);
     }
 
     /// Phase *report*, first half: the frame is checked for a runaway before anyone sees it (within a frame

@@ -119,6 +119,16 @@ impl RigidContacts {
         self.last = report;
     }
 
+    /// Wakes the islands of `bodies` (points touched them).
+    pub fn wake(&mut self, bodies: &[usize]) {
+        let sleep = &mut self.solver.sleep;
+        if sleep.count() > 0 {
+            let islands: Vec<usize> =
+                bodies.iter().filter(|&&b| sleep.is_asleep(b)).map(|&b| sleep.island_of(b)).collect();
+            sleep.wake_islands(&islands);
+        }
+    }
+
     /// How many bodies sleep.
     pub fn bodies_asleep(&self) -> usize {
         self.solver.sleep.count()

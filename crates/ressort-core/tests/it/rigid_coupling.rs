@@ -14,12 +14,24 @@ use crate::support::gravity;
 
 /// A world of one point of `mass` at `x` moving at `v` (pinned when `pinned`), and one box at the origin.
 fn point_and_box(mass: Real, x: DVec3, v: DVec3, restitution: Real, pinned: bool, with_gravity: bool) -> World {
+    point_and_box_at(DVec3::ZERO, mass, (x, v), restitution, pinned, with_gravity)
+}
+
+/// [`point_and_box`] with the box at `centre`, and the ground at y = −1.
+fn point_and_box_at(
+    centre: DVec3,
+    mass: Real,
+    (x, v): (DVec3, DVec3),
+    restitution: Real,
+    pinned: bool,
+    with_gravity: bool,
+) -> World {
     let mut body =
         RigidBody::new(BodyShape::Box { half_extents: DVec3::splat(0.1) }, MassSpec::Mass(2.0)).expect("box");
     body.restitution = restitution;
     body.friction = 0.0;
     let mut bodies = Bodies::default();
-    body.push_state(&mut bodies, (DVec3::ZERO, glam::DQuat::IDENTITY), DVec3::ZERO, DVec3::ZERO);
+    body.push_state(&mut bodies, (centre, glam::DQuat::IDENTITY), DVec3::ZERO, DVec3::ZERO);
     let pins: Vec<usize> = if pinned { vec![0] } else { vec![] };
     let models = if with_gravity { vec![gravity()] } else { vec![] };
     let system =
@@ -39,7 +51,8 @@ fn point_and_box(mass: Real, x: DVec3, v: DVec3, restitution: Real, pinned: bool
         WorldObject::new("point", Family::Particles, 0..1),
         WorldObject::new("box", Family::RigidBody(BodyTopology { body: 0, ..Default::default() }), 1..1),
     ];
-    World::new(simulation, objects, vec![], FrameSettings { fps, substeps })
+    let ground = ressort_core::collide::Collider::plane("ground", DVec3::Y, -1.0, 0.5, 0.0);
+    World::new(simulation, objects, vec![ground], FrameSettings { fps, substeps })
 }
 
 fn momentum(w: &World) -> DVec3 {
@@ -99,4 +112,24 @@ fn a_pinned_point_holds_up_a_box_that_falls_on_it() {
     // Its bottom face (0.1 below its centre) on the pin at y = −0.15.
     assert!((position.y + 0.05).abs() < 1e-3, "the box rests on the pin at y = {:.4}, expected −0.05", position.y);
     assert_eq!(w.state().points.x[0], DVec3::new(0.0, -0.15, 0.0), "the pin moved");
+}
+
+#[test]
+fn a_point_landing_on_a_sleeping_box_wakes_it() {
+    // The box rests on the ground (y = −1) from the start and falls asleep after half a second; a point let
+    // go 1.7 m above it lands at about 0.59 s.
+    let centre = DVec3::new(0.0, -0.9, 0.0);
+    let mut w = point_and_box_at(centre, 0.5, (DVec3::new(0.05, 0.9, 0.0), DVec3::ZERO), 0.0, false, true);
+    for _ in 0..33 {
+        w.step_frame().expect("frame");
+    }
+    assert_eq!(w.step_frame().expect("frame").bodies_asleep, 1, "the box sleeps before the point lands");
+    let mut woke = false;
+    for _ in 0..10 {
+        woke |= w.step_frame().expect("frame").bodies_asleep == 0;
+    }
+    assert!(woke, "the point's landing woke the box");
+    let y = w.state().points.x[0].y;
+    // On the box's top, the box pressed a little into the ground by the landing (its push-out is soft).
+    assert!((y + 0.8).abs() < 3e-3, "the point rests on the box's top at y = {y:.4}, expected −0.8");
 }
