@@ -129,15 +129,13 @@ pub struct ContactFinder {
     pairs: Vec<(usize, usize)>,
     /// Pairs of bodies that never collide (joined by a joint), lower index first.
     pub ignored: std::collections::BTreeSet<(usize, usize)>,
-    /// The sleeping bodies ([`super::sleep`]): their pairs with each other, fixed bodies and still colliders
-    /// are skipped.
-    pub asleep: Vec<bool>,
 }
 
 impl ContactFinder {
     /// Every contact point of the bodies with each other and with the colliders, at the state's poses and
     /// the colliders' `start` poses, for a substep of `h`; `velocities` holds every body's velocity and
-    /// angular velocity ([`RigidBodies::velocities`]).
+    /// angular velocity ([`RigidBodies::velocities`]). The pairs of the bodies `asleep` says sleep
+    /// ([`super::sleep`]) with each other, with fixed bodies and with still colliders are skipped.
     #[allow(clippy::too_many_arguments)]
     pub fn find(
         &mut self,
@@ -146,8 +144,10 @@ impl ContactFinder {
         velocities: &[(DVec3, DVec3)],
         colliders: &[ColliderGeometry],
         collider_poses: &[ColliderPoses],
+        asleep: &[bool],
         h: Real,
     ) -> Vec<ContactPoint> {
+        let is_asleep = |b: usize| asleep.get(b).copied().unwrap_or(false);
         let n = bodies.len();
         let poses: Vec<Pose> = (0..n).map(|i| shape_pose(bodies, state, i)).collect();
         let reaches: Vec<Real> = (0..n).map(|i| reach(bodies, velocities[i], i, h)).collect();
@@ -156,7 +156,7 @@ impl ContactFinder {
                 bodies.bodies[i].collision_shape.compute_aabb(&poses[i]).loosened(reaches[i] + SPECULATIVE_DISTANCE)
             })
             .collect();
-        self.broad_phase(bodies, &boxes);
+        self.broad_phase(bodies, &boxes, is_asleep);
         // The colliders first: a pile is solved from the ground up.
         let mut contacts = Vec::new();
         for (k, collider) in colliders.iter().enumerate() {
@@ -164,13 +164,9 @@ impl ContactFinder {
             let pose = placed.start * collider.local;
             let collider_box = collider.shape.compute_aabb(&pose);
             let still = placed.start == placed.end;
-            let asleep = std::mem::take(&mut self.asleep);
-            let awake = |b: usize| !(still && asleep.get(b).copied().unwrap_or(false));
-            let touching: Vec<usize> = (0..n)
-                .filter(|&b| bodies.bodies[b].is_dynamic() && awake(b) && boxes[b].intersects(&collider_box))
-                .collect();
-            self.asleep = asleep;
-            for b in touching {
+            let awake = |b: usize| !(still && is_asleep(b));
+            for b in (0..n).filter(|&b| bodies.bodies[b].is_dynamic() && awake(b) && boxes[b].intersects(&collider_box))
+            {
                 let body = &bodies.bodies[b];
                 let context = PairContext {
                     other: Other::Collider(k),
@@ -212,7 +208,7 @@ impl ContactFinder {
     }
 
     /// Sweep and prune on x: the pairs of overlapping boxes with at least one dynamic body, ascending.
-    fn broad_phase(&mut self, bodies: &RigidBodies, boxes: &[Aabb]) {
+    fn broad_phase(&mut self, bodies: &RigidBodies, boxes: &[Aabb], is_asleep: impl Fn(usize) -> bool) {
         self.pairs.clear();
         let mut order: Vec<usize> = (0..boxes.len()).collect();
         order.sort_by(|&i, &j| boxes[i].mins.x.total_cmp(&boxes[j].mins.x).then(i.cmp(&j)));
@@ -223,7 +219,7 @@ impl ContactFinder {
                 }
                 // A pair needs a dynamic body, and one that is awake or kinematic (which may wake a sleeper).
                 let active = |k: usize| match bodies.bodies[k].motion {
-                    super::BodyMotion::Dynamic => !self.asleep.get(k).copied().unwrap_or(false),
+                    super::BodyMotion::Dynamic => !is_asleep(k),
                     super::BodyMotion::Kinematic => true,
                     super::BodyMotion::Fixed => false,
                 };

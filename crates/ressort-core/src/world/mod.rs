@@ -703,19 +703,24 @@ impl World {
         });
     }
 
+    /// The object of rigid body `b`.
+    fn body_object(&self, b: usize) -> Option<&WorldObject> {
+        self.objects.iter().find(|o| o.body() == Some(b))
+    }
+
     /// The last substep's contact events, by name.
     fn record_contact_events(&mut self) {
-        let body_name = |b: usize| {
-            self.objects.iter().find(|o| o.body() == Some(b)).map_or_else(|| format!("body {b}"), |o| o.name.clone())
-        };
-        for e in self.rigid.events() {
-            let other = match e.other {
-                crate::rigid::contact::Other::Body(a) => body_name(a),
-                crate::rigid::contact::Other::Collider(k) => self.colliders[k].name.clone(),
-            };
-            let names = [other, body_name(e.body)];
-            self.contact_events.push(ContactEventReport { began: e.began, names, impulse: e.impulse });
-        }
+        let body_name = |b: usize| self.body_object(b).map_or_else(|| format!("body {b}"), |o| o.name.clone());
+        let events: Vec<ContactEventReport> = (self.rigid.events().iter())
+            .map(|e| {
+                let other = match e.other {
+                    crate::rigid::contact::Other::Body(a) => body_name(a),
+                    crate::rigid::contact::Other::Collider(k) => self.colliders[k].name.clone(),
+                };
+                ContactEventReport { began: e.began, names: [other, body_name(e.body)], impulse: e.impulse }
+            })
+            .collect();
+        self.contact_events.extend(events);
     }
 
     /// The points against the rigid bodies, both ways ([`body_points`]).
@@ -746,8 +751,7 @@ impl World {
     }
 
     fn step_error(&self, frame: usize, substep: usize, error: StepError) -> WorldStepError {
-        let body =
-            error.body().and_then(|b| self.objects.iter().find(|o| o.body() == Some(b))).map(|o| (o.name.clone(), 0));
+        let body = error.body().and_then(|b| self.body_object(b)).map(|o| (o.name.clone(), 0));
         let place = error.particle().and_then(|p| self.locate(p)).map(|(o, i)| (o.name.clone(), i)).or(body);
         let (object, element) = place.map_or((None, None), |(o, i)| (Some(o), Some(i)));
         WorldStepError { frame, substep, object, element, error: Box::new(error) }

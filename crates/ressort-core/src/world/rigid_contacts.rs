@@ -55,8 +55,7 @@ impl RigidContacts {
         let state = &simulation.state().bodies;
         let velocities = bodies.velocities(state, &self.moving);
         let sleep = &mut self.solver.sleep;
-        self.finder.asleep.clone_from(&sleep.asleep().to_vec());
-        self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, h);
+        self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, sleep.asleep(), h);
         if sleep.count() > 0 {
             let pairs: Vec<(usize, usize)> = self
                 .contacts
@@ -73,8 +72,8 @@ impl RigidContacts {
                 .collect();
             woke |= sleep.wake_islands(&swept);
             if woke {
-                self.finder.asleep.clone_from(&sleep.asleep().to_vec());
-                self.contacts = self.finder.find(bodies, state, &velocities, &self.colliders, &poses, h);
+                self.contacts =
+                    self.finder.find(bodies, state, &velocities, &self.colliders, &poses, sleep.asleep(), h);
             }
         }
         self.start.x.clone_from(&state.x);
