@@ -8,9 +8,10 @@ the same run with the same mesh and material (symplectic Euler at 400 substeps a
 thirteenth of its stable step). The quality of a run is its largest deviation from the reference over the
 120 frames as a fraction of the reference's peak; the bar is 5 %.
 
-Runs: ressort with the scene's defaults (implicit Euler, full Newton, one step a frame), ressort tuned
-(symplectic Euler at the stability advisor's largest stable step, rounded to whole substeps), Dormand–Prince
-(rk45, its default tolerances), and NVIDIA Newton's VBD solver (Newton 1.8 on Warp's CPU backend, 10 substeps
+Runs: ressort with the scene's defaults (no integrator named: the engine chooses symplectic Euler at 90 % of
+the stability advisor's step), ressort tuned (symplectic Euler at the advisor's largest stable step, rounded
+to whole substeps), implicit Euler (full Newton, one step a frame), Dormand–Prince (rk45, its default
+tolerances), and NVIDIA Newton's VBD solver (Newton 1.8 on Warp's CPU backend, 10 substeps
 x 10 iterations, on the very same mesh; optional: ``pip install newton warp-lang``).
 """
 
@@ -122,6 +123,9 @@ def bench(repeat: int = 3) -> dict:
             "settings": tuned,
             **summary([run_ressort(tuned) for _ in range(repeat)], reference["tip_m"]),
         },
+        "ressort_implicit_euler": summary(
+            [run_ressort({"integrator": "implicit_euler"}) for _ in range(repeat)], reference["tip_m"]
+        ),
         "ressort_rk45": summary([run_ressort({"integrator": "rk45"}) for _ in range(repeat)], reference["tip_m"]),
     }
     newton = [r for r in (run_newton() for _ in range(repeat)) if r is not None]
@@ -138,7 +142,8 @@ def main(out, repeats: int) -> int:
     print(f"  reference ({r['reference']['settings']}): {r['reference']['wall_s']:.2f} s, tip down to "
           f"{min(r['reference']['tip_m']):.4f} m")  # fmt: skip
     names = [("ressort_defaults", "ressort, scene defaults"), ("ressort_tuned", "ressort, symplectic Euler"),
-             ("ressort_rk45", "ressort, rk45"), ("newton_vbd", "Newton VBD 10 x 10")]  # fmt: skip
+             ("ressort_implicit_euler", "ressort, implicit Euler"), ("ressort_rk45", "ressort, rk45"),
+             ("newton_vbd", "Newton VBD 10 x 10")]  # fmt: skip
     for key, label in names:
         if key not in r:
             print(f"  {label:<27} not installed (pip install newton warp-lang): no comparison")

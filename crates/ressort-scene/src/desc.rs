@@ -50,6 +50,11 @@ fn engine_name<'de, D: Deserializer<'de>, T: EngineName>(deserializer: D) -> Res
     T::all().iter().copied().find(|k| k.name() == name).ok_or_else(|| de::Error::unknown_variant(&name, T::names()))
 }
 
+/// Reads an [`EngineName`] that may be left out (the field is `None` then, by the table's default).
+fn some_engine_name<'de, D: Deserializer<'de>, T: EngineName>(deserializer: D) -> Result<Option<T>, D::Error> {
+    engine_name(deserializer).map(Some)
+}
+
 /// A whole scene file.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -408,9 +413,10 @@ pub struct SettingsDesc {
     pub duration: f64,
     /// Frames written per second, > 0.
     pub fps: f64,
-    /// One of the integrator names.
-    #[serde(deserialize_with = "engine_name")]
-    pub integrator: IntegratorKind,
+    /// One of the integrator names; left out, implicit Euler, or in a scene with soft bodies the engine's
+    /// choice between it and symplectic Euler (`build::default_integrator`).
+    #[serde(deserialize_with = "some_engine_name")]
+    pub integrator: Option<IntegratorKind>,
     /// Fixed solver steps per frame, ≥ 1 (adaptive schemes take their own steps inside each substep).
     pub substeps: i64,
     /// [m/s²].
@@ -453,7 +459,7 @@ impl Default for SettingsDesc {
         Self {
             duration: 1.0,
             fps: 60.0,
-            integrator: IntegratorKind::ImplicitEuler,
+            integrator: None,
             substeps: 1,
             gravity: [0.0, -9.81, 0.0],
             seed: 0,

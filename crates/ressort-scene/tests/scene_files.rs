@@ -102,7 +102,7 @@ fn good_scenes_load() {
     assert_eq!(chain.spring_network[0].pins, vec![0]);
     assert!(matches!(&chain.collider[0].shape, ShapeDesc::Plane(p) if p.normal == [0.0, 1.0, 0.0]));
     let spring = load_scene_file(&dir.join("spring_1d.json")).unwrap().desc;
-    assert_eq!(spring.settings.integrator, ressort_scene::IntegratorKind::Rk4);
+    assert_eq!(spring.settings.integrator, Some(ressort_scene::IntegratorKind::Rk4));
     assert_eq!(spring.spring_network[0].positions[1], [1.2, 0.0, 0.0]);
 
     // Cloth: pinned by index at two corners, and by a box around the top row of a vertical grid.

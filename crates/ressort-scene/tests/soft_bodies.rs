@@ -1,7 +1,7 @@
 //! Scenes of soft bodies: every tet mesh format reads the same mesh back, malformed files and meshes are
 //! refused naming the file, line or element, placement and the rigid initial motion are as written, surfaces
 //! are filled and carried, bakes hold the tets and the per-tet fields, and runs are the same bit for bit on
-//! 1, 2 and 3 threads.
+//! 1, 2 and 3 threads; a scene that names no integrator gets one that keeps an undamped body's energy.
 
 use std::path::PathBuf;
 
@@ -296,4 +296,67 @@ fn a_closed_surface_is_filled_with_tets_and_carried_by_them() {
     };
     let exact = 4.0 / 3.0 * std::f64::consts::PI * 0.125;
     assert!((volume - exact).abs() < 0.05 * exact, "tets of {volume} m³ for a ball of {exact} m³");
+}
+
+/// An undamped cantilever of 10 × 2 × 2 cells with its x = 0 face fixed, released straight under gravity;
+/// `settings` are written into `[settings]`.
+fn beam(settings: &str, youngs_modulus: f64) -> String {
+    format!(
+        r#"
+format = 1
+[settings]
+duration = 1.0
+{settings}
+[[soft_body]]
+name = "beam"
+mesh = {{ box = {{ size = [1.0, 0.2, 0.2], cells = [10, 2, 2], center = [0.5, 0.0, 0.0] }} }}
+material = "stable_neo_hookean"
+youngs_modulus = {youngs_modulus}
+poisson_ratio = 0.4
+fixed = {{ box = {{ min = [-0.001, -1.0, -1.0], max = [0.001, 1.0, 1.0] }} }}
+"#
+    )
+}
+
+/// The run settings and notes of a scene, and the largest drift of its total energy over its frames as a
+/// share of the largest kinetic energy it reached.
+fn energy_drift(text: &str) -> (ressort_scene::RunSettings, Vec<String>, f64) {
+    let scene = load_scene_str(text, "<beam>", SceneFormat::Toml).unwrap();
+    let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap();
+    let start = world.energy().unwrap().total();
+    let (mut drift, mut kinetic) = (0.0f64, 0.0f64);
+    for _ in 0..settings.frame_count {
+        let energy = world.step_frame().unwrap().energy.unwrap();
+        drift = drift.max((energy.total() - start).abs());
+        kinetic = kinetic.max(energy.kinetic);
+    }
+    (settings, world.notes().to_vec(), drift / kinetic)
+}
+
+#[test]
+fn an_undamped_soft_body_with_no_integrator_keeps_its_energy() {
+    // Left to the engine: symplectic Euler within the advisor's stable step, which keeps the energy.
+    let (chosen, notes, drift) = energy_drift(&beam("", 1e6));
+    assert_eq!(chosen.integrator, "symplectic_euler");
+    assert!(chosen.substeps > 1, "{}", chosen.substeps);
+    assert!(notes.iter().any(|n| n.contains("settings.integrator: not set, so symplectic_euler")), "{notes:?}");
+    assert!(drift < 0.01, "energy drift {drift} of the largest kinetic energy");
+    // Implicit Euler, when the scene asks for it, is kept, and its numerical damping takes much of the energy.
+    let (stated, _, damped) = energy_drift(&beam("integrator = \"implicit_euler\"", 1e6));
+    assert_eq!((stated.integrator.as_str(), stated.substeps), ("implicit_euler", 1));
+    assert!(damped > 0.5, "implicit Euler lost only {damped} of the largest kinetic energy");
+}
+
+#[test]
+fn a_stiff_soft_body_with_no_integrator_gets_implicit_euler_and_a_note() {
+    // Steel-stiff: symplectic Euler would need far more steps than one Newton step is worth.
+    let scene = load_scene_str(&beam("", 2e11), "<beam>", SceneFormat::Toml).unwrap();
+    let (world, settings) = build_world(&scene, &Overrides::default()).unwrap();
+    assert_eq!((settings.integrator.as_str(), settings.substeps), ("implicit_euler", 1));
+    let note = world.notes().iter().find(|n| n.contains("settings.integrator: not set, so implicit_euler"));
+    let note = note.unwrap_or_else(|| panic!("{:?}", world.notes()));
+    assert!(note.contains("soft_body[0] \"beam\"") && note.contains("integrator = \"symplectic_euler\""), "{note}");
+    // An override is a choice too.
+    let over = Overrides { integrator: Some("rk4".into()), ..Overrides::default() };
+    assert_eq!(build_world(&scene, &over).unwrap().1.integrator, "rk4");
 }

@@ -163,7 +163,8 @@ impl FemSolid {
         &self.material
     }
 
-    /// `β (2μ Ė + λ tr Ė I)`, the viscous second Piola–Kirchhoff stress, at `F` and `Ḟ`.
+    /// `β (2μ Ė + λ tr Ė I)` with `Ė = sym(Fᵀ Ḟ)`, the viscous second Piola–Kirchhoff stress, at `F` and `Ḟ`
+    /// (bilinear in the two, which its tangents use).
     fn viscous_stress(&self, f: DMat3, f_dot: DMat3) -> DMat3 {
         let e_dot = symmetric(f.transpose() * f_dot);
         (e_dot * (2.0 * self.material.mu) + DMat3::IDENTITY * (self.material.lambda * trace(e_dot))) * self.damping
@@ -188,23 +189,17 @@ impl FemSolid {
             JacobianMode::Exact => point.tangent(),
             JacobianMode::Definite => point.definite_tangent(),
         };
-        let (mu, lambda, beta) = (self.material.mu, self.material.lambda, self.damping);
+        let beta = self.damping;
         let mut damping_tangent = [[0.0; 9]; 9];
         if beta > 0.0 {
-            // ∂P_d/∂Ḟ [dḞ] = β F (2μ sym(Fᵀ dḞ) + λ (F:dḞ) I).
-            let d_rate = |df_dot: DMat3| {
-                let d_e = symmetric(f.transpose() * df_dot);
-                f * (d_e * (2.0 * mu) + DMat3::IDENTITY * (lambda * double_dot(f, df_dot))) * beta
-            };
-            damping_tangent = linear_map_matrix(d_rate);
+            // P_d = F S_d(F, Ḟ) with S_d linear in Ḟ, and linear in F through sym(Fᵀ Ḟ):
+            // ∂P_d/∂Ḟ [dḞ] = F S_d(F, dḞ).
+            damping_tangent = linear_map_matrix(|df_dot: DMat3| f * self.viscous_stress(f, df_dot));
             if mode == JacobianMode::Exact {
-                // ∂P_d/∂F [dF] = dF S_d + β F (2μ sym(dFᵀ Ḟ) + λ (dF:Ḟ) I).
+                // ∂P_d/∂F [dF] = dF S_d(F, Ḟ) + F S_d(dF, Ḟ).
                 let f_dot = self.elements.deformation_gradient(t, &state.points.v);
                 let s_d = self.viscous_stress(f, f_dot);
-                let viscous = linear_map_matrix(|df: DMat3| {
-                    let d_e = symmetric(df.transpose() * f_dot);
-                    df * s_d + f * (d_e * (2.0 * mu) + DMat3::IDENTITY * (lambda * double_dot(df, f_dot))) * beta
-                });
+                let viscous = linear_map_matrix(|df: DMat3| df * s_d + f * self.viscous_stress(df, f_dot));
                 for (row, extra) in tangent.iter_mut().zip(viscous) {
                     for (value, e) in row.iter_mut().zip(extra) {
                         *value += e;

@@ -15,7 +15,7 @@ use super::{
     io_error, le_bytes, write_atomic, BakeError, BAKE_FORMAT_VERSION, BAKE_FORMAT_VERSION_WITHOUT_PARTICLES,
     BAKE_FORMAT_VERSION_WITH_BODIES, BAKE_FORMAT_VERSION_WITH_PARTICLES,
 };
-use crate::build::{build_world, run_settings, Overrides};
+use crate::build::{build_world, Overrides};
 use crate::file_queue::{Batch, FileQueue};
 use crate::parse::{load_scene_file, sha256_hex, ValidScene};
 
@@ -246,7 +246,7 @@ impl Baker {
         let o = &manifest.overrides;
         let overrides =
             Overrides { integrator: o.integrator.clone(), substeps: o.substeps, frames: o.frames, threads: None };
-        let settings = run_settings(&scene, &overrides).map_err(BakeError::Scene)?;
+        let (mut world, settings) = build_world(&scene, &overrides).map_err(BakeError::Scene)?;
         if settings != manifest.settings {
             return Err(BakeError::Changed { what: "the run settings differ from the manifest's".into() });
         }
@@ -262,7 +262,6 @@ impl Baker {
         let checkpoint_path = dir.join(checkpoint_name(last));
         let bytes = fs::read(&checkpoint_path).map_err(io_error(&checkpoint_path))?;
         let checkpoint = decode_checkpoint(&bytes, &checkpoint_path)?;
-        let (mut world, _) = build_world(&scene, &overrides).map_err(BakeError::Scene)?;
         world.restore(&checkpoint).map_err(|e| BakeError::Changed { what: e.to_string() })?;
         // A run killed between writing a frame's manifest and removing the checkpoint two frames back, or
         // resumed from an earlier frame than it reached, leaves checkpoints an uninterrupted bake does not

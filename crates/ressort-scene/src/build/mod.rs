@@ -3,7 +3,7 @@
 //!
 //! One module per part of a scene: [`settings`] (run settings, overrides, integrator options),
 //! [`assembly`] (the mechanical system the objects share), [`points`] (particles and spring networks),
-//! [`cloth`] (grid and mesh cloths, pins, bending), [`soft`] (tetrahedral solids), [`forces`] (gravity, drag, wind), [`colliders`],
+//! [`cloth`] (grid and mesh cloths, pins, bending), [`soft`] (tetrahedral solids) and [`default_integrator`] (the integrator of soft bodies when the scene names none), [`forces`] (gravity, drag, wind), [`colliders`],
 //! [`rigid`] (rigid bodies), [`joints`] and [`particles`] (emitters become particle systems). A new model family is one
 //! more module here.
 
@@ -18,6 +18,7 @@ use crate::parse::ValidScene;
 mod assembly;
 mod cloth;
 mod colliders;
+mod default_integrator;
 mod forces;
 mod joints;
 mod particles;
@@ -31,7 +32,7 @@ pub use settings::{run_settings, Overrides, RunSettings, MAX_FRAMES};
 
 /// Builds the world of a validated scene.
 pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, RunSettings), SceneError> {
-    let settings = run_settings(scene, overrides)?;
+    let mut settings = run_settings(scene, overrides)?;
     let desc = &scene.desc;
     let internal = |message: String| settings::override_error(&scene.file, "", message);
     let meshes = cloth::load_meshes(scene)?;
@@ -55,9 +56,10 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     let system = MechanicalSystem::new(std::mem::take(&mut assembly.mass), &assembly.pins, models)
         .map_err(|e| internal(e.to_string()))?
         .with_bodies(bodies.bodies);
-    let (kind, options) = settings::integrator_options(&settings).map_err(internal)?;
     let threads = overrides.threads.unwrap_or(desc.settings.threads as usize);
     let state = State::new(std::mem::take(&mut assembly.x), std::mem::take(&mut assembly.v)).with_bodies(bodies.state);
+    let chosen = default_integrator::choose(scene, overrides, &mut settings, &system, &state);
+    let (kind, options) = settings::integrator_options(&settings).map_err(internal)?;
     let joints = joints::joint_specs(scene, &bodies.objects);
     assembly.objects.extend(bodies.objects);
     let kinematic = bodies.kinematic;
@@ -74,7 +76,10 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     )
     .with_particle_systems(particle_systems)
     .with_animated_pins(assembly.animated)
-    .with_notes([cloth::weld_notes(scene, &meshes), soft::mesh_notes(scene, &soft_meshes)].concat())
+    .with_notes(
+        [cloth::weld_notes(scene, &meshes), soft::mesh_notes(scene, &soft_meshes), chosen.into_iter().collect()]
+            .concat(),
+    )
     .with_stability_warning(warning)
     .with_kinematic_bodies(kinematic)
     .with_contact_solver(ressort_core::rigid::solver::SolverSettings {

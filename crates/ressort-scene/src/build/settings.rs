@@ -54,7 +54,10 @@ pub(crate) fn override_error(file: &str, path: &str, message: String) -> SceneEr
 /// The effective settings of `scene` under `overrides`.
 pub fn run_settings(scene: &ValidScene, overrides: &Overrides) -> Result<RunSettings, SceneError> {
     let s = &scene.desc.settings;
-    let integrator = overrides.integrator.clone().unwrap_or_else(|| s.integrator.name().into());
+    let integrator = overrides
+        .integrator
+        .clone()
+        .unwrap_or_else(|| s.integrator.unwrap_or(IntegratorKind::ImplicitEuler).name().into());
     IntegratorKind::from_name(&integrator).map_err(|e| override_error(&scene.file, "--integrator", e.message))?;
     let substeps = match overrides.substeps {
         Some(0) => return Err(override_error(&scene.file, "--substeps", "0 is not valid; must be at least 1".into())),
