@@ -151,3 +151,65 @@ def test_the_fem_study_shows_linear_fems_rotation_artefact(tmp_path):
         assert max(abs(e) for e in energy[material]) < 1e-6, material
     fem.plot_rotation(data, tmp_path / "rotation.png")
     assert (tmp_path / "rotation.png").stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def filled_ball_bake(tmp_path_factory):
+    """A bake of a ball filled with tets that carries its fine surface, dropped on the ground."""
+    ball = {"surface": str(SCENES_DIR / "meshes" / "ball.obj"), "resolution": 4}
+    scene = box_scene(mesh=ball, scale=0.1, position=[0, 0.3, 0])
+    out = tmp_path_factory.mktemp("soft") / "ball"
+    ressort.World.from_dict(scene).bake(out)
+    return out, ressort.open_bake(out)
+
+
+def assert_same_triangles(points, faces, bake, name, frame):
+    """The exported triangles are the bake's, corner for corner (whatever the exporter numbers the vertices)."""
+    expected = bake.positions(name, frame)[bake.triangles(name)]
+    np.testing.assert_array_equal(np.asarray(points, dtype=np.float32)[np.asarray(faces)], expected)
+
+
+FRAMES = (0, 7, 15)
+
+
+def test_usd_holds_the_boundary_and_the_carried_surface_as_time_sampled_meshes(filled_ball_bake, tmp_path):
+    pxr = pytest.importorskip("pxr")
+    out, bake = filled_ball_bake
+    path = tmp_path / "ball.usd"
+    export(str(out), path)
+    stage = pxr.Usd.Stage.Open(str(path))
+    meshes = {p.GetName(): pxr.UsdGeom.Mesh(p) for p in stage.Traverse() if p.IsA(pxr.UsdGeom.Mesh)}
+    assert {"jelly", "jelly_surface"} <= set(meshes), sorted(meshes)
+    for name, prim in (("jelly", meshes["jelly"]), ("jelly.surface", meshes["jelly_surface"])):
+        faces = np.array(prim.GetFaceVertexIndicesAttr().Get()).reshape(-1, 3)
+        assert len(faces) == len(bake.triangles(name))
+        assert prim.GetPointsAttr().GetNumTimeSamples() == bake.frame_count
+        for frame in FRAMES:
+            assert_same_triangles(prim.GetPointsAttr().Get(frame), faces, bake, name, frame)
+    # The ball fell: its carried surface is lower at the last frame than at the first.
+    first, last = (np.array(meshes["jelly_surface"].GetPointsAttr().Get(f))[:, 1].mean() for f in (0, 15))
+    assert last < first - 0.01
+
+
+def test_alembic_and_ply_hold_the_soft_bodys_meshes_of_every_frame(filled_ball_bake, tmp_path):
+    out, bake = filled_ball_bake
+    folder = tmp_path / "ply"
+    export(str(out), folder, format="ply", frames="0:15")
+    for name in ("jelly", "jelly.surface"):
+        for frame in FRAMES:
+            read = meshio.read(folder / f"{name}_{frame:06d}.ply")
+            assert_same_triangles(read.points, read.cells_dict["triangle"], bake, name, frame)
+    abc = pytest.importorskip("alembic3d")
+    from alembic3d.AbcGeom import IPolyMesh
+
+    path = tmp_path / "ball.abc"
+    export(str(out), path)
+    top = abc.Abc.IArchive(str(path)).getTop()
+    for name in ("jelly", "jelly.surface"):
+        schema = IPolyMesh(top.getChild(name), f"{name}Shape").getSchema()
+        assert schema.getNumSamples() == bake.frame_count
+        for frame in FRAMES:
+            sample = schema.getValue(abc.Abc.ISampleSelector(frame / 60.0))
+            # Alembic winds faces clockwise: each face's indices reversed.
+            faces = np.array(sample.getFaceIndices()).reshape(-1, 3)[:, ::-1]
+            assert_same_triangles(sample.getPositions(), faces, bake, name, frame)
