@@ -360,3 +360,57 @@ fn a_stiff_soft_body_with_no_integrator_gets_implicit_euler_and_a_note() {
     let over = Overrides { integrator: Some("rk4".into()), ..Overrides::default() };
     assert_eq!(build_world(&scene, &over).unwrap().1.integrator, "rk4");
 }
+
+#[test]
+fn a_crate_on_a_jelly_column_presses_it_down_as_hookes_law_says() {
+    // A 20 cm column of jelly (E = 50 kPa, ν = 0, so it does not widen and friction takes no part) with a
+    // crate set on it is in uniaxial stress: under the crate's weight m g on the column's area A and its own
+    // weight, the top goes down by δ = m g h / (E A) + ρ g h² / (2E) (small strain).
+    let (e, h, side, rho): (f64, f64, f64, f64) = (5.0e4, 0.2, 0.2, 1000.0);
+    // The crate overhangs the column by 2 cm all round, so the column's top edges press on its bottom face.
+    let (crate_side, crate_density): (f64, f64) = (0.24, 600.0);
+    let scene = format!(
+        r#"
+format = 1
+[settings]
+duration = 1.5
+substeps = 4
+[[soft_body]]
+name = "jelly"
+mesh = {{ box = {{ size = [{side}, {h}, {side}], cells = [4, 4, 4], center = [0.0, {half}, 0.0] }} }}
+youngs_modulus = {e}
+poisson_ratio = 0.0
+density = {rho}
+damping = 0.02
+friction = 0.5
+[[rigid_body]]
+name = "crate"
+shape = {{ box = {{ size = [{crate_side}, {crate_side}, {crate_side}] }} }}
+density = {crate_density}
+position = [0.0, {crate_y}, 0.0]
+friction = 0.5
+[[collider]]
+name = "ground"
+shape = {{ plane = {{ normal = [0, 1, 0] }} }}
+friction = 0.5
+"#,
+        half = h / 2.0,
+        crate_y = h + crate_side / 2.0,
+    );
+    let scene = load_scene_str(&scene, "<crate on jelly>", SceneFormat::Toml).unwrap();
+    let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap();
+    for f in 0..settings.frame_count {
+        world.step_frame().unwrap();
+        let (p, q) = world.body_pose("crate").unwrap();
+        let (v, w) = world.body_velocity("crate").unwrap();
+        if f % 6 == 0 { eprintln!("F {f} y {:.5} tilt {:.5} v {:.4} w {:.4}", p.y, (q * glam::DVec3::Y).angle_between(glam::DVec3::Y), v.length(), w.length()); }
+    }
+    let g = 9.81;
+    let crate_mass = crate_density * crate_side.powi(3);
+    let expected = crate_mass * g * h / (e * side * side) + rho * g * h * h / (2.0 * e);
+    let (position, _) = world.body_pose("crate").unwrap();
+    let sunk = h + crate_side / 2.0 - position.y;
+    assert!((sunk - expected).abs() < 0.03 * expected, "the top went down {sunk} m, Hooke's law says {expected} m");
+    let speed = world.body_velocity("crate").unwrap().0.length();
+    assert!(speed < 0.01, "the crate still moves at {speed} m/s");
+}
