@@ -1,6 +1,7 @@
 """``ressort view``: the server's API and frame packets, and the page in headless Chromium (Debian's
 /usr/bin/chromium through playwright): loads without console errors, draws the objects, follows the slider
-and the keyboard, draws 100,000 points, shows a message for a missing or damaged frame."""
+and the keyboard, draws 100,000 points, shows a message for a missing or damaged frame, colours soft bodies by
+their tets' stress and volume ratio."""
 
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ from synthetic_bakes import grid_cloth, particle_cloud, write_bake
 
 import ressort
 from ressort import browser
-from ressort.viewer import ViewerServer, frames
+from ressort.viewer import ViewerServer, fields, frames
 
 BACKGROUND = (0x1F, 0x23, 0x2A)  # the page's default background (viewer/src/params.js)
 SIZE = {"width": 640, "height": 360}
@@ -49,8 +50,9 @@ def decode_packet(packet: bytes) -> dict:
         for name, attr in obj["attributes"].items():
             assert attr["offset"] % 8 == 0
             dtype = np.dtype(types[attr["dtype"]])
-            count = obj["count"] * attr["size"]
-            obj[name] = np.frombuffer(packet, dtype, count, start + attr["offset"]).reshape(obj["count"], -1)
+            rows = attr.get("rows", obj["count"])  # per-triangle attributes give their own row count
+            count = rows * attr["size"]
+            obj[name] = np.frombuffer(packet, dtype, count, start + attr["offset"]).reshape(rows, -1)
     return header
 
 
@@ -569,3 +571,251 @@ def test_an_engine_bake_of_emitters_and_shaped_colliders_is_drawn(open_page, tmp
     assert page.set_frame(6)["ok"]
     assert (np.abs(page.pixels() - first).sum(axis=2) > 30).mean() > 0.005, "the turning rock does not turn"
     assert page.errors == []
+
+
+# --- soft bodies coloured by their tets' fields ------------------------------------------------------------------
+
+VIRIDIS_TOP, VIRIDIS_BOTTOM = (0xFD, 0xE7, 0x25), (0x44, 0x01, 0x54)  # the stress ramp's ends (viewer/src/ramps.js)
+
+
+@pytest.fixture(scope="module")
+def cantilever(tmp_path_factory) -> Path:
+    """A 1 m beam of 10 × 2 × 2 cells held at x = 0, sagging under gravity (11 frames over 0.5 s): its stress is
+    highest near the held end and lowest at the free end; and a crate (a rigid body, no soft body) on the ground
+    behind the held end, out of the beam's way."""
+    scene = {
+        "format": 1,
+        "settings": {"duration": 0.5, "fps": 20, "integrator": "implicit_euler"},
+        "soft_body": [
+            {
+                "name": "beam",
+                "mesh": {"box": {"size": [1.0, 0.2, 0.2], "cells": [10, 2, 2], "center": [0.5, 1.0, 0.0]}},
+                "material": "stable_neo_hookean",
+                "youngs_modulus": 1e6,
+                "poisson_ratio": 0.4,
+                "density": 1000.0,
+                "fixed": {"box": {"min": [-0.001, 0.0, -1.0], "max": [0.001, 2.0, 1.0]}},
+            }
+        ],
+        "rigid_body": [{"name": "crate", "shape": {"box": {"size": [0.2, 0.2, 0.2]}}, "position": [-0.4, 0.1, 0.0]}],
+        "collider": [{"name": "ground", "shape": {"plane": {"normal": [0, 1, 0]}}}],
+    }
+    out = tmp_path_factory.mktemp("cantilever") / "bake"
+    ressort.World.from_dict(scene).bake(out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def jelly_ball(tmp_path_factory) -> Path:
+    """A soft ball filled from a surface mesh, dropped: drawn by its embedded surface (jelly.surface)."""
+    scene = {
+        "format": 1,
+        "settings": {"duration": 0.2, "fps": 20, "integrator": "implicit_euler"},
+        "soft_body": [
+            {
+                "name": "jelly",
+                "mesh": {"surface": str(SCENES_DIR / "meshes" / "ball.obj"), "resolution": 6},
+                "scale": 0.1,
+                "youngs_modulus": 2e4,
+                "poisson_ratio": 0.4,
+            }
+        ],
+        "collider": [{"name": "ground", "shape": {"plane": {"normal": [0, 1, 0], "offset": -0.1}}}],
+    }
+    out = tmp_path_factory.mktemp("jelly") / "bake"
+    ressort.World.from_dict(scene).bake(out)
+    return out
+
+
+def test_each_boundary_triangle_is_matched_to_the_one_tet_it_is_a_face_of(cantilever):
+    bake = ressort.open_bake(cantilever)
+    tets, triangles = bake.tets("beam").astype(np.int64), bake.triangles("beam").astype(np.int64)
+    owner = fields.bake_triangle_tets(bake, "beam")
+    assert owner.shape == (len(triangles),) == (176,)
+    # Brute force: the tets holding all three corners of each triangle; there is exactly one, the one found.
+    holds = (tets[None, :, :, None] == triangles[:, None, None, :]).any(axis=2).all(axis=2)
+    assert (holds.sum(axis=1) == 1).all()
+    np.testing.assert_array_equal(owner, holds.argmax(axis=1))
+    two_tets = np.array([[0, 1, 2, 3], [1, 2, 3, 4]])
+    with pytest.raises(ValueError, match=r"triangle 0 \[3, 2, 1\] is a face of 2 tets"):
+        fields.triangle_tets(two_tets, [[3, 2, 1]])  # the face they share: inside, no boundary
+    with pytest.raises(ValueError, match=r"triangle 1 \[0, 1, 4\] is a face of no tet"):
+        fields.triangle_tets(two_tets, [[0, 2, 1], [0, 1, 4]])
+    np.testing.assert_array_equal(fields.triangle_tets(two_tets, [[4, 3, 2], [0, 2, 1]]), [1, 0])
+
+
+def test_frame_packets_carry_each_triangles_tet_stress_and_volume_ratio(cantilever):
+    bake = ressort.open_bake(cantilever)
+    view = frames.describe(bake)
+    assert [(o["name"], o["fields"]) for o in view["objects"]] == [("beam", True), ("crate", False)]
+    owner = fields.bake_triangle_tets(bake, "beam")
+    for k in (0, 6):
+        beam, crate = decode_packet(frames.frame_packet(bake, k))["objects"]
+        assert beam["attributes"]["stress"]["per"] == "triangle" and beam["attributes"]["stress"]["rows"] == 176
+        np.testing.assert_array_equal(beam["stress"][:, 0], bake.stress("beam", k)[owner].astype(np.float32))
+        np.testing.assert_array_equal(
+            beam["volume_ratio"][:, 0], bake.volume_ratio("beam", k)[owner].astype(np.float32)
+        )
+        np.testing.assert_array_equal(beam["position"], bake.positions("beam", k))
+        assert set(crate["attributes"]) == {"position"}
+    assert np.all(decode_packet(frames.frame_packet(bake, 6))["objects"][0]["stress"] > 0)
+
+
+def test_the_fields_range_spans_the_whole_bake(cantilever, jelly_ball):
+    bake = ressort.open_bake(cantilever)
+    stress = np.array([bake.stress("beam", k) for k in range(bake.frame_count)])
+    ratio = np.array([bake.volume_ratio("beam", k) for k in range(bake.frame_count)])
+    with ViewerServer(cantilever) as server:
+        served = json.load(urllib.request.urlopen(server.url + "api/fields"))
+    assert served == fields.describe_fields(bake)
+    assert served["frames"] == served["frame_count"] == 11
+    assert served["objects"] == [{"index": 0, "name": "beam", "tets": 200, "triangles": 176, "surface": None}]
+    s = served["fields"]["stress"]
+    assert (s["label"], s["unit"], s["centre"]) == ("von Mises stress", "Pa", None)
+    assert s["min"] == stress.min() and s["max"] == stress.max() and s["range"] == [s["min"], s["max"]]
+    assert s["min"] < 1e-3 and s["max"] > 5e4  # at rest at frame 0, sagging later
+    j = served["fields"]["volume_ratio"]
+    assert (j["label"], j["unit"], j["centre"]) == ("volume ratio J", "", 1.0)
+    assert j["min"] == ratio.min() and j["max"] == ratio.max()
+    half = max(1 - ratio.min(), ratio.max() - 1)
+    assert j["range"] == pytest.approx([1 - half, 1 + half], abs=1e-12) and half > 0.01
+    # A ball drawn by its embedded surface: the soft body names it.
+    ball = fields.describe_fields(ressort.open_bake(jelly_ball))
+    assert ball["objects"][0]["name"] == "jelly" and ball["objects"][0]["surface"] == 1
+    assert ressort.open_bake(jelly_ball).objects[1] == "jelly.surface"
+
+
+def on_canvas(page: Page, covers=("#legend", "#panel", "#controls")) -> np.ndarray:
+    """The pixels of the page's screenshot that show the canvas: none under the legend, panel or controls."""
+    mask = np.ones((SIZE["height"], SIZE["width"]), dtype=bool)
+    for selector in covers:
+        box = page.page.locator(selector).bounding_box()  # None while hidden
+        if box:
+            x, y = int(box["x"]), int(box["y"])
+            mask[max(y - 2, 0) : y + int(box["height"]) + 3, max(x - 2, 0) : x + int(box["width"]) + 3] = False
+    return mask
+
+
+def luminance(colors: np.ndarray) -> np.ndarray:
+    return colors @ np.array([0.2126, 0.7152, 0.0722])
+
+
+@needs_chromium
+def test_soft_bodies_are_coloured_by_stress_and_volume_ratio_per_frame(open_page, cantilever):
+    bake = ressort.open_bake(cantilever)
+    owner = fields.bake_triangle_tets(bake, "beam")
+    rest_x = bake.positions("beam", 0)[bake.triangles("beam")].mean(axis=1)[:, 0]
+    peak = int(np.argmax([bake.stress("beam", k).max() for k in range(bake.frame_count)]))
+    top = max(bake.stress("beam", k).max() for k in range(bake.frame_count))
+    page = open_page(cantilever, f"?play=0&frame={peak}&grid=0")
+    assert page.ready == {"ok": True, "frame": peak}
+    plain = page.pixels()
+    hook = "window.ressortViewer"
+    assert page.eval(f"{hook}.coloring()") == {
+        "mode": "none",
+        "available": True,
+        "range": None,
+        "unit": None,
+        "legend": None,
+    }
+    assert page.page.locator("#coloring").input_value() == "none"
+    assert page.page.locator("#coloring-section").is_visible()
+    assert page.eval(f"{hook}.faceColors('beam')")["shown"] is False
+
+    # The panel's choice: von Mises stress.
+    page.page.select_option("#coloring", "stress")
+    page.page.wait_for_function(f"{hook}.coloring().mode === 'stress'")
+    page.eval(f"{hook}.redraw()")
+    state = page.eval(f"{hook}.coloring()")
+    assert state["range"] == [0.0, pytest.approx(top, rel=1e-6)] and state["unit"] == "Pa"
+    legend = page.page.locator("#legend")
+    assert legend.is_visible()
+    text = legend.inner_text()
+    assert "von Mises stress [kPa]" in text, text
+    reached = re.search(r"bake: 0 to ([\d.]+) kPa over all 11 frames", text)
+    assert reached and float(reached.group(1)) == pytest.approx(top / 1e3, rel=5e-3), text
+    painted = page.eval(f"{hook}.faceColors('beam')")
+    assert painted["shown"] is True
+    np.testing.assert_allclose(painted["values"], bake.stress("beam", peak)[owner], rtol=1e-6)
+    colors = np.array(painted["colors"], dtype=float)
+    # The bake's largest stress, near the held end, is the ramp's top; the free end is at its bottom.
+    assert rest_x[np.argmax(painted["values"])] < 0.2
+    assert np.abs(colors[np.argmax(painted["values"])] - VIRIDIS_TOP).max() <= 1
+    assert np.abs(colors[rest_x > 0.9] - VIRIDIS_BOTTOM).max() < 20
+    assert luminance(colors[rest_x < 0.2]).max() > 3 * luminance(colors[rest_x > 0.9]).max()
+    # Brighter for higher stress, triangle by triangle (viridis brightens along the ramp).
+    by_value = luminance(colors[np.argsort(painted["values"])])
+    assert np.all(np.diff(by_value) > -2)
+    assert differs_from(page.pixels(), plain)[on_canvas(page)].mean() > 0.005, "the colouring changed nothing"
+    # The crate (a rigid body) is no soft body: drawn as before.
+    assert page.eval(f"{hook}.faceColors('crate')") is None
+
+    # Another frame: the colours follow it, on the same range.
+    assert page.set_frame(2)["ok"]
+    early = page.eval(f"{hook}.faceColors('beam')")
+    np.testing.assert_allclose(early["values"], bake.stress("beam", 2)[owner], rtol=1e-6)
+    assert luminance(np.array(early["colors"], dtype=float)).mean() < luminance(colors).mean() - 10
+    assert page.eval(f"{hook}.coloring()")["range"] == state["range"]
+    # Playing: every frame shown is painted with its own values.
+    page.eval(f"{hook}.play()")
+    page.page.wait_for_function(f"{hook}.stats().frame >= 5")
+    page.eval(f"{hook}.pause()")
+    shown = page.eval(f"{hook}.stats()")["frame"]
+    played = page.eval(f"{hook}.faceColors('beam')")["values"]
+    np.testing.assert_allclose(played, bake.stress("beam", shown)[owner], rtol=1e-6)
+    assert page.set_frame(2)["ok"]
+
+    # The volume ratio, by the key C: a ramp centred on 1.
+    page.page.locator("#view").click()
+    page.page.keyboard.press("c")
+    page.page.wait_for_function(f"{hook}.coloring().mode === 'volume_ratio'")
+    assert page.page.locator("#coloring").input_value() == "volume_ratio"
+    low, high = page.eval(f"{hook}.coloring()")["range"]
+    assert (low + high) / 2 == pytest.approx(1.0, abs=1e-12) and high > 1.01
+    text = legend.inner_text()
+    assert "volume ratio J" in text and "\n1\n" in f"\n{text}\n".replace("\t", "\n"), text
+    assert "Pa" not in text and "compressed" in text, text
+    ratio = page.eval(f"{hook}.faceColors('beam')")
+    np.testing.assert_allclose(ratio["values"], bake.volume_ratio("beam", 2)[owner], rtol=1e-6)
+    assert ratio["colors"] != early["colors"]
+
+    # Back to none: the plain material and no legend.
+    page.page.select_option("#coloring", "none")
+    page.page.wait_for_function(f"{hook}.coloring().mode === 'none'")
+    assert page.set_frame(peak)["ok"]
+    assert not legend.is_visible()
+    assert page.eval(f"{hook}.faceColors('beam')")["shown"] is False
+    page.eval(f"{hook}.redraw()")
+    # Left of the panel (whose fps readout changes): the canvas and where the legend was, as before.
+    # On the canvas, the legend gone, as before.
+    assert not differs_from(page.pixels(), plain)[on_canvas(page)].any(), "the plain material did not come back"
+    assert page.errors == []
+
+
+@needs_chromium
+def test_an_embedded_surface_gives_way_to_the_coloured_boundary(open_page, jelly_ball, tmp_path):
+    page = open_page(jelly_ball, "?play=0&frame=3&color=volume_ratio")
+    assert page.ready["ok"], page.ready
+    hook = "window.ressortViewer"
+    visible = {o["name"]: o["visible"] for o in page.eval(f"{hook}.stats()")["objects"]}
+    assert visible == {"jelly": True, "jelly.surface": False}
+    boxes = page.page.locator("#objects input[type=checkbox]")
+    assert [boxes.nth(i).is_checked() for i in range(2)] == [True, False]
+    state = page.eval(f"{hook}.coloring()")
+    assert state["mode"] == "volume_ratio"
+    assert "jelly: coloured on its tet boundary, shown in place of jelly.surface" in state["legend"]
+    assert page.eval(f"{hook}.faceColors('jelly')")["shown"] is True
+    assert page.eval(f"{hook}.faceColors('jelly.surface')") is None
+    result = page.eval(f"{hook}.setColoring('none')")
+    assert result == {"ok": True, "mode": "none"}
+    visible = {o["name"]: o["visible"] for o in page.eval(f"{hook}.stats()")["objects"]}
+    assert visible == {"jelly": False, "jelly.surface": True}
+    assert [boxes.nth(i).is_checked() for i in range(2)] == [False, True]
+    assert page.errors == []
+    # A bake without soft bodies: no control, and asking for a colouring says why.
+    cloth = open_page(write_bake(tmp_path / "cloth", [grid_cloth(8, 2)]), "?play=0")
+    assert cloth.ready["ok"]
+    assert not cloth.page.locator("#coloring-section").is_visible()
+    refused = cloth.eval(f"{hook}.setColoring('stress')")
+    assert refused["ok"] is False and "no soft body" in refused["error"]
+    assert cloth.eval(f"{hook}.coloring()")["mode"] == "none" and cloth.errors == []

@@ -1,5 +1,5 @@
 // The server's API (python/ressort/viewer/server.py) and the frame packet (python/ressort/viewer/frames.py):
-//   GET api/manifest, api/report, api/topology/<i>/<triangles|springs>, api/frame/<k>.
+//   GET api/manifest, api/report, api/topology/<i>/<triangles|springs>, api/fields, api/frame/<k>.
 
 /** An API request that failed: `status` is the HTTP status (0 when the server could not be reached). */
 export class ApiError extends Error {
@@ -37,6 +37,11 @@ export async function fetchManifest() {
   return (await request('api/manifest')).json();
 }
 
+/** The soft bodies' fields: label, unit and range over the whole bake of each, and the soft bodies. */
+export async function fetchFields() {
+  return (await request('api/fields')).json();
+}
+
 /** Object `index`'s triangles or springs as a Uint32Array (empty when it has none). */
 export async function fetchTopology(index, what) {
   return new Uint32Array(await (await request(`api/topology/${index}/${what}`)).arrayBuffer());
@@ -46,7 +51,9 @@ const VIEWS = { f32: Float32Array, u8: Uint8Array, u32: Uint32Array, u64: BigUin
 
 /**
  * Decodes a frame packet into {frame, time, bytes, objects: [{index, count, position, color?, size?, id?, ...}]}.
- * Arrays are typed views into the packet (no copies). Throws an ApiError on a malformed packet.
+ * Arrays are typed views into the packet (no copies): one row a point, or one row a triangle for the
+ * attributes marked `"per": "triangle"` (a soft body's stress and volume_ratio), which give their `rows`.
+ * Throws an ApiError on a malformed packet.
  */
 export function decodeFrame(buffer, expectedFrame) {
   const bad = (why) => new ApiError(`frame ${expectedFrame}: malformed frame packet (${why})`);
@@ -67,7 +74,7 @@ export function decodeFrame(buffer, expectedFrame) {
     for (const [name, attr] of Object.entries(entry.attributes)) {
       const View = VIEWS[attr.dtype];
       if (!View) continue; // a type this page does not know: ignore the attribute
-      const length = entry.count * attr.size;
+      const length = (attr.rows ?? entry.count) * attr.size;
       const offset = start + attr.offset;
       if (offset + length * View.BYTES_PER_ELEMENT > buffer.byteLength) throw bad(`${name} runs past the end`);
       out[name] = new View(buffer, offset, length);

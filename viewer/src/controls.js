@@ -1,7 +1,9 @@
 // Playback controls: play/pause, frame slider, step buttons, speed, loop, trails and wireframe toggles, and
 // the keyboard: space play/pause, ←/→ one frame (Shift: ten), Home/End first/last, L loop, T trails,
-// W wireframe, +/− speed, H help.
+// W wireframe, C the soft bodies' colouring (none → stress → volume ratio), +/− speed, H help.
 
+import { MODES } from './coloring.js';
+import { showMessage } from './message.js';
 import { throttled } from './throttle.js';
 
 const SPEEDS = [0.25, 0.5, 1, 2, 4];
@@ -62,6 +64,7 @@ export class Controls {
       l: () => v.setLoop(!v.loop),
       t: () => v.setTrails(!v.trailsOn),
       w: () => v.setWireframe(!v.wireframe),
+      c: () => this.nextColoring(),
       '+': () => this.speedStep(1),
       '=': () => this.speedStep(1),
       '-': () => this.speedStep(-1),
@@ -72,6 +75,15 @@ export class Controls {
       event.preventDefault();
       handled();
     }
+  }
+
+  /** The next colouring of MODES after the current one (none after the last); only with soft bodies. */
+  async nextColoring() {
+    const { coloring } = this.viewer;
+    if (!coloring.available) return;
+    const modes = Object.keys(MODES);
+    const result = await this.viewer.setColoring(modes[(modes.indexOf(coloring.mode) + 1) % modes.length]);
+    if (!result.ok) showMessage(result.error);
   }
 
   speedStep(direction) {

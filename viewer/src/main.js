@@ -3,11 +3,13 @@
 //   ready: Promise (resolves once the first frame is drawn, or the page has shown why it cannot be)
 //   frameCount, fps, setFrame(k) → Promise<{ok, frame, error?}> (resolves once frame k is on screen),
 //   play(), pause(), stats(), setVisible(name, on), setTrails(on), setWireframe(on), redraw(), webgl(),
+//   setColoring(mode) → Promise<{ok, mode, error?}>, coloring() (mode, range, unit, legend text),
+//   faceColors(name) (a soft body's painted triangles: values and sRGB colours),
 //   measure(seconds, {from, warmup}) (frame times while playing), error (why the page could not load)
 
 import { fetchManifest } from './api.js';
 import { Controls } from './controls.js';
-import { showFatal } from './message.js';
+import { showFatal, showMessage } from './message.js';
 import { InfoPanel } from './panel.js';
 import { readParams } from './params.js';
 import { Stage } from './stage.js';
@@ -59,6 +61,9 @@ async function boot() {
     setVisible: (name, on) => viewer.setVisible(name, on),
     setTrails: (on) => viewer.setTrails(on),
     setWireframe: (on) => viewer.setWireframe(on),
+    setColoring: (mode) => viewer.setColoring(mode),
+    coloring: () => viewer.coloring.state(),
+    faceColors: (name) => viewer.coloring.faceColors(name),
     redraw: () => viewer.redraw(),
     measure: (seconds, options) => viewer.measure(seconds, options),
     webgl: () => stage.describeGL(),
@@ -69,6 +74,10 @@ async function boot() {
   }
   document.getElementById('loading').hidden = true;
   if (viewer.frameCount === 0) throw new Error('the bake has no frames yet');
+  if (params.coloring !== 'none') {
+    const coloring = await viewer.setColoring(params.coloring);
+    if (!coloring.ok) showMessage(coloring.error);
+  }
   const first = await viewer.show(Math.min(params.frame, viewer.frameCount - 1));
   if (params.play && first.ok) viewer.play();
   return first;

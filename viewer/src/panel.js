@@ -1,6 +1,9 @@
-// The info panel: frame, time, render fps, the objects (kind, points, visibility), and the run's report
-// (status, energy now and over the run, warnings, failure).
+// The info panel: frame, time, render fps, the objects (kind, points, visibility), the colouring of soft
+// bodies (a bake with soft bodies only), and the run's report (status, energy now and over the run, warnings,
+// failure).
 
+import { MODES } from './coloring.js';
+import { showMessage } from './message.js';
 import { throttled } from './throttle.js';
 
 const el = (id) => document.getElementById(id);
@@ -21,12 +24,16 @@ export class InfoPanel {
     status.textContent = manifest.status;
     status.dataset.status = manifest.status;
     this._objects();
+    this._coloring();
     this._report();
     this._energyPlot();
     const update = throttled(() => this.update(), 100, () => viewer.playing);
     viewer.onChange((what) => {
       if (what === 'frame' || what === 'error' || what === 'play') update();
-      if (what === 'options') this._syncVisibility();
+      if (what === 'options') {
+        this._syncVisibility();
+        this._syncColoring();
+      }
     });
     setInterval(() => text('fps-readout', `${viewer.renderFps().toFixed(0)} fps`), 500);
   }
@@ -64,6 +71,24 @@ export class InfoPanel {
       const object = this.viewer.objects.find((o) => o.desc.name === box.dataset.object);
       if (object) box.checked = object.visible;
     }
+  }
+
+  /** The "colour by" choice: none (the default), von Mises stress, volume ratio. */
+  _coloring() {
+    const { coloring } = this.viewer;
+    el('coloring-section').hidden = !coloring.available;
+    const select = el('coloring');
+    for (const [mode, { label }] of Object.entries(MODES)) select.add(new Option(label, mode));
+    select.addEventListener('change', async () => {
+      const result = await this.viewer.setColoring(select.value);
+      if (!result.ok) showMessage(result.error);
+      this._syncColoring();
+    });
+    this._syncColoring();
+  }
+
+  _syncColoring() {
+    el('coloring').value = this.viewer.coloring.mode;
   }
 
   _report() {

@@ -36,6 +36,7 @@ export function readParams(search = window.location.search) {
     antialias: q.get('aa') === null ? undefined : flag(q.get('aa'), true), // default: on unless WebGL is software
     background: q.get('bg') || '#1f232a',
     hide: (q.get('hide') || '').split(',').filter(Boolean), // object names to hide
+    coloring: q.get('color') || 'none', // soft bodies coloured by: none, stress or volume_ratio
     camera: {
       azimuth: number(q.get('azimuth')), // degrees about +y, 0 = looking from +z
       elevation: number(q.get('elevation')), // degrees above the horizon

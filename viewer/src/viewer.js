@@ -4,6 +4,7 @@
 
 import { fetchTopology } from './api.js';
 import { createCollider, groundHeight, moveCollider } from './colliders.js';
+import { FieldColoring } from './coloring.js';
 import { FrameStore } from './frames.js';
 import { clearMessage, showMessage } from './message.js';
 import { createObject } from './objects.js';
@@ -69,6 +70,7 @@ export class Viewer {
         this.trails.set(desc.index, trail);
       }
     }
+    this.coloring = new FieldColoring(this, document.getElementById('legend'));
     for (const collider of manifest.colliders) {
       const mesh = createCollider(collider, bounds);
       if (mesh) {
@@ -111,6 +113,7 @@ export class Viewer {
       const object = this.objects[entry.index];
       if (!object) continue;
       object.update(entry);
+      this.coloring.update(entry);
       const trail = this.trails.get(entry.index);
       if (trail && this.trailsOn) trail.update(this._history(frame.frame, entry.index), this.trailLength);
     }
@@ -302,6 +305,19 @@ export class Viewer {
     this._emit('options');
   }
 
+  /**
+   * Colours the soft bodies by `mode` ('none', 'stress' or 'volume_ratio'): resolves {ok, mode, error?} once
+   * the bodies are painted (the first colouring loads the fields' ranges over the bake).
+   */
+  async setColoring(mode) {
+    const result = await this.coloring.setMode(mode);
+    if (result.ok) {
+      this.dirty = true;
+      this._emit('options');
+    }
+    return result;
+  }
+
   /** Redraws now and resolves once the picture is presented. */
   async redraw() {
     this._render(performance.now());
@@ -320,6 +336,7 @@ export class Viewer {
       renders: this.renderCount,
       stalls: this.stalls,
       error: this.lastError,
+      coloring: this.coloring.mode,
       cache: { frames: this.store.cache.size, bytes: this.store.bytes, ...this.store.stats },
       objects: this.objects.map((o) => ({
         name: o.desc.name,

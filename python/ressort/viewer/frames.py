@@ -1,7 +1,8 @@
 """What the viewer's page sees of a bake: one description and one binary frame packet, whatever the object kinds.
 
-Everything here goes through ``ressort.open_bake`` (``Bake.positions``, ``Bake.triangles``, ``Bake.springs`` and,
-for kinds that carry per-point data, ``Bake.attributes``), so a new object kind plugs in at one place: ``KINDS``.
+Everything here goes through ``ressort.open_bake`` (``Bake.positions``, ``Bake.triangles``, ``Bake.springs``, for
+kinds that carry per-point data ``Bake.attributes``, and for soft bodies ``Bake.tets``, ``Bake.stress`` and
+``Bake.volume_ratio`` through fields.py), so a new object kind plugs in at one place: ``KINDS``.
 
 Frame packet (``/api/frame/<k>``), little-endian::
 
@@ -15,6 +16,10 @@ Frame packet (``/api/frame/<k>``), little-endian::
 Attributes: ``position`` (f32 × 3, always), and where the object has them ``color`` (u8 × 4, rgba, normalised),
 ``size`` (f32, sprite diameter in metres), ``id`` (u64: a point's identity across frames, for trails when the
 point count changes), ``age`` (f32, s). The count may change from frame to frame.
+
+Soft bodies add per-triangle attributes: ``stress`` and ``volume_ratio`` (f32, one value a boundary triangle,
+its tet's; see fields.py), whose entries say so with ``"per": "triangle"`` and ``"rows"`` (the triangle count)
+in place of the point count.
 """
 
 from __future__ import annotations
@@ -30,6 +35,7 @@ import numpy as np
 
 from ressort.bake import Bake
 from ressort.errors import BakeError, ParameterError
+from ressort.viewer import fields
 
 MAGIC = b"RSF1"
 ALIGN = 8
@@ -41,6 +47,7 @@ class Kind:
 
     draw: str  # "mesh" (shaded triangles), "network" (points and springs as lines) or "points" (round sprites)
     attributes: bool = False  # per-point data beside the positions through Bake.attributes(name, frame)
+    fields: bool = False  # per-tet fields, sent per boundary triangle (fields.triangle_fields)
 
 
 # The one place where an object kind of the bake meets the viewer. A kind missing here is drawn from its
@@ -51,7 +58,7 @@ KINDS: dict[str, Kind] = {
     "cloth": Kind("mesh"),
     "particle_system": Kind("points", attributes=True),
     "rigid_body": Kind("mesh"),
-    "soft_body": Kind("mesh"),
+    "soft_body": Kind("mesh", fields=True),
     "soft_body_surface": Kind("mesh"),
 }
 
@@ -100,6 +107,11 @@ def _draw_of(obj: dict) -> str:
 def _has_attributes(obj: dict) -> bool:
     kind = KINDS.get(obj.get("kind", ""))
     return bool(kind and kind.attributes)
+
+
+def _has_fields(obj: dict) -> bool:
+    kind = KINDS.get(obj.get("kind", ""))
+    return bool(kind and kind.fields and isinstance(obj.get("soft_body"), dict))
 
 
 def bounds(bake: Bake, samples: int = 5) -> dict:
@@ -246,6 +258,8 @@ def describe(bake: Bake) -> dict:
                 "size": size,
                 # A soft body that carries a fine surface is drawn by it (its tet boundary can be turned on).
                 "hidden": bool((obj.get("soft_body") or {}).get("surface")),
+                # Whether the frame packets carry its per-triangle fields (the colouring by stress, by J).
+                "fields": _has_fields(obj),
             }
         )
     frames_meta = manifest.get("frames", [])
@@ -351,6 +365,7 @@ def frame_packet(bake: Bake, frame: int) -> bytes:
     for index, obj in enumerate(bake.manifest["objects"]):
         try:
             arrays = object_frame(bake, obj, frame)
+            per_triangle = fields.triangle_fields(bake, obj["name"], frame) if _has_fields(obj) else {}
         except (BakeError, ParameterError, OSError, ValueError) as error:
             # The Bake's message names the file; shown relative to the bake it reads better in the page.
             text = str(error).replace(f"{bake.path}{os.sep}", "")
@@ -361,6 +376,11 @@ def frame_packet(bake: Bake, frame: int) -> bytes:
         for name, (array, dtype, components) in arrays.items():
             data = array.tobytes()
             attributes[name] = {"offset": offset, "dtype": dtype, "size": components}
+            blocks.append((offset, data))
+            offset += -(-len(data) // ALIGN) * ALIGN
+        for name, values in per_triangle.items():
+            data = values.tobytes()
+            attributes[name] = {"offset": offset, "dtype": "f32", "size": 1, "rows": len(values), "per": "triangle"}
             blocks.append((offset, data))
             offset += -(-len(data) // ALIGN) * ALIGN
         objects.append({"index": index, "count": count, "attributes": attributes})

@@ -4,6 +4,7 @@
     GET /api/manifest              JSON: the bake as the page sees it (frames.describe)
     GET /api/report                JSON: report.json as the run wrote it (404 when there is none)
     GET /api/topology/<i>/<what>   object i's ``triangles`` or ``springs``: little-endian uint32
+    GET /api/fields                JSON: the soft bodies' fields, their ranges over the bake (fields.describe_fields)
     GET /api/frame/<k>             frame k's packet (frames.frame_packet); errors are JSON {"error": message}
 
 Frames are read on demand, one request each, so a bake of any size opens at once. The server listens on
@@ -26,7 +27,7 @@ from urllib.parse import unquote, urlsplit
 
 from ressort.bake import Bake, open_bake
 from ressort.errors import RessortError
-from ressort.viewer import frames
+from ressort.viewer import fields, frames
 
 DIST = Path(__file__).resolve().parent / "dist"
 BUNDLE_FILES = ("index.html", "viewer.js", "viewer.css")
@@ -90,6 +91,8 @@ class _Handler(BaseHTTPRequestHandler):
         bake = self.server.bake
         if parts == ["manifest"]:
             self._json(HTTPStatus.OK, self.server.description())
+        elif parts == ["fields"]:
+            self._json(HTTPStatus.OK, self.server.fields())
         elif parts == ["report"]:
             try:
                 self._send(HTTPStatus.OK, (bake.path / "report.json").read_bytes(), "application/json")
@@ -139,6 +142,7 @@ class _Server(ThreadingHTTPServer):
         self.bake = bake
         self.dist = dist
         self._description: dict | None = None
+        self._fields: dict | None = None
         self.lock = threading.Lock()
         self._connections: set[socket.socket] = set()
         self._connections_lock = threading.Lock()
@@ -176,6 +180,12 @@ class _Server(ThreadingHTTPServer):
             if self._description is None:
                 self._description = frames.describe(self.bake)
             return self._description
+
+    def fields(self) -> dict:
+        with self.lock:  # computed once, on first request (it reads every frame's field file for the ranges)
+            if self._fields is None:
+                self._fields = fields.describe_fields(self.bake)
+            return self._fields
 
 
 class ViewerServer:
