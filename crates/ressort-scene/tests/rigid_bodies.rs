@@ -255,3 +255,61 @@ fn a_bake_resumed_while_a_body_sleeps_wakes_it_as_an_uninterrupted_one() {
     assert_eq!(reports[45].bodies_asleep, 0, "the landing woke it");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// How far each dish of the tablecloth scene moved along the pull, and whether it ended on the table, level,
+/// after the scene's run with the cloth's pull reaching 2 m at `pulled_at` s.
+fn tablecloth_trick(pulled_at: f64) -> (Vec<f64>, Vec<f64>, bool, World) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/rigid_tablecloth_trick.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let fast = "{ time = 0.7, position = [2.0, -0.05, 0.0] }";
+    assert!(text.contains(fast));
+    let text = text.replace(fast, &format!("{{ time = {pulled_at}, position = [2.0, -0.05, 0.0] }}"));
+    let scene = load_scene_str(&text, "tablecloth", SceneFormat::Toml).unwrap();
+    let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap();
+    let dishes = ["plate[0]", "plate[1]", "plate[2]", "bowl"];
+    let start: Vec<f64> = dishes.iter().map(|d| world.body_pose(d).unwrap().0.x).collect();
+    let lowest =
+        |world: &World, d: &str| world.body_surface(d).unwrap().0.iter().map(|p| p.y).fold(f64::INFINITY, f64::min);
+    for frame in 1..=settings.frame_count {
+        world.step_frame().unwrap();
+        if frame == 15 {
+            // Before the pull (0.25 s): each dish stands on the cloth, the cloth's thickness above its points
+            // (y = 0.753), which the dishes press into the table but cannot push through it.
+            for d in dishes {
+                assert!((lowest(&world, d) - 0.756).abs() < 5e-4, "{d} at {} before the pull", lowest(&world, d));
+            }
+        }
+    }
+    let moved = dishes.iter().zip(&start).map(|(d, x)| world.body_pose(d).unwrap().0.x - x).collect();
+    let radii = [0.12, 0.12, 0.12, 0.07];
+    // Standing: the lowest point on the table top (y = 0.75) and within 0.1 rad of upright (a plate may
+    // still rock on its rim, as a coin spun on a table does).
+    let standing = dishes.iter().all(|d| {
+        let (x, q) = world.body_pose(d).unwrap();
+        let lowest = lowest(&world, d);
+        let upright = (q * glam::DVec3::Y).angle_between(glam::DVec3::Y) < 0.1;
+        upright && (lowest - 0.75).abs() < 2e-3 && x.x.abs() < 0.6
+    });
+    (moved, start.iter().zip(radii).map(|(x, r)| x + r).collect(), standing, world)
+}
+
+#[test]
+fn a_tablecloth_pulled_fast_leaves_the_dishes_and_pulled_slowly_carries_them() {
+    // Yanked at 5 m/s, the cloth's far edge (x = −0.5) passes a dish's far rim x_r after t = (x_r + 0.5)/5.
+    // Until then friction μ g (μ = 0.2, the cloth's and the dishes') drags it to μ g t over ½ μ g t², after
+    // which the table's friction (μ_t = √(0.2 · 0.5)) stops it within (μ g t)² / (2 μ_t g): at most 5.4 cm.
+    let (moved, rims, standing, world) = tablecloth_trick(0.7);
+    assert!(standing, "the dishes did not end standing on the table: moved {moved:?}");
+    let (g, mu, mu_table) = (9.81, 0.2, (0.2f64 * 0.5).sqrt());
+    for (m, rim) in moved.iter().zip(&rims) {
+        let t = (rim + 0.5) / 5.0;
+        let bound = 0.5 * mu * g * t * t + (mu * g * t).powi(2) / (2.0 * mu_table * g);
+        assert!(m.abs() < bound, "a dish moved {m} m, friction allows {bound} m (all moved {moved:?})");
+    }
+    let cloth = world.object("tablecloth").unwrap().points.clone();
+    let off_table = world.state().points.x[cloth].iter().all(|p| p.x > 0.6 || p.y < 0.74);
+    assert!(off_table, "the cloth is still on the table");
+    // At 0.5 m/s friction keeps up (the dishes reach the cloth's speed within 0.26 s): they ride with it.
+    let (moved, _, _, _) = tablecloth_trick(4.3);
+    assert!(moved.iter().all(|m| *m > 0.3), "pulled slowly, the dishes moved only {moved:?}");
+}

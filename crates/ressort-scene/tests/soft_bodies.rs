@@ -403,7 +403,15 @@ friction = 0.5
         world.step_frame().unwrap();
         let (p, q) = world.body_pose("crate").unwrap();
         let (v, w) = world.body_velocity("crate").unwrap();
-        if f % 6 == 0 { eprintln!("F {f} y {:.5} tilt {:.5} v {:.4} w {:.4}", p.y, (q * glam::DVec3::Y).angle_between(glam::DVec3::Y), v.length(), w.length()); }
+        if f % 6 == 0 {
+            eprintln!(
+                "F {f} y {:.5} tilt {:.5} v {:.4} w {:.4}",
+                p.y,
+                (q * glam::DVec3::Y).angle_between(glam::DVec3::Y),
+                v.length(),
+                w.length()
+            );
+        }
     }
     let g = 9.81;
     let crate_mass = crate_density * crate_side.powi(3);

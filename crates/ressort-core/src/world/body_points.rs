@@ -15,6 +15,13 @@
 //!               j_t = −min(|v_t| / k_t, μ j_n)          Coulomb's cone on the tangential slip v_t (d = t)
 //! v ← v + w J,  P_b ← P_b − J,  L_b ← L_b − r × J     J = j_n n + j_t t: equal and opposite, momentum kept
 //! ```
+//! A point that a body presses into a collider it rests on (within its thickness and a millimetre of the
+//! collider's surface, the body's push against the collider's normal) cannot give way: it takes the body's
+//! push-out and impulse as a pinned point does, along the collider's normal (the depth measured along it),
+//! so a plate on a tablecloth on a table stands on the cloth and the cloth's friction acts on it. Otherwise
+//! the plate would push the light points into the table (which puts them back inside the plate) and sink
+//! through; and a point entering under its rim would shove it along the rim's slanted normal, not lift it.
+//!
 //! Points are taken in index order and bodies in index order, each body's velocity updated after each point,
 //! so a run is the same on any number of threads. Fixed and kinematic bodies have no inverse mass: they
 //! push points as colliders do (a kinematic body with its keyframes' velocity). Friction is the body's, or
@@ -24,6 +31,7 @@
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose;
 
+use crate::collide::Collider;
 use crate::math::{DMat3, DVec3, Real};
 use crate::rigid::contact::shape_pose;
 use crate::rigid::RigidBodies;
@@ -35,6 +43,18 @@ use super::ContactProperties;
 /// the surface point [m].
 const ON_SURFACE: Real = 1e-9;
 
+/// How far beyond its thickness from a collider's surface a point still rests on the collider [m].
+const RESTING_REACH: Real = 1e-3;
+
+/// The outward normal of the first collider that the point at `x` rests on and that a body pushing it along
+/// `push` presses it into, if any.
+fn held_by_a_collider(colliders: &[Collider], x: DVec3, thickness: Real, push: DVec3) -> Option<DVec3> {
+    colliders.iter().find_map(|c| {
+        let (distance, normal) = c.distance(x);
+        (distance < thickness + RESTING_REACH && normal.dot(push) < -0.5).then_some(normal)
+    })
+}
+
 /// One body as the points see it over a substep.
 struct Side {
     pose: Pose,
@@ -45,15 +65,14 @@ struct Side {
     angular_velocity: DVec3,
 }
 
-/// Every point against every body (module documentation); `moving` holds the kinematic bodies' velocities.
-/// Returns the bodies that points touched, ascending.
+/// Every point against every body (module documentation); `moving` holds the kinematic bodies' velocities,
+/// `colliders` what points may rest on. Returns the bodies that points touched, ascending.
 pub(super) fn push_points_out_of_bodies(
     points: &mut Points,
     masses: &[Real],
     contact: &ContactProperties,
-    bodies: &RigidBodies,
-    state: &mut Bodies,
-    moving: &[(DVec3, DVec3)],
+    (bodies, state, moving): (&RigidBodies, &mut Bodies, &[(DVec3, DVec3)]),
+    colliders: &[Collider],
 ) -> Vec<usize> {
     let mut touched = Vec::new();
     if points.x.is_empty() || bodies.is_empty() {
@@ -91,7 +110,7 @@ pub(super) fn push_points_out_of_bodies(
             if signed >= thickness {
                 continue;
             }
-            let normal = if distance > ON_SURFACE {
+            let outward = if distance > ON_SURFACE {
                 if projection.is_inside {
                     -offset / distance
                 } else {
@@ -100,11 +119,22 @@ pub(super) fn push_points_out_of_bodies(
             } else {
                 (x - centre).normalize_or(DVec3::Y)
             };
-            let pinned = contact.pinned.get(i).copied().unwrap_or(false);
+            let mut depth = thickness - signed;
+            // A point held by a collider pushes the body straight off that collider (a plate's rim passing
+            // over cloth points is lifted, not shoved along), by the depth along that direction.
+            let held = held_by_a_collider(colliders, x, thickness, outward);
+            let normal = match held {
+                Some(support) => {
+                    depth *= -outward.dot(support);
+                    -support
+                }
+                None => outward,
+            };
+            let pinned = contact.pinned.get(i).copied().unwrap_or(false) || held.is_some();
             let point_inverse_mass = if pinned { 0.0 } else { masses.get(i).map_or(0.0, |m| 1.0 / m) };
             let weights = point_inverse_mass + side.inverse_mass;
             if weights > 0.0 {
-                let overlap = (thickness - signed) * normal;
+                let overlap = depth * normal;
                 let share = point_inverse_mass / weights;
                 points.x[i] += share * overlap;
                 let shift = (1.0 - share) * overlap;

@@ -725,15 +725,15 @@ impl World {
 
     /// The points against the rigid bodies, both ways ([`body_points`]).
     fn push_points_out_of_bodies(&mut self) {
-        let (contact, moving) = (&self.contact, &self.rigid.moving);
+        let (contact, moving, colliders) = (&self.contact, &self.rigid.moving, &self.colliders);
         let mut touched = Vec::new();
         self.simulation.modify_state(|state, system| {
             let (Some(bodies), Some(mechanical)) = (system.rigid_bodies(), system.mechanical()) else {
                 return false;
             };
             let (points, masses) = (&mut state.points, mechanical.masses());
-            touched =
-                body_points::push_points_out_of_bodies(points, masses, contact, bodies, &mut state.bodies, moving);
+            let bodies = (bodies, &mut state.bodies, moving.as_slice());
+            touched = body_points::push_points_out_of_bodies(points, masses, contact, bodies, colliders);
             !touched.is_empty()
         });
         self.rigid.wake(&touched);
