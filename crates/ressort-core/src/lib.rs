@@ -45,7 +45,7 @@ pub use stability::StabilityAdvice;
 pub use state::{flat, Block, Bodies, BodyRates, ElementKind, NonFiniteAt, PointRates, Points, State, StateDot};
 pub use system::{Energy, IndependentPoints, Linear, Mechanical, System};
 pub use world::{
-    AnimatedPin, BodyTopology, ClothTopology, ContactEventReport, ContactMaterial, ContactProperties, EmbeddedSurface,
-    Family, FrameReport, FrameSettings, KinematicBody, ObjectKind, SoftBodyTopology, SpringTopology, World,
-    WorldCheckpoint, WorldObject, WorldStepError,
+    AnimatedPin, BodyPin, BodyTopology, ClothTopology, ContactEventReport, ContactMaterial, ContactProperties,
+    EmbeddedSurface, Family, FrameReport, FrameSettings, KinematicBody, ObjectKind, SoftBodyTopology, SpringTopology,
+    World, WorldCheckpoint, WorldObject, WorldStepError,
 };

@@ -750,15 +750,26 @@ fn default_grid_normal() -> [f64; 3] {
 #[derive(Debug, Clone, PartialEq)]
 pub enum PinDesc {
     Index(i64),
-    Box { min: [f64; 3], max: [f64; 3] },
-    Moving { pin: Box<PinDesc>, keyframes: Vec<KeyframeDesc> },
+    Box {
+        min: [f64; 3],
+        max: [f64; 3],
+    },
+    Moving {
+        pin: Box<PinDesc>,
+        keyframes: Vec<KeyframeDesc>,
+    },
+    /// Held on a rigid body (by name): the vertices move with it where they start, and pull on it.
+    OnBody {
+        pin: Box<PinDesc>,
+        body: String,
+    },
 }
 
 impl PinDesc {
-    /// The pin without its motion.
+    /// The pin without its motion or body: which vertices it holds.
     pub fn still(&self) -> &PinDesc {
         match self {
-            Self::Moving { pin, .. } => pin,
+            Self::Moving { pin, .. } | Self::OnBody { pin, .. } => pin,
             other => other,
         }
     }
@@ -781,6 +792,8 @@ impl<'de> Deserialize<'de> for PinDesc {
             index: Option<i64>,
             #[serde(default)]
             motion: Option<MotionDesc>,
+            #[serde(default)]
+            body: Option<String>,
         }
         struct PinVisitor;
         impl<'de> Visitor<'de> for PinVisitor {
@@ -788,7 +801,7 @@ impl<'de> Deserialize<'de> for PinDesc {
             fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
                 f.write_str(
                     "a vertex index, or a region { box = { min = [x, y, z], max = [x, y, z] } } (either may add motion \
-                     = { keyframes = [...] })",
+                     = { keyframes = [...] } or body = \"a rigid body's name\")",
                 )
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<PinDesc, E> {
@@ -805,9 +818,13 @@ impl<'de> Deserialize<'de> for PinDesc {
                     (Some(_), Some(_)) => return Err(de::Error::custom("a pin holds one of box or index, not both")),
                     (None, None) => return Err(de::Error::custom("a pin table needs box = { min, max } or index")),
                 };
-                Ok(match r.motion {
-                    Some(motion) => PinDesc::Moving { pin: Box::new(pin), keyframes: motion.keyframes },
-                    None => pin,
+                Ok(match (r.motion, r.body) {
+                    (Some(_), Some(_)) => {
+                        return Err(de::Error::custom("a pin moves along its keyframes or with a body, not both"))
+                    }
+                    (Some(motion), None) => PinDesc::Moving { pin: Box::new(pin), keyframes: motion.keyframes },
+                    (None, Some(body)) => PinDesc::OnBody { pin: Box::new(pin), body },
+                    (None, None) => pin,
                 })
             }
         }

@@ -48,6 +48,7 @@ pub fn validate(desc: &SceneDesc) -> Result<Vec<SceneIssue>, Vec<SceneIssue>> {
     }
     c.rigid_body_coupling(desc);
     c.joints(desc);
+    c.pin_bodies(desc);
     for (i, emitter) in desc.emitter.iter().enumerate() {
         c.emitter(&format!("emitter[{i}]"), emitter, &desc.emitter[..i]);
     }
@@ -649,7 +650,7 @@ impl Checker {
                 self.keyframes(&format!("{ppath}.motion.keyframes"), keyframes);
             }
             match *pin.still() {
-                PinDesc::Moving { .. } => unreachable!("still() takes the motion off"),
+                PinDesc::Moving { .. } | PinDesc::OnBody { .. } => unreachable!("still() takes the motion off"),
                 PinDesc::Index(i) => {
                     match count {
                         Some((n, [nx, ny])) if !(0..n).contains(&i) => {

@@ -313,3 +313,72 @@ fn a_tablecloth_pulled_fast_leaves_the_dishes_and_pulled_slowly_carries_them() {
     let (moved, _, _, _) = tablecloth_trick(4.3);
     assert!(moved.iter().all(|m| *m > 0.3), "pulled slowly, the dishes moved only {moved:?}");
 }
+
+#[test]
+fn a_cloth_held_on_a_free_body_is_dragged_along_and_slows_it_as_momentum_says() {
+    // No gravity: a 4 kg crate moving at −1 m/s along x drags a 1 kg cloth held along its −x face's middle
+    // line. Nothing outside acts, so the momentum stays −4 kg·m/s, and once the cloth's swing has died down
+    // both move at the common speed 4 / (4 + 1) = 0.8 m/s.
+    let scene = r#"
+format = 1
+[settings]
+duration = 3.0
+gravity = [0.0, 0.0, 0.0]
+integrator = "symplectic_euler"
+substeps = 16
+[[rigid_body]]
+name = "crate"
+shape = { box = { size = [0.2, 0.2, 0.2] } }
+mass = 4.0
+velocity = [-1.0, 0.0, 0.0]
+[[cloth]]
+name = "banner"
+mesh = { grid = { size = [0.5, 0.5], resolution = [11, 11], center = [0.35, 0.0, 0.0] } }
+areal_density = 4.0
+stretch_stiffness = 2000.0
+shear_stiffness = 200.0
+spring_damping = 0.5
+pins = [{ box = { min = [0.099, -0.01, -1.0], max = [0.101, 0.01, 1.0] }, body = "crate" }]
+"#;
+    let scene = load_scene_str(scene, "<banner>", SceneFormat::Toml).unwrap();
+    let (mut world, settings) = build_world(&scene, &Overrides::default()).unwrap();
+    let masses = world.simulation().system().mechanical().unwrap().masses().to_vec();
+    let cloth = world.object("banner").unwrap().points.clone();
+    let momentum = |w: &World| {
+        let s = w.state();
+        s.bodies.p[0] + cloth.clone().map(|i| masses[i] * s.points.v[i]).sum::<glam::DVec3>()
+    };
+    let cloth_mass: f64 = masses[cloth.clone()].iter().sum();
+    assert!((cloth_mass - 1.0).abs() < 1e-12, "{cloth_mass}");
+    let start = momentum(&world);
+    for _ in 0..settings.frame_count {
+        world.step_frame().unwrap();
+        assert!((momentum(&world) - start).length() < 1e-9, "momentum {} from {start}", momentum(&world));
+    }
+    let v = world.body_velocity("crate").unwrap().0;
+    assert!((v.x + 0.8).abs() < 0.02 && v.y.abs() < 0.02, "the crate moves at {v} m/s, momentum says −0.8");
+    let mean: glam::DVec3 = cloth.clone().map(|i| world.state().points.v[i]).sum::<glam::DVec3>() / cloth.len() as f64;
+    assert!((mean.x + 0.8).abs() < 0.02, "the cloth moves at {mean} m/s");
+}
+
+#[test]
+fn a_pin_on_a_body_that_is_not_one_is_refused_at_its_field() {
+    let scene = |pin: &str, body: &str| {
+        format!(
+            "format = 1\n{body}\n[[cloth]]\nname = \"flag\"\nmesh = {{ grid = {{ size = [1.0, 1.0], resolution = [4, 4] }} }}\n\
+             areal_density = 0.2\nstretch_stiffness = 100.0\nshear_stiffness = 10.0\nbend_stiffness = 1.0\n\
+             pins = [{pin}]\n"
+        )
+    };
+    let refused = |text: String| load_scene_str(&text, "flag.toml", SceneFormat::Toml).unwrap_err().to_string();
+    let none = refused(scene("{ index = 0, body = \"pole\" }", ""));
+    assert!(
+        none.contains("cloth[0].pins[0].body: no rigid body named \"pole\"; the scene has no rigid bodies"),
+        "{none}"
+    );
+    let pole = "[[rigid_body]]\nname = \"pole\"\nshape = { capsule = { radius = 0.02, height = 2.0 } }\nfixed = true";
+    let wrong = refused(scene("{ index = 0, body = \"flag\" }", pole));
+    assert!(wrong.contains("cloth[0].pins[0].body: \"flag\" is a cloth; pins are held on rigid bodies"), "{wrong}");
+    let both = refused(scene("{ index = 0, body = \"pole\", motion = { keyframes = [] } }", pole));
+    assert!(both.contains("a pin moves along its keyframes or with a body, not both"), "{both}");
+}

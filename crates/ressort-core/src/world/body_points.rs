@@ -46,6 +46,11 @@ const ON_SURFACE: Real = 1e-9;
 /// How far beyond its thickness from a collider's surface a point still rests on the collider [m].
 const RESTING_REACH: Real = 1e-3;
 
+/// Whether point `i` is held on body `b` (`held` in point order): the body does not push it out.
+fn held_on(held: &[super::BodyPin], i: usize, b: usize) -> bool {
+    held.binary_search_by_key(&i, |p| p.point).is_ok_and(|k| held[k].body == b)
+}
+
 /// The outward normal of the first collider that the point at `x` rests on and that a body pushing it along
 /// `push` presses it into, if any.
 fn held_by_a_collider(colliders: &[Collider], x: DVec3, thickness: Real, push: DVec3) -> Option<DVec3> {
@@ -66,13 +71,14 @@ struct Side {
 }
 
 /// Every point against every body (module documentation); `moving` holds the kinematic bodies' velocities,
-/// `colliders` what points may rest on. Returns the bodies that points touched, ascending.
+/// `colliders` what points may rest on, `held` the points held on bodies. Returns the bodies that points touched, ascending.
 pub(super) fn push_points_out_of_bodies(
     points: &mut Points,
     masses: &[Real],
     contact: &ContactProperties,
     (bodies, state, moving): (&RigidBodies, &mut Bodies, &[(DVec3, DVec3)]),
     colliders: &[Collider],
+    held: &[super::BodyPin],
 ) -> Vec<usize> {
     let mut touched = Vec::new();
     if points.x.is_empty() || bodies.is_empty() {
@@ -99,7 +105,7 @@ pub(super) fn push_points_out_of_bodies(
         let centre = state.x[b];
         for i in 0..points.x.len() {
             let x = points.x[i];
-            if !side.aabb.contains_local_point(x) {
+            if !side.aabb.contains_local_point(x) || held_on(held, i, b) {
                 continue;
             }
             let thickness = contact.thickness.get(i).copied().unwrap_or(0.0);

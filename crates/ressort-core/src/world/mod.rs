@@ -37,12 +37,14 @@ use crate::simulation::{Simulation, SimulationCheckpoint};
 use crate::state::State;
 use crate::system::Energy;
 
+mod body_pins;
 mod body_points;
 mod kinematic;
 mod object;
 mod rigid_contacts;
 mod strain_limit;
 
+pub use body_pins::BodyPin;
 pub use kinematic::KinematicBody;
 pub use object::{
     BodyTopology, ClothTopology, ContactMaterial, EmbeddedSurface, Family, ObjectKind, SoftBodyTopology,
@@ -162,6 +164,8 @@ pub struct World {
     contact: ContactProperties,
     particle_systems: Vec<ParticleSystem>,
     animated_pins: Vec<AnimatedPin>,
+    /// Points held on rigid bodies, in point order.
+    body_pins: Vec<BodyPin>,
     /// What building the world did that its author should know (welded mesh vertices).
     notes: Vec<String>,
     /// The stability advisor's warning before the run, when its step is beyond its scheme's stable step.
@@ -221,6 +225,7 @@ impl World {
             contact,
             particle_systems: Vec::new(),
             animated_pins: Vec::new(),
+            body_pins: Vec::new(),
             notes: Vec::new(),
             stability_warning: None,
             rigid,
@@ -400,6 +405,13 @@ impl World {
     /// The warning to give before the run starts, when the advisor expects it to blow up.
     pub fn stability_warning(&self) -> Option<&str> {
         self.stability_warning.as_deref()
+    }
+
+    /// Holds points on rigid bodies ([`body_pins`]).
+    pub fn with_body_pins(mut self, mut pins: Vec<BodyPin>) -> Self {
+        pins.sort_by_key(|p| p.point);
+        self.body_pins = pins;
+        self
     }
 
     /// Moves pinned points along keyframes.
@@ -723,9 +735,11 @@ impl World {
         self.contact_events.extend(events);
     }
 
-    /// The points against the rigid bodies, both ways ([`body_points`]).
+    /// The points against the rigid bodies, both ways ([`body_points`]), and the points held on them
+    /// ([`body_pins`]).
     fn push_points_out_of_bodies(&mut self) {
-        let (contact, moving, colliders) = (&self.contact, &self.rigid.moving, &self.colliders);
+        let (contact, moving, colliders, pins) = (&self.contact, &self.rigid.moving, &self.colliders, &self.body_pins);
+        let asleep = self.rigid.asleep();
         let mut touched = Vec::new();
         self.simulation.modify_state(|state, system| {
             let (Some(bodies), Some(mechanical)) = (system.rigid_bodies(), system.mechanical()) else {
@@ -733,8 +747,10 @@ impl World {
             };
             let (points, masses) = (&mut state.points, mechanical.masses());
             let bodies = (bodies, &mut state.bodies, moving.as_slice());
-            touched = body_points::push_points_out_of_bodies(points, masses, contact, bodies, colliders);
-            !touched.is_empty()
+            touched = body_points::push_points_out_of_bodies(points, masses, contact, bodies, colliders, pins);
+            let bodies = (system.rigid_bodies().expect("checked above"), &mut state.bodies, moving.as_slice());
+            body_pins::hold_points_on_bodies(pins, (&mut state.points, masses), bodies, asleep);
+            !touched.is_empty() || !pins.is_empty()
         });
         self.rigid.wake(&touched);
     }

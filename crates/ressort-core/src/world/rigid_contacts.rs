@@ -128,6 +128,11 @@ impl RigidContacts {
         }
     }
 
+    /// Which bodies sleep.
+    pub fn asleep(&self) -> &[bool] {
+        self.solver.sleep.asleep()
+    }
+
     /// How many bodies sleep.
     pub fn bodies_asleep(&self) -> usize {
         self.solver.sleep.count()

@@ -18,6 +18,8 @@ pub(super) struct Assembly {
     stiffness: Vec<f64>,
     damping: Vec<f64>,
     pub(super) animated: Vec<AnimatedPin>,
+    /// Points held on a rigid body, by the body's name (resolved once the bodies are built).
+    pub(super) body_pins: Vec<(usize, String)>,
 }
 
 impl Assembly {

@@ -132,10 +132,11 @@ struct Sheet<'a> {
 fn add_sheet(assembly: &mut Assembly, cloth: &ClothDesc, first: usize, sheet: Sheet<'_>) {
     let Sheet { positions, springs, stiffness, pins, triangles } = sheet;
     let rest = initial_lengths(positions, &springs);
-    let held = pinned_vertices(pins, positions);
+    let held = held_vertices(pins, positions);
     let damping = vec![cloth.spring_damping; springs.len()];
     assembly.add_springs(first, &springs, &rest, stiffness, damping, &held);
     add_animated_pins(assembly, first, pins, positions);
+    add_body_pins(assembly, first, pins, positions);
     let max_stretch = (cloth.max_stretch > 0.0).then_some(cloth.max_stretch);
     let topology =
         ClothTopology { springs: SpringTopology { ends: springs, rest_lengths: rest }, triangles, max_stretch };
@@ -153,6 +154,25 @@ pub(super) fn add_animated_pins(assembly: &mut Assembly, first: usize, pins: &[P
             for v in pinned_vertices(std::slice::from_ref(pin), positions) {
                 let origin = DVec3::from_array(positions[v]);
                 assembly.animated.push(AnimatedPin { point: first + v, origin, motion: motion.clone() });
+            }
+        }
+    }
+}
+
+/// The vertices that pins hold in place or move along keyframes (the system's pins): all but those held on
+/// a body, which stay free points, put back on the body after each step ([`add_body_pins`]).
+pub(super) fn held_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
+    let held: Vec<PinDesc> = pins.iter().filter(|p| !matches!(p, PinDesc::OnBody { .. })).cloned().collect();
+    pinned_vertices(&held, positions)
+}
+
+/// The pins of a cloth (or fixed vertices of a soft body) held on a rigid body, as (point, body name) pairs
+/// for the world (`first` is the object's first point).
+pub(super) fn add_body_pins(assembly: &mut Assembly, first: usize, pins: &[PinDesc], positions: &[[f64; 3]]) {
+    for pin in pins {
+        if let PinDesc::OnBody { pin, body } = pin {
+            for v in pinned_vertices(std::slice::from_ref(pin), positions) {
+                assembly.body_pins.push((first + v, body.clone()));
             }
         }
     }
@@ -207,16 +227,19 @@ fn in_mesh_numbering(pin: &PinDesc, file_vertex: &[usize]) -> PinDesc {
         PinDesc::Moving { pin, keyframes } => {
             PinDesc::Moving { pin: Box::new(in_mesh_numbering(pin, file_vertex)), keyframes: keyframes.clone() }
         }
+        PinDesc::OnBody { pin, body } => {
+            PinDesc::OnBody { pin: Box::new(in_mesh_numbering(pin, file_vertex)), body: body.clone() }
+        }
     }
 }
 
-/// The vertices a cloth's pins (or a soft body's fixed vertices) hold: indices, and every vertex inside each
+/// The vertices a cloth's pins (or a soft body's fixed vertices) name: indices, and every vertex inside each
 /// box; sorted, once each.
 pub(super) fn pinned_vertices(pins: &[PinDesc], positions: &[[f64; 3]]) -> Vec<usize> {
     let mut held: Vec<usize> = Vec::new();
     for pin in pins {
         match pin.still() {
-            PinDesc::Moving { .. } => unreachable!("still() takes the motion off"),
+            PinDesc::Moving { .. } | PinDesc::OnBody { .. } => unreachable!("still() takes the motion off"),
             PinDesc::Index(i) => held.push(*i as usize),
             PinDesc::Box { min, max } => held.extend(
                 positions

@@ -51,6 +51,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     }
     let colliders = colliders::colliders(scene)?;
     let bodies = rigid::rigid_bodies(scene, assembly.x.len())?;
+    let body_pins = rigid::body_pins(&assembly.body_pins, &assembly.x, &bodies);
     let surroundings =
         surroundings_work(desc, &assembly, (bodies.bodies.dynamic_mass(), &bodies.kinematic), &colliders);
     let system = MechanicalSystem::new(std::mem::take(&mut assembly.mass), &assembly.pins, models)
@@ -76,6 +77,7 @@ pub fn build_world(scene: &ValidScene, overrides: &Overrides) -> Result<(World, 
     )
     .with_particle_systems(particle_systems)
     .with_animated_pins(assembly.animated)
+    .with_body_pins(body_pins)
     .with_notes(
         [cloth::weld_notes(scene, &meshes), soft::mesh_notes(scene, &soft_meshes), chosen.into_iter().collect()]
             .concat(),

@@ -29,6 +29,17 @@ pub(super) struct SceneBodies {
     pub kinematic: Vec<KinematicBody>,
 }
 
+/// The points that pins hold on rigid bodies (`(point, body name)`, names validated), each where it starts on
+/// its body.
+pub(super) fn body_pins(pins: &[(usize, String)], x: &[DVec3], bodies: &SceneBodies) -> Vec<ressort_core::BodyPin> {
+    pins.iter()
+        .map(|(point, name)| {
+            let body = bodies.objects.iter().find(|o| &o.name == name).and_then(|o| o.body());
+            ressort_core::BodyPin::at(*point, x[*point], body.expect("pin bodies are validated"), &bodies.state)
+        })
+        .collect()
+}
+
 /// Every body of a validated scene, its objects placed after `points` points of the state.
 pub(super) fn rigid_bodies(scene: &ValidScene, points: usize) -> Result<SceneBodies, SceneError> {
     let mut built = SceneBodies::default();

@@ -9,7 +9,7 @@ use ressort_core::math::rotation_from_degrees;
 use ressort_core::{ContactMaterial, EmbeddedSurface, Family, ForceModel, SoftBodyTopology, WorldObject};
 
 use super::assembly::Assembly;
-use super::cloth::{add_animated_pins, pinned_vertices};
+use super::cloth::{add_animated_pins, add_body_pins, held_vertices, pinned_vertices};
 use crate::desc::{PinDesc, SoftBodyDesc, DEFAULT_SURFACE_RESOLUTION};
 use crate::error::{SceneError, SceneIssue};
 use crate::obj::read_obj;
@@ -156,9 +156,10 @@ pub(super) fn add_soft_bodies(
         let velocities: Vec<[f64; 3]> = mesh.vertices.iter().map(|x| (v + w.cross(*x - centre)).to_array()).collect();
         let positions: Vec<[f64; 3]> = mesh.vertices.iter().map(|x| x.to_array()).collect();
         let first = assembly.add_points(&positions, Some(&velocities), mass);
-        let held = pinned_vertices(&body.fixed.0, &positions);
+        let held = held_vertices(&body.fixed.0, &positions);
         assembly.add_pins(first, &held);
         add_animated_pins(assembly, first, &body.fixed.0, &positions);
+        add_body_pins(assembly, first, &body.fixed.0, &positions);
         let material = Material::from_youngs(body.material, body.youngs_modulus, body.poisson_ratio)
             .expect("validated: Young's modulus and Poisson's ratio are in range");
         let elements = TetElements::of_mesh(mesh);

@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use ressort_core::rigid::JointKind;
 
 use super::{num, Checker, Rule};
-use crate::desc::{JointDesc, SceneDesc};
+use crate::desc::{JointDesc, PinDesc, SceneDesc};
 
 /// The name that stands for the world (a fixed frame) as one side of a joint.
 pub(crate) const WORLD: &str = "world";
@@ -59,32 +59,30 @@ impl Checker {
             return;
         }
         for (k, name) in joint.bodies.iter().enumerate() {
-            if name == WORLD || bodies.contains(name) {
+            if name == WORLD {
                 continue;
             }
-            let other_kind = [
-                (desc.cloth.iter().any(|c| &c.name == name), "a cloth"),
-                (desc.soft_body.iter().any(|c| &c.name == name), "a soft body"),
-                (desc.collider.iter().any(|c| &c.name == name), "a collider"),
-                (desc.particles.iter().any(|c| &c.name == name), "a particle set"),
-                (desc.spring_network.iter().any(|c| &c.name == name), "a spring network"),
-                (desc.rigid_body.iter().any(|b| &b.name == name && b.array.is_some()), "a lattice of bodies"),
-            ];
-            let message = match other_kind.iter().find(|(is, _)| *is) {
-                Some((_, "a lattice of bodies")) => {
-                    format!("{name:?} is a lattice of bodies; name one copy, as \"{name}[0]\"")
-                }
-                Some((_, what)) => format!("{name:?} is {what}; joints join rigid bodies (or \"{WORLD}\")"),
-                None => {
-                    let shown: Vec<&str> = bodies.iter().take(12).map(String::as_str).collect();
-                    let more = if bodies.len() > 12 { ", …" } else { "" };
-                    format!("no rigid body named {name:?}; valid: \"{WORLD}\", {}{more}", shown.join(", "))
-                }
-            };
-            self.error(format!("{field}[{k}]"), message);
+            if let Some(message) = not_a_body(name, desc, bodies, "joints join rigid bodies (or \"world\")") {
+                self.error(format!("{field}[{k}]"), message);
+            }
         }
         if joint.bodies[0] == joint.bodies[1] {
             self.error(&field, format!("names {:?} twice; a joint joins two different sides", joint.bodies[0]));
+        }
+    }
+
+    /// Every pin held on a body (cloths' `pins`, soft bodies' `fixed`) names a rigid body.
+    pub(super) fn pin_bodies(&mut self, desc: &SceneDesc) {
+        let pins = desc.cloth.iter().enumerate().map(|(i, c)| (format!("cloth[{i}].pins"), &c.pins));
+        let fixed = desc.soft_body.iter().enumerate().map(|(i, b)| (format!("soft_body[{i}].fixed"), &b.fixed.0));
+        let bodies = body_names(desc);
+        for (path, pins) in pins.chain(fixed) {
+            for (k, pin) in pins.iter().enumerate() {
+                let PinDesc::OnBody { body, .. } = pin else { continue };
+                if let Some(message) = not_a_body(body, desc, &bodies, "pins are held on rigid bodies") {
+                    self.error(format!("{path}[{k}].body"), message);
+                }
+            }
         }
     }
 
@@ -189,4 +187,33 @@ impl Checker {
             self.quantity(&format!("{path}.break_force"), f, Rule::Positive, "the force [N] the joint breaks at");
         }
     }
+}
+
+/// Why `name` is not one of the rigid `bodies` (what else it names, or the valid names), `None` when it is
+/// one; `purpose` says what takes rigid bodies.
+fn not_a_body(name: &str, desc: &SceneDesc, bodies: &[String], purpose: &str) -> Option<String> {
+    if bodies.iter().any(|b| b == name) {
+        return None;
+    }
+    let other_kind = [
+        (desc.cloth.iter().any(|c| c.name == name), "a cloth"),
+        (desc.soft_body.iter().any(|c| c.name == name), "a soft body"),
+        (desc.collider.iter().any(|c| c.name == name), "a collider"),
+        (desc.particles.iter().any(|c| c.name == name), "a particle set"),
+        (desc.spring_network.iter().any(|c| c.name == name), "a spring network"),
+        (desc.rigid_body.iter().any(|b| b.name == name && b.array.is_some()), "a lattice of bodies"),
+    ];
+    Some(match other_kind.iter().find(|(is, _)| *is) {
+        Some((_, "a lattice of bodies")) => format!("{name:?} is a lattice of bodies; name one copy, as \"{name}[0]\""),
+        Some((_, what)) => format!("{name:?} is {what}; {purpose}"),
+        None if bodies.is_empty() && !purpose.contains("world") => {
+            format!("no rigid body named {name:?}; the scene has no rigid bodies")
+        }
+        None => {
+            let shown: Vec<&str> = bodies.iter().take(12).map(String::as_str).collect();
+            let more = if bodies.len() > 12 { ", …" } else { "" };
+            let world = if purpose.contains("world") { format!("\"{WORLD}\", ") } else { String::new() };
+            format!("no rigid body named {name:?}; valid: {world}{}{more}", shown.join(", "))
+        }
+    })
 }
