@@ -105,6 +105,7 @@ impl Material {
     }
 
     /// The model evaluated at `f`, with what its energy, stress and differential share computed once.
+    #[inline(always)]
     pub fn at(&self, f: DMat3) -> MaterialPoint {
         let cache = match self.model {
             MaterialModel::Linear => Cache::Linear,
@@ -181,6 +182,7 @@ impl MaterialPoint {
     }
 
     /// The first Piola–Kirchhoff stress `P = ∂Ψ/∂F` [Pa].
+    #[inline(always)]
     pub fn stress(&self) -> DMat3 {
         let Material { mu, lambda, .. } = self.material;
         let f = self.f;

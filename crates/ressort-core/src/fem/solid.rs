@@ -69,11 +69,13 @@ impl TetElements {
     }
 
     /// `F` of tet `t` at positions `x` (indexed like the tets); at velocities, `Ḟ`.
+    #[inline(always)]
     pub fn deformation_gradient(&self, t: usize, x: &[DVec3]) -> DMat3 {
         shape_matrix(x, self.tets[t]) * self.rest_inverse[t]
     }
 
     /// The gradients `bₐ` of tet `t`'s four shape functions (`F = Σ xₐ bₐᵀ`).
+    #[inline(always)]
     fn gradients(&self, t: usize) -> [DVec3; 4] {
         let b = self.rest_inverse[t];
         let (b1, b2, b3) = (b.row(0), b.row(1), b.row(2));
@@ -94,6 +96,7 @@ impl TetElements {
 }
 
 /// `[x₁ − x₀, x₂ − x₀, x₃ − x₀]`.
+#[inline(always)]
 fn shape_matrix(x: &[DVec3], [a, b, c, d]: [usize; 4]) -> DMat3 {
     DMat3::from_cols(x[b] - x[a], x[c] - x[a], x[d] - x[a])
 }
@@ -171,6 +174,7 @@ impl FemSolid {
     }
 
     /// The forces on tet `t`'s four corners.
+    #[inline(always)]
     fn element_forces(&self, t: usize, state: &State) -> [DVec3; 4] {
         let f = self.elements.deformation_gradient(t, &state.points.x);
         let mut p = self.material.at(f).stress();
@@ -308,7 +312,9 @@ impl ForceModel for FemSolid {
 
     fn add_forces(&self, _ctx: &ForceContext, state: &State, f: &mut [DVec3]) {
         let count = self.elements.len();
-        if count < PARALLEL_MIN_TETS {
+        // On one thread, scattering in tet order adds each vertex's terms in the order the gather below does
+        // (its tets ascending), so both give the same bits.
+        if count < PARALLEL_MIN_TETS || rayon::current_num_threads() == 1 {
             for t in 0..count {
                 for (corner, force) in self.element_forces(t, state).into_iter().enumerate() {
                     f[self.elements.tets[t][corner]] += force;
