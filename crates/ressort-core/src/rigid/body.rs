@@ -10,7 +10,7 @@ use parry3d_f64::mass_properties::MassProperties;
 use parry3d_f64::shape::SharedShape;
 
 use super::shape::{BodyShape, ShapeError};
-use crate::math::{DQuat, DVec3, Real};
+use crate::math::{DMat3, DQuat, DVec3, Real};
 use crate::state::Bodies;
 
 /// How a body moves.
@@ -127,6 +127,16 @@ impl RigidBody {
             1.0 / self.mass
         } else {
             0.0
+        }
+    }
+
+    /// The matrix `I_w⁻¹ = R I_body⁻¹ Rᵀ` at orientation `q`; 0 for a body that does not move.
+    pub fn world_inverse_inertia(&self, q: DQuat) -> DMat3 {
+        if self.is_dynamic() {
+            let rotation = DMat3::from_quat(q);
+            rotation * DMat3::from_diagonal(self.inertia.recip()) * rotation.transpose()
+        } else {
+            DMat3::ZERO
         }
     }
 

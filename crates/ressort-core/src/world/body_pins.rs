@@ -15,6 +15,7 @@
 //! holds them, one after another in index order, so a run is the same on any number of threads. A fixed,
 //! kinematic or sleeping body does not give way: its points take its place and its velocity there.
 
+use crate::fem::linalg::cross_matrix;
 use crate::math::{DMat3, DVec3, Real};
 use crate::rigid::RigidBodies;
 use crate::state::{Bodies, Points};
@@ -36,11 +37,6 @@ impl BodyPin {
     }
 }
 
-/// `[a]×`, the matrix of `b ↦ a × b`.
-fn cross_matrix(a: DVec3) -> DMat3 {
-    DMat3::from_cols(DVec3::new(0.0, a.z, -a.y), DVec3::new(-a.z, 0.0, a.x), DVec3::new(a.y, -a.x, 0.0))
-}
-
 /// Puts every held point back on its body (module documentation). `masses` are the points', `moving` the
 /// kinematic bodies' velocities, `asleep` which bodies sleep.
 pub(super) fn hold_points_on_bodies(
@@ -53,17 +49,13 @@ pub(super) fn hold_points_on_bodies(
         let (i, b) = (pin.point, pin.body);
         let body = &bodies.bodies[b];
         let gives_way = body.is_dynamic() && !asleep.get(b).copied().unwrap_or(false);
-        let rotation = DMat3::from_quat(state.q[b]);
-        let (inverse_mass, inverse_inertia) = if gives_way {
-            (body.inverse_mass(), rotation * DMat3::from_diagonal(body.inertia.recip()) * rotation.transpose())
-        } else {
-            (0.0, DMat3::ZERO)
-        };
+        let (inverse_mass, inverse_inertia) =
+            if gives_way { (body.inverse_mass(), body.world_inverse_inertia(state.q[b])) } else { (0.0, DMat3::ZERO) };
         let w = masses.get(i).map_or(0.0, |m| 1.0 / m);
         if w + inverse_mass <= 0.0 {
             continue;
         }
-        let arm = rotation * pin.offset;
+        let arm = DMat3::from_quat(state.q[b]) * pin.offset;
         let gap = state.x[b] + arm - points.x[i];
         let share = w / (w + inverse_mass);
         points.x[i] += share * gap;

@@ -88,12 +88,7 @@ pub(super) fn push_points_out_of_bodies(
     let velocities = bodies.velocities(state, moving);
     for (b, (body, &(velocity, angular_velocity))) in bodies.bodies.iter().zip(&velocities).enumerate() {
         let pose = shape_pose(bodies, state, b);
-        let rotation = DMat3::from_quat(state.q[b]);
-        let inverse_inertia = if body.is_dynamic() {
-            rotation * DMat3::from_diagonal(body.inertia.recip()) * rotation.transpose()
-        } else {
-            DMat3::ZERO
-        };
+        let inverse_inertia = body.world_inverse_inertia(state.q[b]);
         let mut side = Side {
             aabb: body.collision_shape.compute_aabb(&pose).loosened(reach),
             pose,

@@ -742,13 +742,14 @@ impl World {
         let asleep = self.rigid.asleep();
         let mut touched = Vec::new();
         self.simulation.modify_state(|state, system| {
-            let (Some(bodies), Some(mechanical)) = (system.rigid_bodies(), system.mechanical()) else {
+            let (Some(rigid), Some(mechanical)) = (system.rigid_bodies(), system.mechanical()) else {
                 return false;
             };
-            let (points, masses) = (&mut state.points, mechanical.masses());
-            let bodies = (bodies, &mut state.bodies, moving.as_slice());
-            touched = body_points::push_points_out_of_bodies(points, masses, contact, bodies, colliders, pins);
-            let bodies = (system.rigid_bodies().expect("checked above"), &mut state.bodies, moving.as_slice());
+            let masses = mechanical.masses();
+            let bodies = (rigid, &mut state.bodies, moving.as_slice());
+            touched =
+                body_points::push_points_out_of_bodies(&mut state.points, masses, contact, bodies, colliders, pins);
+            let bodies = (rigid, &mut state.bodies, moving.as_slice());
             body_pins::hold_points_on_bodies(pins, (&mut state.points, masses), bodies, asleep);
             !touched.is_empty() || !pins.is_empty()
         });

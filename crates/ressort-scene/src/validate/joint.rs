@@ -62,7 +62,8 @@ impl Checker {
             if name == WORLD {
                 continue;
             }
-            if let Some(message) = not_a_body(name, desc, bodies, "joints join rigid bodies (or \"world\")") {
+            let purpose = format!("joints join rigid bodies (or \"{WORLD}\")");
+            if let Some(message) = not_a_body(name, desc, bodies, &purpose, true) {
                 self.error(format!("{field}[{k}]"), message);
             }
         }
@@ -79,7 +80,7 @@ impl Checker {
         for (path, pins) in pins.chain(fixed) {
             for (k, pin) in pins.iter().enumerate() {
                 let PinDesc::OnBody { body, .. } = pin else { continue };
-                if let Some(message) = not_a_body(body, desc, &bodies, "pins are held on rigid bodies") {
+                if let Some(message) = not_a_body(body, desc, &bodies, "pins are held on rigid bodies", false) {
                     self.error(format!("{path}[{k}].body"), message);
                 }
             }
@@ -190,8 +191,8 @@ impl Checker {
 }
 
 /// Why `name` is not one of the rigid `bodies` (what else it names, or the valid names), `None` when it is
-/// one; `purpose` says what takes rigid bodies.
-fn not_a_body(name: &str, desc: &SceneDesc, bodies: &[String], purpose: &str) -> Option<String> {
+/// one; `purpose` says what takes rigid bodies, `world` whether "world" is valid too (it is not checked here).
+fn not_a_body(name: &str, desc: &SceneDesc, bodies: &[String], purpose: &str, world: bool) -> Option<String> {
     if bodies.iter().any(|b| b == name) {
         return None;
     }
@@ -206,13 +207,13 @@ fn not_a_body(name: &str, desc: &SceneDesc, bodies: &[String], purpose: &str) ->
     Some(match other_kind.iter().find(|(is, _)| *is) {
         Some((_, "a lattice of bodies")) => format!("{name:?} is a lattice of bodies; name one copy, as \"{name}[0]\""),
         Some((_, what)) => format!("{name:?} is {what}; {purpose}"),
-        None if bodies.is_empty() && !purpose.contains("world") => {
+        None if bodies.is_empty() && !world => {
             format!("no rigid body named {name:?}; the scene has no rigid bodies")
         }
         None => {
             let shown: Vec<&str> = bodies.iter().take(12).map(String::as_str).collect();
             let more = if bodies.len() > 12 { ", …" } else { "" };
-            let world = if purpose.contains("world") { format!("\"{WORLD}\", ") } else { String::new() };
+            let world = if world { format!("\"{WORLD}\", ") } else { String::new() };
             format!("no rigid body named {name:?}; valid: {world}{}{more}", shown.join(", "))
         }
     })
